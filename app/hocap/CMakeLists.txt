@@ -1,0 +1,7 @@
+# `hocap`: the command line. Wiring only: every command calls hocap_core objects.
+add_executable(hocap
+  main.cpp
+  info_command.cpp
+)
+target_link_libraries(hocap PRIVATE hocap_core hocap_warnings CLI11::CLI11 nlohmann_json::nlohmann_json)
+install(TARGETS hocap RUNTIME DESTINATION bin)

@@ -1,0 +1,13 @@
+#pragma once
+// Each command registers its options on the parser and returns the exit code of the contract:
+// 0 ok, 1 failure, 2 bad usage or bad input.
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace hocap::cli {
+
+using CommandRunner = std::function<int()>;
+
+CommandRunner addInfoCommand(CLI::App& app);
+
+}  // namespace hocap::cli

@@ -1,0 +1,24 @@
+# hocap_core: every algorithm and file format. No Qt here: the GUI and the CLI both call it.
+file(READ ${HOCAP_RESOURCES_DIR}/hocap-objects.tsv HOCAP_OBJECTS_TSV)
+configure_file(io/object_list_data.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/io/object_list_data.h @ONLY)
+configure_file(version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/version.h @ONLY)
+
+add_library(hocap_core STATIC
+  io/annotation_files.cpp
+  io/atomic_write.cpp
+  io/calibration.cpp
+  io/image_io.cpp
+  io/mesh_io.cpp
+  io/npy.cpp
+  io/npz.cpp
+  io/object_list.cpp
+  io/sequence.cpp
+  io/sequence_check.cpp
+  io/sequence_meta.cpp
+  io/yaml_fields.cpp
+)
+target_include_directories(hocap_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(hocap_core
+  PUBLIC Eigen3::Eigen opencv_core nlohmann_json::nlohmann_json yaml-cpp
+  PRIVATE hocap_warnings opencv_imgcodecs opencv_imgproc assimp::assimp PkgConfig::LIBZIP)
+set_target_properties(hocap_core PROPERTIES POSITION_INDEPENDENT_CODE ON)

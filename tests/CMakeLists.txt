@@ -1,0 +1,48 @@
+# Qt Test suites, one executable per tested file, mirroring core/, views/ and app/.
+# Python checks use Debian's /usr/bin/python3 with numpy (python3 on PATH may lack numpy).
+set(HOCAP_TEST_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with numpy for the file checks")
+set(HOCAP_TEST_DATA ${CMAKE_BINARY_DIR}/test-data)
+set(HOCAP_FIXTURES ${CMAKE_CURRENT_SOURCE_DIR}/fixtures)
+
+# hocap_add_qtest(NAME SOURCES... [LIBS libs...] [FIXTURES fixtures...] [LABELS labels...])
+function(hocap_add_qtest name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS;FIXTURES;LABELS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE hocap_core hocap_warnings Qt6::Test ${T_LIBS})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  set_target_properties(${name} PROPERTIES AUTOMOC ON)
+  target_compile_definitions(${name} PRIVATE
+    HOCAP_TEST_PYTHON="${HOCAP_TEST_PYTHON}"
+    HOCAP_TEST_DATA="${HOCAP_TEST_DATA}"
+    HOCAP_FIXTURES="${HOCAP_FIXTURES}"
+    HOCAP_CLI="$<TARGET_FILE:hocap>")
+  add_dependencies(${name} hocap)
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES TIMEOUT 600 LABELS "${T_LABELS}")
+  if(T_FIXTURES)
+    set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED "${T_FIXTURES}")
+  endif()
+endfunction()
+
+# The HO-Cap trees, written once per run by an independent Python writer and shared.
+add_test(NAME fixture_hocap_trees
+  COMMAND ${CMAKE_COMMAND} -E env
+          ${HOCAP_TEST_PYTHON} ${HOCAP_FIXTURES}/make_hocap_trees.py ${HOCAP_TEST_DATA})
+set_tests_properties(fixture_hocap_trees PROPERTIES FIXTURES_SETUP hocap_trees TIMEOUT 300)
+
+hocap_add_qtest(test_npy SOURCES core/io/test_npy.cpp test_support.cpp)
+hocap_add_qtest(test_npz SOURCES core/io/test_npz.cpp test_support.cpp)
+hocap_add_qtest(test_atomic_write SOURCES core/io/test_atomic_write.cpp test_support.cpp)
+hocap_add_qtest(test_calibration SOURCES core/io/test_calibration.cpp test_support.cpp)
+hocap_add_qtest(test_annotation_files SOURCES core/io/test_annotation_files.cpp test_support.cpp FIXTURES hocap_trees)
+hocap_add_qtest(test_sequence SOURCES core/io/test_sequence.cpp test_support.cpp FIXTURES hocap_trees)
+hocap_add_qtest(test_image_io SOURCES core/io/test_image_io.cpp test_support.cpp)
+hocap_add_qtest(test_mesh_io SOURCES core/io/test_mesh_io.cpp test_support.cpp)
+hocap_add_qtest(test_object_list SOURCES core/io/test_object_list.cpp test_support.cpp)
+hocap_add_qtest(test_info_command SOURCES app/test_info_command.cpp test_support.cpp FIXTURES hocap_trees)
+hocap_add_qtest(test_problem_table_model SOURCES views/test_problem_table_model.cpp test_support.cpp LIBS hocap_views)
+
+# No Qt5 library may be linked into any of our binaries (VTK and PCL pull Qt5 onto the disk).
+add_test(NAME test_no_qt5_linked
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_no_qt5.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(test_no_qt5_linked PROPERTIES TIMEOUT 120)

@@ -4,11 +4,17 @@ set(HOCAP_TEST_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with numpy for the
 set(HOCAP_TEST_DATA ${CMAKE_BINARY_DIR}/test-data)
 set(HOCAP_FIXTURES ${CMAKE_CURRENT_SOURCE_DIR}/fixtures)
 
+add_library(hocap_test_support STATIC test_support.cpp)
+target_link_libraries(hocap_test_support PUBLIC Qt6::Test PRIVATE hocap_warnings)
+target_include_directories(hocap_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(hocap_test_support PRIVATE
+  HOCAP_TEST_PYTHON="${HOCAP_TEST_PYTHON}" HOCAP_TEST_DATA="${HOCAP_TEST_DATA}" HOCAP_CLI="$<TARGET_FILE:hocap>")
+
 # hocap_add_qtest(NAME SOURCES... [LIBS libs...] [FIXTURES fixtures...] [LABELS labels...])
 function(hocap_add_qtest name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS;FIXTURES;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
-  target_link_libraries(${name} PRIVATE hocap_core hocap_warnings Qt6::Test ${T_LIBS})
+  target_link_libraries(${name} PRIVATE hocap_core hocap_test_support hocap_warnings Qt6::Test ${T_LIBS})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   set_target_properties(${name} PROPERTIES AUTOMOC ON)
   target_compile_definitions(${name} PRIVATE
@@ -30,17 +36,21 @@ add_test(NAME fixture_hocap_trees
           ${HOCAP_TEST_PYTHON} ${HOCAP_FIXTURES}/make_hocap_trees.py ${HOCAP_TEST_DATA})
 set_tests_properties(fixture_hocap_trees PROPERTIES FIXTURES_SETUP hocap_trees TIMEOUT 300)
 
-hocap_add_qtest(test_npy SOURCES core/io/test_npy.cpp test_support.cpp)
-hocap_add_qtest(test_npz SOURCES core/io/test_npz.cpp test_support.cpp)
-hocap_add_qtest(test_atomic_write SOURCES core/io/test_atomic_write.cpp test_support.cpp)
-hocap_add_qtest(test_calibration SOURCES core/io/test_calibration.cpp test_support.cpp)
-hocap_add_qtest(test_annotation_files SOURCES core/io/test_annotation_files.cpp test_support.cpp FIXTURES hocap_trees)
-hocap_add_qtest(test_sequence SOURCES core/io/test_sequence.cpp test_support.cpp FIXTURES hocap_trees)
-hocap_add_qtest(test_image_io SOURCES core/io/test_image_io.cpp test_support.cpp)
-hocap_add_qtest(test_mesh_io SOURCES core/io/test_mesh_io.cpp test_support.cpp)
-hocap_add_qtest(test_object_list SOURCES core/io/test_object_list.cpp test_support.cpp)
-hocap_add_qtest(test_info_command SOURCES app/test_info_command.cpp test_support.cpp FIXTURES hocap_trees)
-hocap_add_qtest(test_problem_table_model SOURCES views/test_problem_table_model.cpp test_support.cpp LIBS hocap_views)
+hocap_add_qtest(test_npy SOURCES core/io/test_npy.cpp)
+hocap_add_qtest(test_npz SOURCES core/io/test_npz.cpp)
+hocap_add_qtest(test_atomic_write SOURCES core/io/test_atomic_write.cpp)
+hocap_add_qtest(test_calibration SOURCES core/io/test_calibration.cpp)
+hocap_add_qtest(test_annotation_files SOURCES core/io/test_annotation_files.cpp FIXTURES hocap_trees)
+hocap_add_qtest(test_sequence SOURCES core/io/test_sequence.cpp FIXTURES hocap_trees)
+hocap_add_qtest(test_image_io SOURCES core/io/test_image_io.cpp)
+hocap_add_qtest(test_mesh_io SOURCES core/io/test_mesh_io.cpp)
+hocap_add_qtest(test_object_list SOURCES core/io/test_object_list.cpp)
+hocap_add_qtest(test_info_command SOURCES app/test_info_command.cpp FIXTURES hocap_trees)
+hocap_add_qtest(test_problem_table_model SOURCES views/test_problem_table_model.cpp LIBS hocap_views)
+
+hocap_add_qtest(test_stack_links SOURCES test_stack_links.cpp
+  LIBS ${VTK_LIBRARIES} ${PCL_LIBRARIES} opencv_dnn Ceres::ceres assimp::assimp glm::glm)
+vtk_module_autoinit(TARGETS test_stack_links MODULES ${VTK_LIBRARIES})
 
 # No Qt5 library may be linked into any of our binaries (VTK and PCL pull Qt5 onto the disk).
 add_test(NAME test_no_qt5_linked

@@ -60,8 +60,8 @@ struct NpyArray {
     a.itemsize = sizeof(T);
     a.shape = std::move(shape);
     a.checkCount(values.size());
-    a.data.resize(values.size() * sizeof(T));
-    if (!values.empty()) std::memcpy(a.data.data(), values.data(), a.data.size());
+    const auto bytes = std::as_bytes(values);
+    a.data.assign(bytes.begin(), bytes.end());
     return a;
   }
   template <typename T>

@@ -1,0 +1,74 @@
+#include "test_support.h"
+
+#include <QProcess>
+#include <QtTest>
+#include <fstream>
+#include <sstream>
+
+namespace hocap::test {
+
+namespace {
+ProcessResult run(const QString& program, const QStringList& args) {
+  QProcess p;
+  p.start(program, args);
+  ProcessResult r;
+  if (!p.waitForStarted(10000)) {
+    r.err = "could not start " + program;
+    return r;
+  }
+  p.waitForFinished(300000);
+  r.exitCode = p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -1;
+  r.out = QString::fromUtf8(p.readAllStandardOutput());
+  r.err = QString::fromUtf8(p.readAllStandardError());
+  return r;
+}
+}  // namespace
+
+ProcessResult runPython(const QString& code, const QStringList& args) {
+  return run(QStringLiteral(HOCAP_TEST_PYTHON), QStringList{"-c", code} + args);
+}
+
+ProcessResult runCli(const QStringList& args) { return run(QStringLiteral(HOCAP_CLI), args); }
+
+TempDir::TempDir(const std::string& name)
+    : path_(std::filesystem::path(HOCAP_TEST_DATA) / "tmp" / (name + "-" + std::to_string(QCoreApplication::applicationPid()))) {
+  std::filesystem::remove_all(path_);
+  std::filesystem::create_directories(path_);
+}
+
+TempDir::~TempDir() {
+  std::error_code ec;
+  std::filesystem::remove_all(path_, ec);
+}
+
+std::filesystem::path sharedTree(const std::string& layout) {
+  return std::filesystem::path(HOCAP_TEST_DATA) / ("hocap_" + layout);
+}
+
+std::filesystem::path sequenceIn(const std::filesystem::path& root) {
+  for (const auto& subject : std::filesystem::directory_iterator(root))
+    if (subject.path().filename().string().rfind("subject_", 0) == 0)
+      for (const auto& seq : std::filesystem::directory_iterator(subject.path()))
+        if (seq.is_directory()) return seq.path();
+  return {};
+}
+
+std::filesystem::path copyTree(const std::filesystem::path& from, const std::filesystem::path& to) {
+  std::filesystem::remove_all(to);
+  std::filesystem::copy(from, to, std::filesystem::copy_options::recursive);
+  return to;
+}
+
+std::string readText(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void writeText(const std::filesystem::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << text;
+}
+
+}  // namespace hocap::test

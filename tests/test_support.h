@@ -1,0 +1,44 @@
+#pragma once
+// Shared helpers of the test suites: temporary folders, the shared HO-Cap trees, and running
+// Debian's python3 (numpy) or the hocap CLI as a separate process, as a user would.
+#include <QString>
+#include <QStringList>
+#include <filesystem>
+#include <string>
+
+namespace hocap::test {
+
+struct ProcessResult {
+  int exitCode = -1;
+  QString out;
+  QString err;
+};
+
+// Runs /usr/bin/python3 with `code` as the script and `args` as sys.argv[1:].
+ProcessResult runPython(const QString& code, const QStringList& args = {});
+// Runs the built `hocap` with `args`.
+ProcessResult runCli(const QStringList& args);
+
+// A fresh folder under the build's test-data, removed when the object dies.
+class TempDir {
+ public:
+  explicit TempDir(const std::string& name);
+  ~TempDir();
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+// The trees written by fixtures/make_hocap_trees.py (ctest fixture "hocap_trees").
+std::filesystem::path sharedTree(const std::string& layout = "v2");  // dataset root
+std::filesystem::path sequenceIn(const std::filesystem::path& root);  // root/subject_1/<date>
+// A private copy of a shared tree that a test may damage.
+std::filesystem::path copyTree(const std::filesystem::path& from, const std::filesystem::path& to);
+
+std::string readText(const std::filesystem::path& path);
+void writeText(const std::filesystem::path& path, const std::string& text);
+
+}  // namespace hocap::test

@@ -1,0 +1,54 @@
+#!/usr/bin/env bash
+# HO-Cap Studio set-up on Debian 12: installs what is missing, configures and builds, then
+#   --demo   runs the main job on the built-in demo sequence (see packaging/demo.sh)
+#   --test   runs the whole test suite under Xvfb (what CI runs)
+#   (none)   stops after the build
+# Idempotent: installed packages are skipped, an existing build tree is reused.
+set -euo pipefail
+
+repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+mode=${1:-build}
+case "$mode" in
+  --demo|--test|build|--build) ;;
+  -h|--help) sed -n '2,7p' "$0"; exit 0 ;;
+  *) echo "setup.sh: unknown option '$mode' (use --demo, --test or nothing)" >&2; exit 2 ;;
+esac
+
+# The packages of the design card, the build tools, and what the tests use.
+packages=(
+  build-essential cmake ninja-build pkg-config ccache file
+  qt6-base-dev qt6-base-dev-tools libqt6opengl6-dev libqt6sql6-sqlite
+  libvtk9-dev libceres-dev libopencv-dev libpcl-dev libassimp-dev libglm-dev libeigen3-dev
+  libgl1-mesa-dev libgl1-mesa-dri
+  libyaml-cpp-dev libzip-dev libsqlite3-dev nlohmann-json3-dev libcli11-dev zlib1g-dev
+  xvfb xauth x11-utils
+  python3 python3-numpy python3-scipy python3-yaml python3-pil
+  opencv-doc
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: installing ${#missing[@]} missing packages: ${missing[*]}"
+  sudo=""
+  [ "$(id -u)" -eq 0 ] || sudo=sudo
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+else
+  echo "setup: all ${#packages[@]} packages already installed"
+fi
+
+cd "$repo"
+export CCACHE_DIR=${CCACHE_DIR:-$HOME/.cache/ccache}
+if [ ! -f build/CMakeCache.txt ]; then
+  cmake --preset default
+fi
+jobs=$(nproc)
+cmake --build build -j"$jobs"
+
+case "$mode" in
+  --demo) exec bash "$repo/packaging/demo.sh" ;;
+  --test) exec bash "$repo/packaging/run-tests.sh" ;;
+esac

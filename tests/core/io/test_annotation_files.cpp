@@ -13,6 +13,7 @@ class TestAnnotationFiles : public QObject {
   Q_OBJECT
  private slots:
   void posesRoundTripByteForByte();
+  void everyNpyOfTheTreeRewritesIdentically();
   void labelRoundTripBitExact();
   void handmarksRoundTrip();
   void posesPvBothLayouts();
@@ -32,6 +33,17 @@ void TestAnnotationFiles::posesRoundTripByteForByte() {
   const auto m = io::readPosesM(seq / "poses_m.npy", 3);
   io::writePosesM(dir.path() / "poses_m.npy", m);
   QVERIFY(io::readFileBytes(dir.path() / "poses_m.npy") == io::readFileBytes(seq / "poses_m.npy"));
+}
+
+void TestAnnotationFiles::everyNpyOfTheTreeRewritesIdentically() {
+  int n = 0;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(test::sharedTree())) {
+    if (e.path().extension() != ".npy") continue;
+    const auto bytes = io::readFileBytes(e.path());
+    QVERIFY2(io::serializeNpy(io::parseNpy(bytes, e.path().string())) == bytes, qPrintable(QString::fromStdString(e.path().string())));
+    ++n;
+  }
+  QVERIFY(n >= 3);  // poses_o, poses_m, poses_pv
 }
 
 void TestAnnotationFiles::labelRoundTripBitExact() {

@@ -22,3 +22,7 @@ target_link_libraries(hocap_core
   PUBLIC Eigen3::Eigen opencv_core nlohmann_json::nlohmann_json yaml-cpp
   PRIVATE hocap_warnings opencv_imgcodecs opencv_imgproc assimp::assimp PkgConfig::LIBZIP)
 set_target_properties(hocap_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# Each concern adds its sources to hocap_core from its own folder.
+add_subdirectory(geometry)
+add_subdirectory(hands)

@@ -49,6 +49,9 @@ hocap_add_qtest(test_object_list SOURCES core/io/test_object_list.cpp)
 hocap_add_qtest(test_info_command SOURCES app/test_info_command.cpp FIXTURES hocap_trees)
 hocap_add_qtest(test_problem_table_model SOURCES views/test_problem_table_model.cpp LIBS hocap_views)
 
+add_subdirectory(core/geometry)
+add_subdirectory(core/hands)
+
 hocap_add_qtest(test_stack_links SOURCES test_stack_links.cpp
   LIBS ${VTK_LIBRARIES} ${PCL_LIBRARIES} opencv_dnn Ceres::ceres assimp::assimp glm::glm)
 vtk_module_autoinit(TARGETS test_stack_links MODULES ${VTK_LIBRARIES})

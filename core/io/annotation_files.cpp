@@ -2,6 +2,7 @@
 
 #include <cstring>
 
+#include "geometry/se3.h"
 #include "io/format_error.h"
 #include "io/npz.h"
 
@@ -69,21 +70,15 @@ std::optional<std::string> arrayProblem(DType dtype, std::size_t itemsize, const
 }
 
 Eigen::Isometry3d poseFromXyzwT(const float* v) {
-  // Eigen's Quaternion constructor takes w first; the file stores x, y, z, w.
-  Eigen::Quaterniond q(v[3], v[0], v[1], v[2]);
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.linear() = q.normalized().toRotationMatrix();
-  t.translation() = Eigen::Vector3d(v[4], v[5], v[6]);
-  return t;
+  std::array<double, 7> d;
+  for (std::size_t i = 0; i < 7; ++i) d[i] = v[i];
+  return geometry::fromXyzwT(d);
 }
 
 void poseToXyzwT(const Eigen::Isometry3d& pose, float* out) {
-  const Eigen::Quaterniond q(pose.linear());
-  out[0] = static_cast<float>(q.x());
-  out[1] = static_cast<float>(q.y());
-  out[2] = static_cast<float>(q.z());
-  out[3] = static_cast<float>(q.w());
-  for (int i = 0; i < 3; ++i) out[4 + i] = static_cast<float>(pose.translation()[i]);
+  std::array<double, 7> d;
+  geometry::toXyzwT(pose, d);
+  for (std::size_t i = 0; i < 7; ++i) out[i] = static_cast<float>(d[i]);
 }
 
 NpyArray readPosesO(const std::filesystem::path& path, long numObjects, long numFrames) {

@@ -3,6 +3,7 @@
 // Vertex order is kept as stored in the file when the format allows it (OBJ and PLY meshes of
 // HO-Cap are indexed by vertex id for keypoints and ADD).
 #include <Eigen/Core>
+#include <cstddef>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -19,5 +20,12 @@ struct TriangleMesh {
 
 // Throws FormatError naming the file when assimp cannot read it or it holds no triangles.
 TriangleMesh loadMesh(const std::filesystem::path& path);
+// From bytes in memory; `formatHint` is the file extension ("ply", "off", "obj").
+TriangleMesh loadMeshFromMemory(const std::vector<std::byte>& bytes, const std::string& formatHint,
+                                const std::string& nameForErrors);
+
+// Wavefront OBJ with normals and UVs when present; with `texture` (a PNG next to it) also the
+// .mtl that names it, as HO-Cap's textured_mesh.obj / .mtl / textured_mesh_0.png. Atomic writes.
+void writeObj(const std::filesystem::path& path, const TriangleMesh& mesh, const std::string& textureFile = {});
 
 }  // namespace hocap::io

@@ -12,17 +12,20 @@ add_library(hocap_core STATIC
   io/npy.cpp
   io/npz.cpp
   io/object_list.cpp
+  io/pickle_writer.cpp
   io/sequence.cpp
   io/sequence_check.cpp
   io/sequence_meta.cpp
+  io/tar_gz.cpp
   io/yaml_fields.cpp
 )
 target_include_directories(hocap_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(hocap_core
   PUBLIC Eigen3::Eigen opencv_core nlohmann_json::nlohmann_json yaml-cpp
-  PRIVATE hocap_warnings opencv_imgcodecs opencv_imgproc assimp::assimp PkgConfig::LIBZIP)
+  PRIVATE hocap_warnings opencv_imgcodecs opencv_imgproc assimp::assimp PkgConfig::LIBZIP ZLIB::ZLIB)
 set_target_properties(hocap_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # Each concern adds its sources to hocap_core from its own folder.
 add_subdirectory(geometry)
 add_subdirectory(hands)
+add_subdirectory(synth)

@@ -51,6 +51,7 @@ hocap_add_qtest(test_problem_table_model SOURCES views/test_problem_table_model.
 
 add_subdirectory(core/geometry)
 add_subdirectory(core/hands)
+add_subdirectory(core/synth)
 
 hocap_add_qtest(test_stack_links SOURCES test_stack_links.cpp
   LIBS ${VTK_LIBRARIES} ${PCL_LIBRARIES} opencv_dnn Ceres::ceres assimp::assimp glm::glm)

@@ -9,5 +9,6 @@ namespace hocap::cli {
 using CommandRunner = std::function<int()>;
 
 CommandRunner addInfoCommand(CLI::App& app);
+CommandRunner addSynthCommand(CLI::App& app);
 
 }  // namespace hocap::cli

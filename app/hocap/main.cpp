@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   std::map<CLI::App*, hocap::cli::CommandRunner> runners;
   auto add = [&](hocap::cli::CommandRunner runner) { runners[app.get_subcommands({}).back()] = std::move(runner); };
   add(hocap::cli::addInfoCommand(app));
+  add(hocap::cli::addSynthCommand(app));
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {

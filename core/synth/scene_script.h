@@ -1,0 +1,36 @@
+#pragma once
+// What happens in a synthetic recording: objects rest on the table; hands reach for them one
+// after another, pick them up, move them (handing them over when both hands take part) and put
+// them down elsewhere, along minimum-jerk trajectories. The result is the ground truth of every
+// frame: object poses (world_from_object) and MANO poses in HO-Cap's 51-vector layout.
+#include <Eigen/Geometry>
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "hands/mano_model.h"
+#include "synth/object_catalog.h"
+
+namespace hocap::synth {
+
+using Pose51 = Eigen::Matrix<double, 51, 1>;
+
+struct SceneFrame {
+  std::vector<Eigen::Isometry3d> objects;      // world_from_object, in object order
+  std::array<std::optional<Pose51>, 2> hands;  // 0 right, 1 left; empty: side not in the recording
+};
+
+struct ScriptOptions {
+  int frames = 60;
+  bool right = true;
+  bool left = true;
+  std::uint64_t seed = 1;
+};
+
+// models[0] right, models[1] left (nullptr where that side is absent); betas shared by both.
+std::vector<SceneFrame> scriptScene(const std::vector<SynthObject>& objects,
+                                    const std::array<const hands::ManoModel*, 2>& models,
+                                    const std::array<double, 10>& betas, const ScriptOptions& options);
+
+}  // namespace hocap::synth

@@ -23,7 +23,7 @@ packages=(
   libyaml-cpp-dev libzip-dev libsqlite3-dev nlohmann-json3-dev libcli11-dev zlib1g-dev
   xvfb xauth x11-utils
   python3 python3-numpy python3-scipy python3-yaml python3-pil
-  opencv-doc
+  opencv-doc libcgal-demo
 )
 
 missing=()

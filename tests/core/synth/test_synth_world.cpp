@@ -27,6 +27,7 @@ class TestSynthWorld : public QObject {
   void everyViewSeesAnObject();
   void numpyReadsEveryFile();
   void standinHandReproducesGroundTruthJoints();
+  void toolkitRecipeProjectsOntoMasks();
 };
 
 static std::filesystem::path root(const char* name) { return std::filesystem::path(HOCAP_TEST_DATA) / name; }
@@ -198,6 +199,51 @@ void TestSynthWorld::standinHandReproducesGroundTruthJoints() {
     // poses_m is float32, as in HO-Cap: the joints agree to float precision.
     QVERIFY2(worst < 2e-5, qPrintable(QString::number(worst)));
   }
+}
+
+// The HO-Cap toolkit's own recipe, in numpy: K from the intrinsics YAML, camera_to_world =
+// inv(tag_1) @ camera_to_master, poses_o as xyzw quaternions (scipy's order). Object vertices
+// projected with it land on the object's pixels of the ground-truth mask.
+void TestSynthWorld::toolkitRecipeProjectsOntoMasks() {
+  const auto seq = test::sequenceIn(root("synth_clean"));
+  const auto r = test::runPython(R"(
+import sys, yaml, numpy as np
+from PIL import Image
+from scipy.spatial.transform import Rotation
+s = sys.argv[1]; root = s + '/../..'
+meta = yaml.safe_load(open(s + '/meta.yaml'))
+ex = yaml.safe_load(open(root + '/calibration/extrinsics/' + meta['extrinsics']))['extrinsics']
+mat = lambda v: np.vstack([np.array(v, np.float64).reshape(3, 4), [0, 0, 0, 1]])
+tag1_inv = np.linalg.inv(mat(ex['tag_1']))
+poses = np.load(s + '/ground_truth/poses_o.npy')
+worst = 1.0
+for k, obj in enumerate(meta['object_ids']):
+  v = np.array([[float(x) for x in l.split()[1:4]] for l in open(root + '/models/%s/cleaned_mesh_10000.obj' % obj) if l.startswith('v ')])
+  for f in (0, meta['num_frames'] - 1):
+    q = poses[k, f]
+    world = Rotation.from_quat(q[:4]).apply(v) + q[4:]
+    for serial in meta['realsense']['serials']:
+      c = yaml.safe_load(open(root + '/calibration/intrinsics/%s.yaml' % serial))['color']
+      K = np.array([[c['fx'], 0, c['ppx']], [0, c['fy'], c['ppy']], [0, 0, 1]])
+      P = K @ np.linalg.inv(tag1_inv @ mat(ex[serial]))[:3]
+      h = (P @ np.c_[world, np.ones(len(world))].T).T
+      uv = np.round(h[:, :2] / h[:, 2:]).astype(int)
+      inside = (uv[:, 0] >= 0) & (uv[:, 0] < 640) & (uv[:, 1] >= 0) & (uv[:, 1] < 480)
+      if inside.sum() < 50: continue
+      m = np.array(Image.open('%s/ground_truth/masks/%s/mask_%06d.png' % (s, serial, f)))
+      # Silhouette vertices fall half a pixel either side of the edge: look in a 3x3 window.
+      pad = np.pad(m, 1)
+      win = np.stack([pad[1 + dy:481 + dy, 1 + dx:641 + dx] for dy in (-1, 0, 1) for dx in (-1, 0, 1)])
+      lab = win.max(axis=0)[uv[inside, 1], uv[inside, 0]]
+      lab_own = (win == k + 1).any(axis=0)[uv[inside, 1], uv[inside, 0]]
+      # Where another object or a hand covers it, the mask shows the occluder instead.
+      hit = np.mean(lab != 0)
+      own = np.mean(lab_own)
+      worst = min(worst, hit)
+      assert own > 0.3, (obj, f, serial, own)
+assert worst > 0.97, worst
+print('ok', worst))", {QString::fromStdString(seq.string())});
+  QVERIFY2(r.exitCode == 0, qPrintable(r.err + r.out));
 }
 
 QTEST_GUILESS_MAIN(TestSynthWorld)

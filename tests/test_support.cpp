@@ -59,6 +59,8 @@ std::filesystem::path copyTree(const std::filesystem::path& from, const std::fil
   return to;
 }
 
+QString qs(const std::filesystem::path& path) { return QString::fromStdString(path.string()); }
+
 std::string readText(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   std::stringstream ss;

@@ -38,6 +38,7 @@ std::filesystem::path sequenceIn(const std::filesystem::path& root);  // root/su
 // A private copy of a shared tree that a test may damage.
 std::filesystem::path copyTree(const std::filesystem::path& from, const std::filesystem::path& to);
 
+QString qs(const std::filesystem::path& path);  // a path for QProcess arguments
 std::string readText(const std::filesystem::path& path);
 void writeText(const std::filesystem::path& path, const std::string& text);
 

@@ -133,11 +133,10 @@ void surveyLabels(const Sequence& seq, CheckDepth how, AnnotationSurvey& out) {
   }
 }
 
-void surveyHandmarks(const Sequence& seq, CheckDepth how, AnnotationSurvey& out) {
+void surveyHandmarks(const Sequence& seq, AnnotationSurvey& out) {
   const std::string rel = "processed/hand_detection/mp_handmarks_results.npz";
   const auto path = seq.folder / rel;
   if (!std::filesystem::exists(path)) return;
-  (void)how;
   try {
     const NpzArchive z = readNpz(path);
     for (const auto& [key, a] : z.entries()) {
@@ -175,7 +174,7 @@ AnnotationSurvey surveyAnnotations(const Sequence& seq, CheckDepth how) {
       out.problems.push_back({e.file().string(), e.detail()});
     }
   }
-  surveyHandmarks(seq, how, out);
+  surveyHandmarks(seq, out);
   surveyLabels(seq, how, out);
   return out;
 }

@@ -300,25 +300,16 @@ hands::ManoModel makeStandinHand(HandSide side) {
   const std::array<int, 5> manoOrderOfTip = {4, 0, 1, 3, 2};  // tips[] is in MANO finger order
   for (int i = 0; i < 5; ++i) newId[static_cast<std::size_t>(b.tips[static_cast<std::size_t>(manoOrderOfTip[static_cast<std::size_t>(i)])])] = tipIds[static_cast<std::size_t>(i)];
   assignWrist(false);
-  auto finish = [&]() {
-    std::fill(taken.begin(), taken.end(), false);
-    for (int id : newId)
-      if (id >= 0) taken[static_cast<std::size_t>(id)] = true;
-    int next = 0;
-    for (auto& id : newId) {
-      if (id >= 0 && std::find(kWristLoop.begin(), kWristLoop.end(), id) == kWristLoop.end() &&
-          std::find(tipIds.begin(), tipIds.end(), id) == tipIds.end()) id = -1;
-    }
-    for (int id : newId)
-      if (id >= 0) taken[static_cast<std::size_t>(id)] = true;
-    for (auto& id : newId) {
-      if (id >= 0) continue;
-      while (taken[static_cast<std::size_t>(next)]) ++next;
-      id = next;
-      taken[static_cast<std::size_t>(next)] = true;
-    }
-  };
-  finish();
+  // Every other vertex takes the lowest free id, in the order it was built.
+  for (int id : newId)
+    if (id >= 0) taken[static_cast<std::size_t>(id)] = true;
+  int next = 0;
+  for (auto& id : newId) {
+    if (id >= 0) continue;
+    while (taken[static_cast<std::size_t>(next)]) ++next;
+    id = next;
+    taken[static_cast<std::size_t>(next)] = true;
+  }
   hands::ManoModel m;
   m.side = side;
   const int V = hands::kManoVertices;

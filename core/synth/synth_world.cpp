@@ -106,7 +106,7 @@ std::vector<std::array<int, 3>> promptClicks(const cv::Mat& mask) {
   return {{a.x, a.y, 1}, {b.x, b.y, 1}};
 }
 
-void writeCalibration(const SynthOptions& opt, const World& w, const std::filesystem::path& root) {
+void writeCalibration(const World& w, const std::filesystem::path& root) {
   const auto calib = root / "calibration";
   for (const auto& c : w.rig) {
     io::CameraIntrinsics intr;
@@ -133,7 +133,6 @@ void writeCalibration(const SynthOptions& opt, const World& w, const std::filesy
   e.entries.emplace_back("tag_1", io::toRigid34(masterFromWorld));
   io::writeExtrinsicsYaml(calib / "extrinsics" / "extrinsics_20231014.yaml", e);
   io::writeManoBetasYaml(calib / "mano" / "subject_1.yaml", std::vector<double>(kBetas.begin(), kBetas.end()));
-  (void)opt;
 }
 
 void writeModels(const World& w, const std::filesystem::path& root) {
@@ -146,12 +145,6 @@ void writeModels(const World& w, const std::filesystem::path& root) {
     io::writeFileAtomic(dir / "textured_mesh_0.png", std::as_bytes(std::span<const unsigned char>(png)));
   }
 }
-
-struct Shared {
-  std::mutex mutex;
-  std::vector<std::int64_t> marks;            // per serial, (2, N, 21, 2), filled per frame
-  std::vector<std::vector<float>> jointsGt;   // filled per frame
-};
 
 }  // namespace
 
@@ -197,7 +190,7 @@ SynthResult generateSynthetic(const SynthOptions& opt, const std::function<void(
   w.table = tableMesh();
   w.tableTexture = woodTexture();
 
-  writeCalibration(opt, w, root);
+  writeCalibration(w, root);
   writeModels(w, root);
   io::SequenceMeta meta;
   meta.num_frames = N;
@@ -216,8 +209,8 @@ SynthResult generateSynthetic(const SynthOptions& opt, const std::function<void(
   const int K = opt.objects;
   const int V = static_cast<int>(w.rig.size());
   const auto isBad = [&](int f) { return opt.bad_stretch && f >= opt.bad_stretch->first && f < opt.bad_stretch->second; };
-  Shared shared;
-  shared.marks.assign(static_cast<std::size_t>(V) * 2 * N * 21 * 2, -1);
+  // Per serial (2, N, 21, 2); each frame's worker writes only its own slots.
+  std::vector<std::int64_t> handmarks(static_cast<std::size_t>(V) * 2 * N * 21 * 2, -1);
   std::vector<float> posesO(static_cast<std::size_t>(K) * N * 7), posesM(2 * static_cast<std::size_t>(N) * 51, -1.f),
       joints(2 * static_cast<std::size_t>(N) * 21 * 3, -1.f);
   std::vector<cv::Mat> firstLabels(static_cast<std::size_t>(V));
@@ -317,7 +310,7 @@ SynthResult generateSynthetic(const SynthOptions& opt, const std::function<void(
       for (int s = 0; s < 2; ++s)
         for (int j = 0; j < 21; ++j)
           for (int k = 0; k < 2; ++k)
-            shared.marks[((((static_cast<std::size_t>(v) * 2 + s) * N + f) * 21 + j) * 2) + k] = marks[static_cast<std::size_t>(s)][static_cast<std::size_t>(j)][static_cast<std::size_t>(k)];
+            handmarks[((((static_cast<std::size_t>(v) * 2 + s) * N + f) * 21 + j) * 2) + k] = marks[static_cast<std::size_t>(s)][static_cast<std::size_t>(j)][static_cast<std::size_t>(k)];
     }
     // The HoloLens PV view.
     geometry::PinholeCamera pv = w.pv;
@@ -363,7 +356,7 @@ SynthResult generateSynthetic(const SynthOptions& opt, const std::function<void(
   io::writePosesPv(seq / "holo_pv_poses_raw.npy", raw);
   io::NpzArchive marks;
   for (int v = 0; v < V; ++v) {
-    const auto begin = shared.marks.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(v) * 2 * N * 21 * 2);
+    const auto begin = handmarks.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(v) * 2 * N * 21 * 2);
     std::vector<std::int64_t> one(begin, begin + static_cast<std::ptrdiff_t>(2 * N * 21 * 2));
     marks.set(w.rig[static_cast<std::size_t>(v)].serial, io::NpyArray::from<std::int64_t>({2, static_cast<std::size_t>(N), 21, 2}, one));
   }

@@ -21,7 +21,7 @@ class TestInfoCommand : public QObject {
   void usageAndVersion();
 };
 
-static QString qs(const std::filesystem::path& p) { return QString::fromStdString(p.string()); }
+using hocap::test::qs;
 
 void TestInfoCommand::jsonMatchesNumpy_data() {
   QTest::addColumn<QString>("layout");

@@ -22,7 +22,7 @@ class TestAnnotationFiles : public QObject {
   void poseQuaternionOrderIsXyzw();
 };
 
-static QString qs(const std::filesystem::path& p) { return QString::fromStdString(p.string()); }
+using hocap::test::qs;
 
 void TestAnnotationFiles::posesRoundTripByteForByte() {
   const auto seq = test::sequenceIn(test::sharedTree());

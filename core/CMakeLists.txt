@@ -13,6 +13,7 @@ add_library(hocap_core STATIC
   io/npz.cpp
   io/object_list.cpp
   io/pickle_writer.cpp
+  io/pose_text.cpp
   io/sequence.cpp
   io/sequence_check.cpp
   io/sequence_meta.cpp
@@ -21,7 +22,7 @@ add_library(hocap_core STATIC
 )
 target_include_directories(hocap_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(hocap_core
-  PUBLIC Eigen3::Eigen opencv_core nlohmann_json::nlohmann_json yaml-cpp
+  PUBLIC Eigen3::Eigen opencv_core nlohmann_json::nlohmann_json yaml-cpp Ceres::ceres
   PRIVATE hocap_warnings opencv_imgcodecs opencv_imgproc assimp::assimp PkgConfig::LIBZIP ZLIB::ZLIB)
 set_target_properties(hocap_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
@@ -29,3 +30,6 @@ set_target_properties(hocap_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 add_subdirectory(geometry)
 add_subdirectory(hands)
 add_subdirectory(synth)
+add_subdirectory(sdf)
+add_subdirectory(objects)
+add_subdirectory(pipeline)

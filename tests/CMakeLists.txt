@@ -47,11 +47,15 @@ hocap_add_qtest(test_image_io SOURCES core/io/test_image_io.cpp)
 hocap_add_qtest(test_mesh_io SOURCES core/io/test_mesh_io.cpp)
 hocap_add_qtest(test_object_list SOURCES core/io/test_object_list.cpp)
 hocap_add_qtest(test_info_command SOURCES app/test_info_command.cpp FIXTURES hocap_trees)
+hocap_add_qtest(test_run_command SOURCES app/test_run_command.cpp FIXTURES synth LIBS opencv_imgcodecs)
 hocap_add_qtest(test_problem_table_model SOURCES views/test_problem_table_model.cpp LIBS hocap_views)
 
 add_subdirectory(core/geometry)
 add_subdirectory(core/hands)
 add_subdirectory(core/synth)
+add_subdirectory(core/sdf)
+add_subdirectory(core/objects)
+add_subdirectory(core/pipeline)
 
 hocap_add_qtest(test_stack_links SOURCES test_stack_links.cpp
   LIBS ${VTK_LIBRARIES} ${PCL_LIBRARIES} opencv_dnn Ceres::ceres assimp::assimp glm::glm)

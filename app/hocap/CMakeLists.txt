@@ -3,6 +3,8 @@ add_executable(hocap
   main.cpp
   info_command.cpp
   synth_command.cpp
+  run_command.cpp
+  bench_command.cpp
 )
 target_link_libraries(hocap PRIVATE hocap_core hocap_warnings CLI11::CLI11 nlohmann_json::nlohmann_json)
 install(TARGETS hocap RUNTIME DESTINATION bin)

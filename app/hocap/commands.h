@@ -10,5 +10,7 @@ using CommandRunner = std::function<int()>;
 
 CommandRunner addInfoCommand(CLI::App& app);
 CommandRunner addSynthCommand(CLI::App& app);
+CommandRunner addRunCommand(CLI::App& app);
+CommandRunner addBenchCommand(CLI::App& app);
 
 }  // namespace hocap::cli

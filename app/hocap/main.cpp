@@ -13,6 +13,8 @@ int main(int argc, char** argv) {
   auto add = [&](hocap::cli::CommandRunner runner) { runners[app.get_subcommands({}).back()] = std::move(runner); };
   add(hocap::cli::addInfoCommand(app));
   add(hocap::cli::addSynthCommand(app));
+  add(hocap::cli::addRunCommand(app));
+  add(hocap::cli::addBenchCommand(app));
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {

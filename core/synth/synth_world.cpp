@@ -19,6 +19,7 @@
 #include "io/calibration.h"
 #include "io/image_io.h"
 #include "io/npz.h"
+#include "io/pose_text.h"
 #include "io/sequence.h"
 #include "io/sequence_meta.h"
 #include "synth/object_catalog.h"
@@ -77,20 +78,6 @@ std::vector<Eigen::Vector3f> shadedSkin(const hands::ManoOutput& out, const hand
     colors[static_cast<std::size_t>(v)] = (skin * (0.45 + 0.55 * lambert)).cast<float>();
   }
   return colors;
-}
-
-void writeText7(const std::filesystem::path& path, const std::optional<Iso>& pose) {
-  // np.savetxt of 7 values, one per line ('%.18e'); a failed view is seven -1.
-  std::array<double, 7> v;
-  if (pose) geometry::toXyzwT(*pose, v);
-  else v.fill(-1.0);
-  std::string text;
-  char buf[64];
-  for (double x : v) {
-    std::snprintf(buf, sizeof buf, "%.18e\n", x);
-    text += buf;
-  }
-  io::writeFileAtomic(path, text);
 }
 
 // Two clicks inside the object's mask: its deepest interior point, then the deepest one at
@@ -284,7 +271,8 @@ SynthResult generateSynthetic(const SynthOptions& opt, const std::function<void(
         const int pixels = cv::countNonZero(r.labels() == i + 1);
         const auto est = simulateObjectPose(camFromWorld * sf.objects[static_cast<std::size_t>(i)], pixels, opt.detectors, bad,
                                             streamSeed(opt.seed, f, v, kPose + 16 * i));
-        writeText7(seq / "processed/fd_pose_solver" / w.objects[static_cast<std::size_t>(i)].id / "ob_in_cam" / cam.serial / (io::frameId(f) + ".txt"), est);
+        io::writeFileAtomic(seq / "processed/fd_pose_solver" / w.objects[static_cast<std::size_t>(i)].id / "ob_in_cam" / cam.serial / (io::frameId(f) + ".txt"),
+                            io::formatPoseText(est));
       }
       // 2D landmarks: projected joints, visible where nothing nearer covers them.
       Keypoints2d truth{};

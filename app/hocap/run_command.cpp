@@ -1,0 +1,117 @@
+// `hocap run SEQ [--stages LIST|all] [--frames A:B] ...`: the pipeline's stages on a sequence
+// or a frame range of it, the same Stage objects the GUI runs.
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "commands.h"
+#include "io/sequence.h"
+#include "pipeline/runner.h"
+
+namespace hocap::cli {
+namespace {
+
+struct RunArgs {
+  std::string sequence;
+  std::string stages = "all";
+  std::string frames;
+  int threads = 0;
+  bool redetect = false;
+  std::string manoDir;
+  std::string workspace;
+  bool overwrite = false;
+  bool json = false;
+};
+
+std::filesystem::path cacheDir() {
+  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return std::filesystem::path(x) / "hocap-studio";
+  if (const char* h = std::getenv("HOME"); h && *h) return std::filesystem::path(h) / ".cache" / "hocap-studio";
+  return std::filesystem::temp_directory_path() / "hocap-studio";
+}
+
+int runRun(const RunArgs& a) {
+  const auto load = io::loadSequence(a.sequence);
+  if (!load.sequence) {
+    for (const auto& p : load.problems) std::cerr << "hocap run: " << p.file << ": " << p.message << "\n";
+    return 2;
+  }
+  // Other commands carry on past problems (missing frames or views are marked per frame).
+  for (const auto& p : load.problems) std::cerr << "warning: " << p.file << ": " << p.message << "\n";
+  const auto& seq = *load.sequence;
+  std::vector<std::string> stages;
+  pipeline::FrameRange range = pipeline::FrameRange::all(seq.numFrames());
+  try {
+    stages = pipeline::parseStageList(a.stages);
+    if (!a.frames.empty()) range = pipeline::parseFrameRange(a.frames, seq.numFrames());
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "hocap run: " << e.what() << "\n";
+    return 2;
+  }
+  std::mutex printMutex;
+  const bool tty = isatty(STDERR_FILENO);
+  pipeline::StageContext ctx;
+  ctx.sequence = &seq;
+  ctx.root = a.workspace.empty() ? seq.folder : std::filesystem::path(a.workspace);
+  ctx.frames = range;
+  ctx.threads = a.threads > 0 ? a.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  ctx.redetect = a.redetect;
+  ctx.overwrite = a.overwrite;
+  ctx.mano_dir = a.manoDir;
+  ctx.cache_dir = cacheDir();
+  nlohmann::json out{{"sequence", seq.folder.string()}, {"frames", {range.begin, range.end}}, {"stages", nlohmann::json::array()}};
+  int exitCode = 0;
+  for (const auto& name : stages) {
+    auto stage = pipeline::makeStage(name);
+    int lastTenth = -1;
+    ctx.progress = [&](int done, int total, const std::string& what) {
+      std::lock_guard lock(printMutex);
+      if (tty) {
+        std::fprintf(stderr, "\r%s: %s %d/%d   ", name.c_str(), what.c_str(), done, total);
+        if (done == total) std::fprintf(stderr, "\n");
+      } else if (total > 0 && (done * 10 / total != lastTenth)) {
+        lastTenth = done * 10 / total;
+        std::fprintf(stderr, "%s: %s %d/%d\n", name.c_str(), what.c_str(), done, total);
+      }
+    };
+    const auto r = pipeline::runStage(*stage, ctx);
+    nlohmann::json j{{"stage", r.stage}, {"ok", r.ok}, {"failed_frames", r.failed_frames}, {"seconds", r.seconds}};
+    if (!r.ok) j["error"] = r.error;
+    else j["run_json"] = r.run_json.string();
+    if (!r.backup.empty()) j["backup"] = r.backup.string();
+    out["stages"].push_back(j);
+    if (!a.json) {
+      if (r.ok) std::cout << name << ": done in " << r.seconds << " s, " << r.failed_frames << " per-frame failures (" << r.run_json.string() << ")\n";
+      else std::cout << name << ": FAILED: " << r.error << "\n";
+    }
+    if (!r.ok) {
+      exitCode = 1;
+      break;  // later stages need this one's results
+    }
+  }
+  if (a.json) std::cout << out.dump(2) << "\n";
+  return exitCode;
+}
+
+}  // namespace
+
+CommandRunner addRunCommand(CLI::App& app) {
+  auto a = std::make_shared<RunArgs>();
+  auto* cmd = app.add_subcommand("run", "Run pipeline stages on a sequence or a frame range of it");
+  cmd->add_option("SEQ", a->sequence, "sequence folder")->required();
+  cmd->add_option("--stages", a->stages, "all, or a comma-separated list: segment, object-init, object-track, ...");
+  cmd->add_option("--frames", a->frames, "half-open frame range A:B (e.g. 120:181)");
+  cmd->add_option("--threads", a->threads, "worker threads; results do not depend on it");
+  cmd->add_flag("--redetect", a->redetect, "re-run detectors even where imported results exist");
+  cmd->add_option("--mano-dir", a->manoDir, "folder holding MANO_RIGHT.pkl and MANO_LEFT.pkl");
+  cmd->add_option("--workspace", a->workspace, "write everything that would go under SEQ/ here instead");
+  cmd->add_flag("--overwrite", a->overwrite, "let the labels stage replace existing annotations (old ones go to backup)");
+  cmd->add_flag("--json", a->json, "print one JSON document on stdout");
+  return [a] { return runRun(*a); };
+}
+
+}  // namespace hocap::cli

@@ -1,0 +1,8 @@
+# core/objects
+target_sources(hocap_core PRIVATE pose_fusion.cpp)
+target_sources(hocap_core PRIVATE sdf_tracker.cpp icp_baseline.cpp)
+# PCL's registration (ICP, the bench baseline) needs its search structures; no VTK or Qt.
+target_link_libraries(hocap_core PRIVATE pcl_registration pcl_search pcl_kdtree)
+# GCC 12 flags Eigen's SSE loads inside PCL's Umeyama as out of bounds (a known false positive
+# of -Warray-bounds with Eigen 3.4); our own code keeps the warning.
+set_source_files_properties(icp_baseline.cpp TARGET_DIRECTORY hocap_core PROPERTIES COMPILE_OPTIONS -Wno-array-bounds)

@@ -1,0 +1,10 @@
+# core/pipeline: stages over frame ranges, progress and cancellation, provenance, quality.
+target_sources(hocap_core PRIVATE
+  frame_range.cpp
+  object_init_stage.cpp
+  object_track_stage.cpp
+  quality.cpp
+  runner.cpp
+  segment_import_stage.cpp
+  stage_outputs.cpp
+)

@@ -1,0 +1,124 @@
+// Stage `object-init`: one initial pose per object and frame from the per-view estimates
+// (FoundationPose ob_in_cam files of a real run, or of `hocap synth`), fused across views with
+// the paper's RANSAC consensus (PoseFusion). Writes fd_poses_merged_raw.npy (num_objects,N,7)
+// and ob_in_world/<frame>.txt (8 values, the last a valid flag) as the reference scripts do.
+#include <cmath>
+
+#include "io/annotation_files.h"
+#include "io/format_error.h"
+#include "io/npy.h"
+#include "io/pose_text.h"
+#include "objects/pose_fusion.h"
+#include "pipeline/stages.h"
+
+namespace hocap::pipeline {
+namespace {
+
+class ObjectInitStage : public Stage {
+ public:
+  std::string name() const override { return "object-init"; }
+  std::string folder() const override { return "fd_pose_solver"; }
+
+  StageReport run(const StageContext& ctx) override {
+    const auto& seq = *ctx.sequence;
+    const int N = seq.numFrames(), K = static_cast<int>(seq.objects.size());
+    const auto solver = ctx.processed() / folder();
+    const auto mergedPath = solver / "fd_poses_merged_raw.npy";
+    objects::FusionParams params;
+    // The reference's 2 degrees suit FoundationPose's refined poses; per-view estimates with
+    // 3 degree noise (the simulated detector) need 5 degrees, or a fifth of frames fall back.
+    params.rotation_threshold_deg = 5.0;
+    StageReport report;
+    report.parameters = {{"min_views", params.min_views},
+                         {"rotation_threshold_deg", params.rotation_threshold_deg},
+                         {"translation_threshold_m", params.translation_threshold_m},
+                         {"noisy_fraction", params.noisy_fraction},
+                         {"source", "ob_in_cam"}};
+    // A range run changes only its frames: start from the existing file when there is one.
+    std::vector<float> merged(static_cast<std::size_t>(K) * N * 7, -1.f);
+    if (std::filesystem::exists(mergedPath)) {
+      try {
+        const auto old = io::readPosesO(mergedPath, K, N).values<float>();
+        merged = old;
+      } catch (const io::FormatError&) {
+        // unreadable: recomputed in full below for the range, the rest stays -1
+      }
+    }
+    QualityTable q(name(), N);
+    q.setUnit("valid_views", "count");
+    q.setUnit("inliers", "count");
+    q.setUnit("confidence", "ratio");
+    for (int k = 0; k < K; ++k) {
+      const auto& obj = seq.objects[static_cast<std::size_t>(k)];
+      const auto inCam = ctx.input("processed/fd_pose_solver/" + obj.id + "/ob_in_cam");
+      report.inputs.push_back(inCam);
+      if (!std::filesystem::is_directory(inCam)) {
+        // The built-in initialisation from masks and the fused cloud is not available yet.
+        for (int f = ctx.frames.begin; f < ctx.frames.end; ++f)
+          report.failures.push_back({f, obj.id, "no per-view pose estimates in " + inCam.string()});
+        continue;
+      }
+      std::optional<Eigen::Isometry3d> previous;
+      if (ctx.frames.begin > 0) {
+        const float* p = merged.data() + (static_cast<std::size_t>(k) * N + ctx.frames.begin - 1) * 7;
+        if (p[3] != -1.f || p[0] != -1.f) previous = io::poseFromXyzwT(p);
+      }
+      for (int f = ctx.frames.begin; f < ctx.frames.end; ++f) {
+        if (ctx.cancelled()) return report;
+        std::vector<std::optional<Eigen::Isometry3d>> views;
+        for (const auto& cam : seq.realsense) {
+          const auto file = inCam / cam.serial / (io::frameId(f) + ".txt");
+          if (!cam.world_from_cam || !std::filesystem::exists(file)) {
+            views.emplace_back();
+            continue;
+          }
+          try {
+            const auto t = io::readPoseText(file);
+            views.push_back(t.pose ? std::optional(*cam.world_from_cam * *t.pose) : std::nullopt);
+          } catch (const io::FormatError& e) {
+            report.failures.push_back({f, obj.id, e.what()});
+            views.emplace_back();
+          }
+        }
+        const auto r = objects::fusePoses(views, previous, params);
+        q.set(obj.id, "valid_views", f, r.valid_views);
+        q.set(obj.id, "inliers", f, static_cast<double>(r.inliers.size()));
+        q.set(obj.id, "confidence", f, r.confidence);
+        std::optional<Eigen::Isometry3d> pose;
+        if (r.status == objects::FusionStatus::Fused) pose = r.world_from_object;
+        else if (r.status == objects::FusionStatus::KeptPrevious) pose = previous;
+        if (r.status != objects::FusionStatus::Fused) report.failures.push_back({f, obj.id, r.reason});
+        float* out = merged.data() + (static_cast<std::size_t>(k) * N + f) * 7;
+        if (pose) {
+          io::poseToXyzwT(*pose, out);
+          previous = pose;
+        } else {
+          std::fill(out, out + 7, -1.f);
+        }
+        report.outputs.add(solver / obj.id / "ob_in_world" / (io::frameId(f) + ".txt"),
+                           io::formatPoseText(pose, r.status == objects::FusionStatus::Fused));
+        if (ctx.progress) ctx.progress(k * ctx.frames.size() + f - ctx.frames.begin + 1, K * ctx.frames.size(), "fusing " + obj.id);
+      }
+      // Frames before the first fused pose take the first one found: later stages need a start.
+      const float* firstValid = nullptr;
+      for (int f = 0; f < N && !firstValid; ++f) {
+        const float* p = merged.data() + (static_cast<std::size_t>(k) * N + f) * 7;
+        if (!(p[0] == -1.f && p[3] == -1.f)) firstValid = p;
+      }
+      if (firstValid)
+        for (int f = 0; f < N; ++f) {
+          float* p = merged.data() + (static_cast<std::size_t>(k) * N + f) * 7;
+          if (p[0] == -1.f && p[3] == -1.f) std::copy(firstValid, firstValid + 7, p);
+        }
+    }
+    report.outputs.add(mergedPath, io::serializeNpy(io::NpyArray::from<float>({static_cast<std::size_t>(K), static_cast<std::size_t>(N), 7}, merged)));
+    report.quality = std::move(q);
+    return report;
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Stage> makeObjectInitStage() { return std::make_unique<ObjectInitStage>(); }
+
+}  // namespace hocap::pipeline

@@ -1,0 +1,154 @@
+#include "pipeline/runner.h"
+
+#include <chrono>
+#include <ctime>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "io/atomic_write.h"
+#include "pipeline/stages.h"
+#include "version.h"
+
+namespace hocap::pipeline {
+namespace {
+
+std::string isoTime(std::chrono::system_clock::time_point t) {
+  const std::time_t tt = std::chrono::system_clock::to_time_t(t);
+  std::tm tm{};
+  gmtime_r(&tt, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+nlohmann::json fileFacts(const std::filesystem::path& p) {
+  nlohmann::json j{{"path", p.string()}};
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(p, ec)) {
+    j["size"] = std::filesystem::file_size(p, ec);
+    const auto mtime = std::filesystem::last_write_time(p, ec);
+    // GCC 12 has no clock_cast: carry the file clock's offset from now over to the system clock.
+    const auto sys = std::chrono::time_point_cast<std::chrono::system_clock::duration>(
+        mtime - std::filesystem::file_time_type::clock::now() + std::chrono::system_clock::now());
+    j["mtime"] = isoTime(sys);
+  } else if (std::filesystem::is_directory(p, ec)) {
+    j["kind"] = "folder";
+  } else {
+    j["missing"] = true;
+  }
+  return j;
+}
+
+std::optional<QualityTable> readQuality(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) return std::nullopt;
+  try {
+    return QualityTable::fromJson(nlohmann::json::parse(in));
+  } catch (const std::exception&) {
+    return std::nullopt;  // an unreadable old file is replaced, not merged
+  }
+}
+
+}  // namespace
+
+const std::vector<std::string>& stageOrder() {
+  static const std::vector<std::string> order{"segment", "hand-detect", "hand-triangulate", "object-init", "object-track",
+                                              "hand-fit", "joint", "hololens", "labels"};
+  return order;
+}
+
+std::vector<std::string> parseStageList(const std::string& list) {
+  std::vector<std::string> wanted;
+  if (list == "all") {
+    for (const auto& s : stageOrder())
+      if (makeStage(s)) wanted.push_back(s);
+    return wanted;
+  }
+  std::stringstream ss(list);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (item.empty()) continue;
+    bool known = false;
+    for (const auto& s : stageOrder()) known |= s == item;
+    if (!known) throw std::invalid_argument("unknown stage '" + item + "' (stages: segment, hand-detect, hand-triangulate, object-init, object-track, hand-fit, joint, hololens, labels)");
+    if (!makeStage(item)) throw std::invalid_argument("stage '" + item + "' is not available in this version");
+    wanted.push_back(item);
+  }
+  // Run in pipeline order whatever order they were named in.
+  std::vector<std::string> ordered;
+  for (const auto& s : stageOrder())
+    for (const auto& w : wanted)
+      if (w == s && std::find(ordered.begin(), ordered.end(), s) == ordered.end()) ordered.push_back(s);
+  if (ordered.empty()) throw std::invalid_argument("no stage named in '" + list + "'");
+  return ordered;
+}
+
+StageRun runStage(Stage& stage, const StageContext& ctx) {
+  StageRun result;
+  result.stage = stage.name();
+  const auto start = std::chrono::system_clock::now();
+  const auto folder = ctx.processed() / stage.folder();
+  try {
+    StageReport report = stage.run(ctx);
+    if (ctx.cancelled()) throw std::runtime_error("cancelled");
+    const auto end = std::chrono::system_clock::now();
+    if (report.quality) {
+      const auto path = folder / "quality.json";
+      const bool fullRun = ctx.frames.begin == 0 && ctx.frames.end == ctx.sequence->numFrames();
+      const auto previous = fullRun ? std::nullopt : readQuality(path);
+      const QualityTable q = previous ? report.quality->mergedOver(*previous, ctx.frames) : *report.quality;
+      report.outputs.add(path, q.toJson().dump(1) + "\n");
+    }
+    nlohmann::json run{{"stage", stage.name()},
+                       {"tool", "hocap-studio"},
+                       {"version", kVersion},
+                       {"sequence", ctx.sequence->folder.string()},
+                       {"frames", {ctx.frames.begin, ctx.frames.end}},
+                       {"threads", ctx.threads},
+                       {"parameters", report.parameters},
+                       {"start", isoTime(start)},
+                       {"end", isoTime(end)},
+                       {"seconds", std::chrono::duration<double>(end - start).count()},
+                       {"inputs", nlohmann::json::array()},
+                       {"outputs", nlohmann::json::array()},
+                       {"failures", nlohmann::json::array()}};
+    for (const auto& p : report.inputs) run["inputs"].push_back(fileFacts(p));
+    for (const auto& p : report.outputs.paths()) run["outputs"].push_back(p.string());
+    for (const auto& f : report.failures) run["failures"].push_back({{"frame", f.frame}, {"track", f.track}, {"reason", f.reason}});
+    result.run_json = folder / "run.json";
+    report.outputs.add(result.run_json, run.dump(1) + "\n");
+    result.backup = report.outputs.commit(ctx.processed(), stage.name());
+    result.ok = true;
+    result.failed_frames = static_cast<int>(report.failures.size());
+  } catch (const std::exception& e) {
+    // Earlier results stay; what went wrong is kept beside them, not over them.
+    result.error = e.what();
+    nlohmann::json failure{{"stage", stage.name()}, {"error", e.what()}, {"start", isoTime(start)}, {"frames", {ctx.frames.begin, ctx.frames.end}}};
+    try {
+      io::writeFileAtomic(folder / "last_failure.json", failure.dump(1) + "\n");
+    } catch (const std::exception&) {
+    }
+  }
+  result.seconds = std::chrono::duration<double>(std::chrono::system_clock::now() - start).count();
+  return result;
+}
+
+std::filesystem::path StageContext::input(const std::filesystem::path& rel) const {
+  const auto inWorkspace = root / rel;
+  if (std::filesystem::exists(inWorkspace) || !sequence) return inWorkspace;
+  return sequence->folder / rel;
+}
+
+}  // namespace hocap::pipeline
+
+namespace hocap::pipeline {
+
+std::unique_ptr<Stage> makeStage(const std::string& name) {
+  if (name == "segment") return makeSegmentImportStage();
+  if (name == "object-init") return makeObjectInitStage();
+  if (name == "object-track") return makeObjectTrackStage();
+  return nullptr;
+}
+
+}  // namespace hocap::pipeline

@@ -1,0 +1,33 @@
+#pragma once
+// Runs stages in the pipeline's order and writes what every run must leave behind:
+// processed/<stage folder>/run.json (tool version, parameters, input files with sizes and
+// mtimes, frame range, start and end time, per-frame failures) and quality.json.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "pipeline/stage.h"
+
+namespace hocap::pipeline {
+
+// The stage names in pipeline order (architecture.md).
+const std::vector<std::string>& stageOrder();
+// A stage object by name; nullptr if the name is unknown or the stage is not built yet.
+std::unique_ptr<Stage> makeStage(const std::string& name);
+// "all" or a comma-separated list; throws std::invalid_argument naming an unknown stage.
+std::vector<std::string> parseStageList(const std::string& list);
+
+struct StageRun {
+  std::string stage;
+  bool ok = false;
+  std::string error;  // when !ok
+  int failed_frames = 0;
+  double seconds = 0;
+  std::filesystem::path run_json;
+  std::filesystem::path backup;
+};
+
+// One stage: run, then (only on success) commit outputs, quality.json and run.json.
+StageRun runStage(Stage& stage, const StageContext& context);
+
+}  // namespace hocap::pipeline

@@ -1,0 +1,65 @@
+#pragma once
+// A stage of the annotation pipeline: a function of (inputs, parameters, frame range) that
+// returns its results plus per-frame quality and failures. The GUI and the CLI run the same
+// Stage objects, so a GUI re-run of frames 120-180 is `hocap run SEQ --stages X --frames 120:181`.
+#include <atomic>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "io/sequence.h"
+#include "pipeline/frame_range.h"
+#include "pipeline/quality.h"
+#include "pipeline/stage_outputs.h"
+
+namespace hocap::pipeline {
+
+// done, total, what is being done; called from the stage's thread(s).
+using ProgressFn = std::function<void(int, int, const std::string&)>;
+
+struct StageContext {
+  const io::Sequence* sequence = nullptr;
+  std::filesystem::path root;  // where <seq>/ outputs go: the sequence folder, or --workspace
+  FrameRange frames;
+  int threads = 2;
+  bool redetect = false;
+  bool overwrite = false;
+  std::filesystem::path mano_dir;
+  std::filesystem::path cache_dir;  // baked SDF grids and the like
+  ProgressFn progress;
+  const std::atomic<bool>* cancel = nullptr;
+
+  std::filesystem::path processed() const { return root / "processed"; }
+  bool cancelled() const { return cancel && cancel->load(); }
+  // A file under processed/ of the workspace, falling back to the sequence's own (read-only
+  // datasets keep their inputs where they are).
+  std::filesystem::path input(const std::filesystem::path& relativeToSeq) const;
+};
+
+struct FrameFailure {
+  int frame = -1;
+  std::string track;   // object id, "right", "left", or empty for the whole frame
+  std::string reason;
+};
+
+struct StageReport {
+  StageOutputs outputs;                  // written only when the stage succeeds
+  std::vector<FrameFailure> failures;    // frames that could not be computed, with why
+  std::vector<std::filesystem::path> inputs;
+  nlohmann::json parameters = nlohmann::json::object();
+  std::optional<QualityTable> quality;
+};
+
+class Stage {
+ public:
+  virtual ~Stage() = default;
+  virtual std::string name() const = 0;    // as on the command line: "object-track"
+  virtual std::string folder() const = 0;  // under processed/: "object_pose_solver"
+  // Throws on failures that stop the whole stage; per-frame problems go into the report.
+  virtual StageReport run(const StageContext& context) = 0;
+};
+
+}  // namespace hocap::pipeline

@@ -1,0 +1,13 @@
+#pragma once
+// The stage implementations that exist so far, each in its own file.
+#include <memory>
+
+#include "pipeline/stage.h"
+
+namespace hocap::pipeline {
+
+std::unique_ptr<Stage> makeSegmentImportStage();
+std::unique_ptr<Stage> makeObjectInitStage();
+std::unique_ptr<Stage> makeObjectTrackStage();
+
+}  // namespace hocap::pipeline

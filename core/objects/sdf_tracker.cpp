@@ -154,6 +154,9 @@ TrackResult SdfTracker::track(const std::vector<Eigen::Vector3f>& points, const 
     ceres::Solver::Options options;
     options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;  // 7 unknowns: J^T J is tiny
     options.max_num_iterations = params_.iterations_per_band;
+    // Stop when a step improves the cost by under 0.1%: the points' noise, not the solver,
+    // then limits the accuracy (0.01 mm of motion on 10k points).
+    options.function_tolerance = 1e-3;
     options.num_threads = 1;  // frames are the unit of parallel work, not residuals
     options.logging_type = ceres::SILENT;
     ceres::Solver::Summary summary;

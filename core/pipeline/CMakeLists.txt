@@ -1,6 +1,7 @@
 # core/pipeline: stages over frame ranges, progress and cancellation, provenance, quality.
 target_sources(hocap_core PRIVATE
   frame_range.cpp
+  object_cloud.cpp
   object_init_stage.cpp
   object_track_stage.cpp
   quality.cpp

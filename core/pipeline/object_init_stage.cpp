@@ -9,10 +9,67 @@
 #include "io/npy.h"
 #include "io/pose_text.h"
 #include "objects/pose_fusion.h"
+#include "io/mesh_io.h"
+#include "objects/global_init.h"
+#include "objects/sdf_tracker.h"
+#include "pipeline/object_cloud.h"
 #include "pipeline/stages.h"
+#include "sdf/sdf_bake.h"
 
 namespace hocap::pipeline {
 namespace {
+
+// Without per-view estimates: a global search on the object's fused masked cloud in the first
+// frame that has enough of it, then each frame tracked from the one before.
+void builtinInitialisation(const StageContext& ctx, int k, std::vector<float>& merged, QualityTable& q, StageReport& report) {
+  const auto& seq = *ctx.sequence;
+  const int N = seq.numFrames();
+  const auto& obj = seq.objects[static_cast<std::size_t>(k)];
+  std::optional<sdf::SdfGrid> grid;
+  try {
+    grid = sdf::loadOrBakeSdf(io::loadMesh(obj.cleaned_mesh), sdf::BakeOptions{}, ctx.cache_dir / "sdf");
+  } catch (const io::FormatError& e) {
+    for (int f = ctx.frames.begin; f < ctx.frames.end; ++f) report.failures.push_back({f, obj.id, e.what()});
+    return;
+  }
+  const auto masks = ctx.input("processed/segmentation/sam2");
+  report.inputs.push_back(masks);
+  objects::TrackerParams params;
+  params.prior_weight = 0;  // nothing to tie to: the previous frame is the only reference
+  const objects::SdfTracker tracker(*grid, params);
+  std::optional<Eigen::Isometry3d> previous;
+  for (int f = ctx.frames.begin; f < ctx.frames.end; ++f) {
+    if (ctx.cancelled()) return;
+    const auto cloud = objectCloud(seq, readFrameImages(seq, masks, f, report.failures), k);
+    std::optional<Eigen::Isometry3d> pose;
+    double rms = 0;
+    if (previous) {
+      const auto r = tracker.track(cloud, *previous, previous);
+      if (r.ok && r.inlier_fraction > 0.6) {
+        pose = r.world_from_object;
+        rms = r.rms_sdf_m;
+      }
+    }
+    if (!pose) {  // first frame, or the track was lost: search again
+      const auto g = objects::globalInitialise(cloud, *grid);
+      if (g.ok) {
+        pose = g.world_from_object;
+        rms = g.rms_sdf_m;
+      } else {
+        report.failures.push_back({f, obj.id, "built-in initialisation: " + g.reason});
+      }
+    }
+    float* out = merged.data() + (static_cast<std::size_t>(k) * N + f) * 7;
+    if (pose) {
+      io::poseToXyzwT(*pose, out);
+      previous = pose;
+      q.set(obj.id, "rms_sdf", f, rms * 1000);
+    } else if (previous) {
+      io::poseToXyzwT(*previous, out);
+    }
+    if (ctx.progress) ctx.progress(f - ctx.frames.begin + 1, ctx.frames.size(), "searching " + obj.id);
+  }
+}
 
 class ObjectInitStage : public Stage {
  public:
@@ -33,7 +90,7 @@ class ObjectInitStage : public Stage {
                          {"rotation_threshold_deg", params.rotation_threshold_deg},
                          {"translation_threshold_m", params.translation_threshold_m},
                          {"noisy_fraction", params.noisy_fraction},
-                         {"source", "ob_in_cam"}};
+                         {"source", "ob_in_cam where present, else the built-in global search"}};
     // A range run changes only its frames: start from the existing file when there is one.
     std::vector<float> merged(static_cast<std::size_t>(K) * N * 7, -1.f);
     if (std::filesystem::exists(mergedPath)) {
@@ -48,14 +105,13 @@ class ObjectInitStage : public Stage {
     q.setUnit("valid_views", "count");
     q.setUnit("inliers", "count");
     q.setUnit("confidence", "ratio");
+    q.setUnit("rms_sdf", "mm");
     for (int k = 0; k < K; ++k) {
       const auto& obj = seq.objects[static_cast<std::size_t>(k)];
       const auto inCam = ctx.input("processed/fd_pose_solver/" + obj.id + "/ob_in_cam");
       report.inputs.push_back(inCam);
       if (!std::filesystem::is_directory(inCam)) {
-        // The built-in initialisation from masks and the fused cloud is not available yet.
-        for (int f = ctx.frames.begin; f < ctx.frames.end; ++f)
-          report.failures.push_back({f, obj.id, "no per-view pose estimates in " + inCam.string()});
+        builtinInitialisation(ctx, k, merged, q, report);
         continue;
       }
       std::optional<Eigen::Isometry3d> previous;

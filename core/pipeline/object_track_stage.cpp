@@ -3,23 +3,19 @@
 // object-init's poses and tied to the previous frame (the paper's eq. 3). Writes
 // processed/object_pose_solver/poses_o.npy (num_objects,N,7).
 #include <cmath>
-#include <opencv2/imgproc.hpp>
 
-#include "geometry/depth_points.h"
 #include "geometry/se3.h"
 #include "io/annotation_files.h"
 #include "io/format_error.h"
-#include "io/image_io.h"
 #include "io/mesh_io.h"
 #include "io/npy.h"
 #include "objects/sdf_tracker.h"
+#include "pipeline/object_cloud.h"
 #include "pipeline/stages.h"
 #include "sdf/sdf_bake.h"
 
 namespace hocap::pipeline {
 namespace {
-
-constexpr double kVoxel = 0.003;  // the fused cloud's voxel: about 1-3k points per object
 
 bool isUnset(const float* p) { return p[0] == -1.f && p[3] == -1.f; }
 
@@ -47,7 +43,7 @@ class ObjectTrackStage : public Stage {
     report.inputs = {initPath, masks};
     objects::TrackerParams params;
     report.parameters = {{"bands_m", params.bands_m}, {"iterations_per_band", params.iterations_per_band},
-                         {"smoothness", params.smoothness}, {"huber_m", params.huber_m}, {"voxel_m", kVoxel}, {"sdf_voxel_m", 0.002}};
+                         {"smoothness", params.smoothness}, {"huber_m", params.huber_m}, {"voxel_m", kObjectCloudVoxel}, {"sdf_voxel_m", 0.002}};
     // One baked grid per object mesh, cached across runs by the mesh's content.
     std::vector<std::optional<sdf::SdfGrid>> grids(static_cast<std::size_t>(K));
     for (int k = 0; k < K; ++k) {
@@ -72,17 +68,7 @@ class ObjectTrackStage : public Stage {
     for (int f = ctx.frames.begin; f < ctx.frames.end; ++f) {
       if (ctx.cancelled()) return report;
       // Depth and masks of all views, read once per frame for every object.
-      std::vector<cv::Mat> depth(seq.realsense.size()), mask(seq.realsense.size());
-      for (std::size_t v = 0; v < seq.realsense.size(); ++v) {
-        const auto& cam = seq.realsense[v];
-        try {
-          depth[v] = io::readDepthImage(seq.depthPath(cam.serial, f));
-          const auto mp = masks / cam.serial / "mask" / ("mask_" + io::frameId(f) + ".png");
-          if (std::filesystem::exists(mp)) mask[v] = io::readMaskImage(mp);
-        } catch (const io::FormatError& e) {
-          report.failures.push_back({f, "", e.what()});
-        }
-      }
+      const FrameImages images = readFrameImages(seq, masks, f, report.failures);
       for (int k = 0; k < K; ++k) {
         const auto& obj = seq.objects[static_cast<std::size_t>(k)];
         if (!grids[static_cast<std::size_t>(k)]) continue;
@@ -91,18 +77,7 @@ class ObjectTrackStage : public Stage {
           report.failures.push_back({f, obj.id, "no initial pose"});
           continue;
         }
-        std::vector<cv::Mat> objectMasks(seq.realsense.size());
-        std::vector<geometry::DepthView> views;
-        for (std::size_t v = 0; v < seq.realsense.size(); ++v) {
-          const auto& cam = seq.realsense[v];
-          if (depth[v].empty() || mask[v].empty() || !cam.world_from_cam) continue;
-          // Eroded by 2 px: mask borders (SAM2's are off by a pixel or two) mix the object's
-          // depth with the hand's and the table's.
-          cv::Mat m = mask[v] == k + 1;
-          cv::erode(m, objectMasks[v], cv::getStructuringElement(cv::MORPH_ELLIPSE, {5, 5}));
-          views.push_back({&depth[v], &objectMasks[v], 255, {cam.K, *cam.world_from_cam, cam.width, cam.height}});
-        }
-        const auto cloud = geometry::fuseViews(views, kVoxel);
+        const auto cloud = objectCloud(seq, images, k);
         const Eigen::Isometry3d initPose = io::poseFromXyzwT(start);
         // Start from the initial pose (a few mm off, whatever the motion); when the previous
         // result also exists, start from it too and keep the better fit.

@@ -24,6 +24,7 @@ class TestRunCommand : public QObject {
   void provenanceAndQuality();
   void rangeRunChangesOnlyItsFrames();
   void badInputsArePerFrameFailures();
+  void builtinInitialisationWithoutEstimates();
   void usage();
 
  private:
@@ -197,6 +198,23 @@ void TestRunCommand::badInputsArePerFrameFailures() {
   QVERIFY2(again.exitCode == 0, qPrintable(again.out + again.err));
   const auto track2 = nlohmann::json::parse(test::readText(seq / "processed/object_pose_solver/run.json"));
   QVERIFY(failed(track2, 0, "cleaned_mesh_10000.obj"));
+}
+
+void TestRunCommand::builtinInitialisationWithoutEstimates() {
+  test::TempDir dir("run-builtin");
+  const auto root = test::copyTree(std::filesystem::path(HOCAP_TEST_DATA) / "synth_clean", dir.path() / "root");
+  const auto seq = test::sequenceIn(root);
+  const auto s = *io::loadSequence(seq).sequence;
+  std::filesystem::remove_all(seq / "processed/fd_pose_solver" / s.objects[0].id);  // no estimator ran for it
+  const auto r = test::runCli({"run", qs(seq), "--stages", "segment,object-init"});
+  QVERIFY2(r.exitCode == 0, qPrintable(r.out + r.err));
+  const int N = s.numFrames();
+  const auto gt = io::readPosesO(seq / "ground_truth/poses_o.npy").values<float>();
+  const auto init = io::readPosesO(seq / "processed/fd_pose_solver/fd_poses_merged_raw.npy").values<float>();
+  const auto e = poseErrors(std::vector<float>(init.begin(), init.begin() + N * 7), std::vector<float>(gt.begin(), gt.begin() + N * 7), static_cast<std::size_t>(N));
+  qInfo("built-in initialisation of %s: %.2f deg, %.2f mm (medians)", s.objects[0].id.c_str(), median(e.rotDeg), median(e.transMm));
+  QVERIFY(median(e.rotDeg) < 3.0);
+  QVERIFY(median(e.transMm) < 5.0);
 }
 
 void TestRunCommand::usage() {

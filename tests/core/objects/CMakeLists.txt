@@ -1,2 +1,3 @@
 # Tests of core/objects.
 hocap_add_qtest(test_pose_fusion SOURCES test_pose_fusion.cpp)
+hocap_add_qtest(test_global_init SOURCES test_global_init.cpp)

@@ -1,0 +1,28 @@
+#pragma once
+// The fused point cloud of one object in one frame: the depth of every RealSense view masked
+// by the object's segmentation (SAM2 layout), in the world frame, voxel-downsampled. Shared by
+// object-init (the built-in initialisation) and object-track.
+#include <Eigen/Core>
+#include <filesystem>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "io/sequence.h"
+#include "pipeline/stage.h"
+
+namespace hocap::pipeline {
+
+struct FrameImages {
+  std::vector<cv::Mat> depth;  // per RealSense view; empty where unreadable
+  std::vector<cv::Mat> mask;   // per view; empty where missing
+};
+
+// Reads one frame's depth and masks; unreadable files are reported in `failures`.
+FrameImages readFrameImages(const io::Sequence& seq, const std::filesystem::path& masks, int frame, std::vector<FrameFailure>& failures);
+
+inline constexpr double kObjectCloudVoxel = 0.003;  // about 1-6k points per hand-held object
+
+std::vector<Eigen::Vector3f> objectCloud(const io::Sequence& seq, const FrameImages& images, int objectIndex,
+                                         double voxel = kObjectCloudVoxel);
+
+}  // namespace hocap::pipeline

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The main job on the built-in demo sequence: a synthetic recording made by `hocap synth`
-# (cached after the first run). Until the GUI and the pipeline stages exist, the demo prints
-# `hocap info` of it; later it opens hocap-studio where there is a display and runs the
-# pipeline headless where there is none.
+# (cached after the first run). Until the GUI exists, the demo runs the pipeline stages built
+# so far on it headless and prints their results against the ground truth; later it opens
+# hocap-studio where there is a display.
 set -euo pipefail
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 hocap="$repo/build/app/hocap/hocap"
@@ -14,4 +14,9 @@ if [ -z "$seq" ] || [ ! -f "$seq/ground_truth/synth.json" ]; then
   "$hocap" synth --out "$cache" --frames 60 --objects 2 --hands both --seed 1
   seq=$(ls -d "$cache"/subject_1/*/ | head -n 1)
 fi
-exec "$hocap" info "$seq"
+"$hocap" info --quick "$seq" | head -n 20
+echo
+"$hocap" run "$seq" --stages all
+echo
+echo "demo: object poses against the ground truth"
+/usr/bin/python3 "$repo/tests/acceptance/evaluate_object_poses.py" "$seq" || echo "demo: (below the issue's bar on this short sequence)"

@@ -97,6 +97,7 @@ std::vector<KnownArray> knownArrays(const Sequence& seq) {
       {"processed/hand_detection/mp_joints_3d_raw.npy", f32, {2, n, kNumHandJoints, 3}},
       {"processed/hand_detection/mp_joints_3d_interpolated.npy", f32, {2, n, kNumHandJoints, 3}},
       {"processed/hand_pose_solver/poses_m.npy", f32, {2, n, kManoPoseDim}},
+      {"processed/fd_pose_solver/fd_poses_merged_raw.npy", f32, {objects, n, 7}},
       {"processed/object_pose_solver/poses_o.npy", f32, {objects, n, 7}},
       {"processed/joint_pose_solver/poses_m.npy", f32, {2, n, kManoPoseDim}},
       {"processed/joint_pose_solver/poses_o.npy", f32, {objects, n, 7}},

@@ -118,13 +118,17 @@ TrackResult SdfTracker::track(const std::vector<Eigen::Vector3f>& points, const 
     if (qPrior->coeffs().dot(q.coeffs()) < 0) qPrior->coeffs() *= -1;
   }
   std::vector<int> kept;
-  for (const double band : params_.bands_m) {
+  for (std::size_t b = 0; b < params_.bands_m.size(); ++b) {
+    const double band = params_.bands_m[b];
+    // Coarse to fine in points as well: every earlier band only has to bring the pose into the
+    // last band's reach, and a quarter of the points does that as well as all of them.
+    const int stride = b + 1 < params_.bands_m.size() && points.size() > 4000 ? 4 : 1;
     Eigen::Isometry3d current = Eigen::Isometry3d::Identity();
     current.linear() = q.normalized().toRotationMatrix();
     current.translation() = t;
     const Eigen::Isometry3d objectFromWorld = current.inverse();
     kept.clear();
-    for (int i = 0; i < static_cast<int>(points.size()); ++i)
+    for (int i = 0; i < static_cast<int>(points.size()); i += stride)
       if (std::abs(sdfAt(grid_, objectFromWorld, points[static_cast<std::size_t>(i)])) < band) kept.push_back(i);
     if (static_cast<int>(kept.size()) < params_.min_points) {
       result.reason = "only " + std::to_string(kept.size()) + " points within " + std::to_string(band) + " m of the surface";
@@ -154,9 +158,9 @@ TrackResult SdfTracker::track(const std::vector<Eigen::Vector3f>& points, const 
     ceres::Solver::Options options;
     options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;  // 7 unknowns: J^T J is tiny
     options.max_num_iterations = params_.iterations_per_band;
-    // Stop when a step improves the cost by under 0.1%: the points' noise, not the solver,
-    // then limits the accuracy (0.01 mm of motion on 10k points).
-    options.function_tolerance = 1e-3;
+    // Earlier bands stop when a step improves the cost by under 0.1% (they only bring the pose
+    // into reach); the last band converges fully.
+    options.function_tolerance = b + 1 < params_.bands_m.size() ? 1e-3 : 1e-5;
     options.num_threads = 1;  // frames are the unit of parallel work, not residuals
     options.logging_type = ceres::SILENT;
     ceres::Solver::Summary summary;

@@ -95,10 +95,10 @@ class ObjectInitStage : public Stage {
     std::vector<float> merged(static_cast<std::size_t>(K) * N * 7, -1.f);
     if (std::filesystem::exists(mergedPath)) {
       try {
-        const auto old = io::readPosesO(mergedPath, K, N).values<float>();
-        merged = old;
-      } catch (const io::FormatError&) {
-        // unreadable: recomputed in full below for the range, the rest stays -1
+        merged = io::readPosesO(mergedPath, K, N).values<float>();
+      } catch (const io::FormatError& e) {
+        // Unreadable: the range is computed, the rest stays -1 (the old file goes to backup).
+        report.failures.push_back({-1, "", std::string("earlier result unreadable, replaced: ") + e.what()});
       }
     }
     QualityTable q(name(), N);
@@ -117,7 +117,7 @@ class ObjectInitStage : public Stage {
       std::optional<Eigen::Isometry3d> previous;
       if (ctx.frames.begin > 0) {
         const float* p = merged.data() + (static_cast<std::size_t>(k) * N + ctx.frames.begin - 1) * 7;
-        if (p[3] != -1.f || p[0] != -1.f) previous = io::poseFromXyzwT(p);
+        if (!io::isUnsetPose(p)) previous = io::poseFromXyzwT(p);
       }
       for (int f = ctx.frames.begin; f < ctx.frames.end; ++f) {
         if (ctx.cancelled()) return report;
@@ -159,12 +159,12 @@ class ObjectInitStage : public Stage {
       const float* firstValid = nullptr;
       for (int f = 0; f < N && !firstValid; ++f) {
         const float* p = merged.data() + (static_cast<std::size_t>(k) * N + f) * 7;
-        if (!(p[0] == -1.f && p[3] == -1.f)) firstValid = p;
+        if (!io::isUnsetPose(p)) firstValid = p;
       }
       if (firstValid)
         for (int f = 0; f < N; ++f) {
           float* p = merged.data() + (static_cast<std::size_t>(k) * N + f) * 7;
-          if (p[0] == -1.f && p[3] == -1.f) std::copy(firstValid, firstValid + 7, p);
+          if (io::isUnsetPose(p)) std::copy(firstValid, firstValid + 7, p);
         }
     }
     report.outputs.add(mergedPath, io::serializeNpy(io::NpyArray::from<float>({static_cast<std::size_t>(K), static_cast<std::size_t>(N), 7}, merged)));

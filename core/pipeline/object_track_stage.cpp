@@ -17,8 +17,6 @@
 namespace hocap::pipeline {
 namespace {
 
-bool isUnset(const float* p) { return p[0] == -1.f && p[3] == -1.f; }
-
 class ObjectTrackStage : public Stage {
  public:
   std::string name() const override { return "object-track"; }
@@ -31,15 +29,18 @@ class ObjectTrackStage : public Stage {
     if (!std::filesystem::exists(initPath)) throw io::FormatError(initPath, "no initial poses: run the object-init stage first");
     const auto init = io::readPosesO(initPath, K, N).values<float>();
     const auto outPath = ctx.processed() / folder() / "poses_o.npy";
+    StageReport report;
     std::vector<float> poses = init;
     if (std::filesystem::exists(outPath)) {
       try {
         poses = io::readPosesO(outPath, K, N).values<float>();  // a range run keeps the other frames
-      } catch (const io::FormatError&) {
+      } catch (const io::FormatError& e) {
+        // The earlier result cannot be kept (it goes to backup): say so, frames outside the
+        // range then hold the initial poses.
+        report.failures.push_back({-1, "", std::string("earlier result unreadable, replaced: ") + e.what()});
       }
     }
     const auto masks = ctx.input("processed/segmentation/sam2");
-    StageReport report;
     report.inputs = {initPath, masks};
     objects::TrackerParams params;
     report.parameters = {{"bands_m", params.bands_m}, {"iterations_per_band", params.iterations_per_band},
@@ -63,7 +64,7 @@ class ObjectTrackStage : public Stage {
     if (ctx.frames.begin > 0)
       for (int k = 0; k < K; ++k) {
         const float* p = poses.data() + (static_cast<std::size_t>(k) * N + ctx.frames.begin - 1) * 7;
-        if (!isUnset(p)) previous[static_cast<std::size_t>(k)] = io::poseFromXyzwT(p);
+        if (!io::isUnsetPose(p)) previous[static_cast<std::size_t>(k)] = io::poseFromXyzwT(p);
       }
     for (int f = ctx.frames.begin; f < ctx.frames.end; ++f) {
       if (ctx.cancelled()) return report;
@@ -73,7 +74,7 @@ class ObjectTrackStage : public Stage {
         const auto& obj = seq.objects[static_cast<std::size_t>(k)];
         if (!grids[static_cast<std::size_t>(k)]) continue;
         const float* start = init.data() + (static_cast<std::size_t>(k) * N + f) * 7;
-        if (isUnset(start)) {
+        if (io::isUnsetPose(start)) {
           report.failures.push_back({f, obj.id, "no initial pose"});
           continue;
         }

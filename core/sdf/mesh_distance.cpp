@@ -113,6 +113,13 @@ MeshDistance::MeshDistance(const io::TriangleMesh& mesh) {
     input.push_back(t);
   }
   if (input.empty()) throw io::FormatError(kSource, "mesh has only degenerate faces");
+  {
+    std::vector<int> uses(edgeNormals_.size(), 0);
+    for (const auto& t : input)
+      for (int e : t.edge) ++uses[static_cast<std::size_t>(e)];
+    const auto open = std::count(uses.begin(), uses.end(), 1);
+    openEdgeFraction_ = static_cast<double>(open) / static_cast<double>(std::max<std::size_t>(1, uses.size()));
+  }
 
   std::vector<Eigen::Vector3d> centroids;
   std::vector<int> order(input.size());

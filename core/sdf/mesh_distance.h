@@ -29,6 +29,9 @@ class MeshDistance {
   const Eigen::Vector3d& boxMin() const { return boxMin_; }
   const Eigen::Vector3d& boxMax() const { return boxMax_; }
   int triangleCount() const { return static_cast<int>(tris_.size()); }
+  // The share of edges (corners welded by position) that border only one face: 0 for a
+  // closed mesh; a scanned model cut open at its base has a good part of its edges there.
+  double openEdgeFraction() const { return openEdgeFraction_; }
 
  private:
   struct Triangle {
@@ -51,6 +54,7 @@ class MeshDistance {
   std::vector<Eigen::Vector3d> vertexNormals_;
   std::vector<Eigen::Vector3d> edgeNormals_;
   Eigen::Vector3d boxMin_, boxMax_;
+  double openEdgeFraction_ = 0;
 };
 
 }  // namespace hocap::sdf

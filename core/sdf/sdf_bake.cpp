@@ -40,15 +40,24 @@ void checkOptions(const BakeOptions& o) {
 
 }  // namespace
 
+bool bakesSigned(const io::TriangleMesh& mesh, const BakeOptions& options) {
+  if (options.sign != BakeOptions::Sign::Auto) return options.sign == BakeOptions::Sign::Signed;
+  return MeshDistance(mesh).openEdgeFraction() <= options.open_limit;
+}
+
 SdfGrid bakeSdf(const io::TriangleMesh& mesh, const BakeOptions& options) {
   checkOptions(options);
   const MeshDistance md(mesh);
+  const bool signedField = options.sign == BakeOptions::Sign::Signed ||
+                           (options.sign == BakeOptions::Sign::Auto && md.openEdgeFraction() <= options.open_limit);
+  auto distance = [signedField](const MeshDistance::Result& r) { return signedField ? r.distance : std::abs(r.distance); };
   const double h = options.voxel;
   const int threads = options.threads > 0 ? options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 
   // The mesh box plus the margin, with whole voxels, centred on the mesh box.
   SdfGrid g;
   g.voxel = h;
+  g.is_signed = signedField;
   const Eigen::Vector3d centre = 0.5 * (md.boxMin() + md.boxMax());
   const Eigen::Vector3d extent = md.boxMax() - md.boxMin() + Eigen::Vector3d::Constant(2 * options.margin);
   double nodes = 1;
@@ -79,7 +88,7 @@ SdfGrid bakeSdf(const io::TriangleMesh& mesh, const BakeOptions& options) {
       for (int x = 0; x < cd.x(); ++x) {
         const auto r = md.query(g.nodePosition(kCoarse * x, kCoarse * y, kCoarse * z), hint);
         hint = r.triangle;
-        coarse[cidx(x, y, z)] = r.distance;
+        coarse[cidx(x, y, z)] = distance(r);
       }
   });
 
@@ -97,7 +106,7 @@ SdfGrid bakeSdf(const io::TriangleMesh& mesh, const BakeOptions& options) {
         const int half = kCoarse / 2;
         const auto r = md.query(g.nodePosition(kCoarse * x + half, kCoarse * y + half, kCoarse * z + half), hint);
         hint = r.triangle;
-        refine[static_cast<std::size_t>(x + cells.x() * (y + cells.y() * z))] = std::abs(r.distance - mean) > 0.5 * h;
+        refine[static_cast<std::size_t>(x + cells.x() * (y + cells.y() * z))] = std::abs(distance(r) - mean) > 0.5 * h;
       }
   });
 
@@ -131,7 +140,7 @@ SdfGrid bakeSdf(const io::TriangleMesh& mesh, const BakeOptions& options) {
         if (lowerBound < options.band || refine[static_cast<std::size_t>(cx + cells.x() * (cy + cells.y() * cz))]) {
           const auto r = md.query(g.nodePosition(x, y, z), hint);
           hint = r.triangle;
-          value = r.distance;
+          value = distance(r);
         }
         out = static_cast<float>(value);
       }

@@ -1,6 +1,7 @@
 // The on-disk cache of baked grids. File layout (little-endian):
-//   "HOCAPSDF" u32 version | u64 mesh hash | f64 voxel, margin, band (the options) |
-//   f64 origin[3], f64 grid voxel | i32 dims[3] | u64 count | f32 values[count] |
+//   "HOCAPSDF" u32 version | u64 mesh hash | f64 voxel, margin, band, open limit (the
+//   options) | u32 sign option | u32 is_signed | f64 origin[3], f64 grid voxel | i32 dims[3] |
+//   u64 count | f32 values[count] |
 //   u64 FNV-1a of all the bytes before it.
 #include <array>
 #include <cstdint>
@@ -19,8 +20,8 @@ namespace hocap::sdf {
 namespace {
 
 constexpr char kMagic[8] = {'H', 'O', 'C', 'A', 'P', 'S', 'D', 'F'};
-constexpr std::uint32_t kVersion = 1;
-constexpr std::size_t kHeaderBytes = 8 + 4 + 8 + 3 * 8 + 4 * 8 + 3 * 4 + 8;
+constexpr std::uint32_t kVersion = 2;  // 2: the sign option and is_signed
+constexpr std::size_t kHeaderBytes = 8 + 4 + 8 + 4 * 8 + 2 * 4 + 4 * 8 + 3 * 4 + 8;
 
 std::uint64_t fnv1a(const void* data, std::size_t n, std::uint64_t h = 0xcbf29ce484222325ull) {
   const auto* p = static_cast<const unsigned char*>(data);
@@ -76,6 +77,9 @@ std::vector<std::byte> serialize(const SdfGrid& g, std::uint64_t meshHash, const
   w.put(o.voxel);
   w.put(o.margin);
   w.put(o.band);
+  w.put(o.open_limit);
+  w.put(static_cast<std::uint32_t>(o.sign));
+  w.put(static_cast<std::uint32_t>(g.is_signed));
   for (int a = 0; a < 3; ++a) w.put(g.origin[a]);
   w.put(g.voxel);
   for (int a = 0; a < 3; ++a) w.put(static_cast<std::int32_t>(g.dims[a]));
@@ -95,11 +99,15 @@ std::optional<SdfGrid> parse(const std::vector<std::byte>& bytes, std::uint64_t 
   r.get<std::array<char, 8>>();
   if (r.get<std::uint32_t>() != kVersion || r.get<std::uint64_t>() != meshHash) return std::nullopt;
   // Bitwise equal options: the file name rounds them, the header does not.
-  const double voxel = r.get<double>(), margin = r.get<double>(), band = r.get<double>();
+  const double voxel = r.get<double>(), margin = r.get<double>(), band = r.get<double>(), openLimit = r.get<double>();
   if (std::memcmp(&voxel, &o.voxel, 8) != 0 || std::memcmp(&margin, &o.margin, 8) != 0 ||
-      std::memcmp(&band, &o.band, 8) != 0)
+      std::memcmp(&band, &o.band, 8) != 0 || std::memcmp(&openLimit, &o.open_limit, 8) != 0)
     return std::nullopt;
+  if (r.get<std::uint32_t>() != static_cast<std::uint32_t>(o.sign)) return std::nullopt;
   SdfGrid g;
+  const auto isSigned = r.get<std::uint32_t>();
+  if (isSigned > 1) return std::nullopt;
+  g.is_signed = isSigned == 1;
   for (int a = 0; a < 3; ++a) g.origin[a] = r.get<double>();
   g.voxel = r.get<double>();
   std::uint64_t nodes = 1;
@@ -143,7 +151,7 @@ std::string meshContentHash(const io::TriangleMesh& mesh) {
 std::filesystem::path sdfCachePath(const io::TriangleMesh& mesh, const BakeOptions& options,
                                    const std::filesystem::path& cacheDir) {
   return cacheDir / (meshContentHash(mesh) + "_v" + number(options.voxel) + "_m" + number(options.margin) + "_b" +
-                     number(options.band) + ".sdf");
+                     number(options.band) + "_s" + std::to_string(static_cast<int>(options.sign)) + "_o" + number(options.open_limit) + ".sdf");
 }
 
 SdfGrid loadOrBakeSdf(const io::TriangleMesh& mesh, const BakeOptions& options,

@@ -23,6 +23,9 @@ struct SdfGrid {
   double voxel = 0;                                  // node spacing, metres
   Eigen::Vector3i dims = Eigen::Vector3i::Zero();    // nodes per axis, each >= 2 once baked
   std::vector<float> values;                         // signed metres, negative inside, x fastest
+  // False when baked unsigned (an open mesh has no inside): values are then all >= 0 and
+  // nothing is "inside" for interpenetration terms.
+  bool is_signed = true;
 
   bool empty() const { return values.empty(); }
   std::size_t index(int x, int y, int z) const {

@@ -53,6 +53,7 @@ class TestSdfBake : public QObject {
   void badInputRefused();
   void threadCountDoesNotMatter();
   void parasaurolophusVerticesOnZero();
+  void openScanBakesUnsignedClosedMeshSigned();
 };
 
 void TestSdfBake::gridCoversMeshWithMargin() {
@@ -187,7 +188,11 @@ void TestSdfBake::openBoxSignsAwayFromHole() {
   const double h = 0.05;
   const auto box = test::sdfCube(kCentre, float(h), false);
   QCOMPARE(box.faces.size(), std::size_t{10});
-  const sdf::BakeOptions o;
+  // Four of its 17 edges are open: Auto would bake it unsigned; the pseudo-normals' signs
+  // are what this checks.
+  sdf::BakeOptions o;
+  o.sign = sdf::BakeOptions::Sign::Signed;
+  QVERIFY(!sdf::bakesSigned(box, {}));
   const auto g = sdf::bakeSdf(box, o);
   const Eigen::Vector3d c = kCentre.cast<double>();
   const double top = c.z() + h;
@@ -257,6 +262,7 @@ void TestSdfBake::parasaurolophusVerticesOnZero() {
   QCOMPARE(mesh.vertices.size(), std::size_t{6700});
   sdf::BakeOptions o;
   o.threads = 2;
+  o.sign = sdf::BakeOptions::Sign::Signed;  // the signed bake's accuracy; Auto bakes it unsigned
   QElapsedTimer timer;
   timer.start();
   const auto g = sdf::bakeSdf(mesh, o);
@@ -288,6 +294,26 @@ void TestSdfBake::parasaurolophusVerticesOnZero() {
     }
     QVERIFY2(positive > 0.9 * double(mesh.vertices.size()), qPrintable(QString::number(positive)));
   }
+}
+
+void TestSdfBake::openScanBakesUnsignedClosedMeshSigned() {
+  const auto sphere = test::sdfSphere(kCentre, 0.04f, 24, 48);
+  sdf::BakeOptions o;
+  o.voxel = 0.004;
+  const auto closed = sdf::bakeSdf(sphere, o);
+  QVERIFY(closed.is_signed);
+  QVERIFY(closed.sample(kCentre.cast<double>()) < -0.03);
+  // The same sphere with its lower half cut away is open along half its edges.
+  io::TriangleMesh cup = sphere;
+  std::erase_if(cup.faces, [&](const Eigen::Vector3i& f) { return cup.vertices[static_cast<std::size_t>(f[0])].z() < kCentre.z(); });
+  QVERIFY(!sdf::bakesSigned(cup, o));
+  const auto open = sdf::bakeSdf(cup, o);
+  QVERIFY(!open.is_signed);
+  QVERIFY(*std::min_element(open.values.begin(), open.values.end()) >= 0);
+  // Unsigned keeps the distance: the centre is 4 cm from the remaining half.
+  QVERIFY(std::abs(open.sample(kCentre.cast<double>()) - 0.04) < 0.002);
+  o.sign = sdf::BakeOptions::Sign::Signed;
+  QVERIFY(sdf::bakeSdf(cup, o).is_signed);
 }
 
 QTEST_GUILESS_MAIN(TestSdfBake)

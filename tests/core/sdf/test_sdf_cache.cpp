@@ -19,7 +19,7 @@ using namespace hocap;
 namespace {
 
 const Eigen::Vector3f kCentre(0.0f, 0.01f, 0.02f);
-constexpr std::size_t kHeaderBytes = 96;  // magic .. value count, see core/sdf/sdf_cache.cpp
+constexpr std::size_t kHeaderBytes = 112;  // magic .. value count, see core/sdf/sdf_cache.cpp
 
 std::vector<char> readBytes(const std::filesystem::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -122,6 +122,12 @@ void TestSdfCache::keyIncludesOptions() {
   o.margin = 0.01;
   QVERIFY(sdf::sdfCachePath(mesh, o, dir.path()) != first);
   o = options();
+  o.sign = sdf::BakeOptions::Sign::Unsigned;
+  QVERIFY(sdf::sdfCachePath(mesh, o, dir.path()) != first);
+  QVERIFY(!sdf::loadOrBakeSdf(mesh, o, dir.path()).is_signed);
+  QVERIFY(!sdf::loadOrBakeSdf(mesh, o, dir.path()).is_signed);  // from the file this time
+  QVERIFY(sdf::loadOrBakeSdf(mesh, options(), dir.path()).is_signed);
+  o = options();
   o.threads = 1;  // the result does not depend on it, so neither does the key
   QCOMPARE(sdf::sdfCachePath(mesh, o, dir.path()), first);
 
@@ -155,7 +161,7 @@ void TestSdfCache::corruptFileIsRebaked() {
   const auto path = sdf::sdfCachePath(mesh, o, dir.path());
   const auto good = readBytes(path);
   // One flipped bit in the values, in the dims, in the magic: the checksum or header catches it.
-  for (const std::size_t at : {kHeaderBytes + 40, std::size_t{80}, std::size_t{0}}) {
+  for (const std::size_t at : {kHeaderBytes + 40, std::size_t{96}, std::size_t{0}}) {
     auto bad = good;
     bad[at] = static_cast<char>(bad[at] ^ 0x10);
     writeBytes(path, bad);
@@ -165,7 +171,7 @@ void TestSdfCache::corruptFileIsRebaked() {
   // Dims that disagree with the value count, even with a valid checksum.
   auto wrongDims = good;
   const std::int32_t dimX = fresh.dims.x() + 1;
-  std::memcpy(wrongDims.data() + 76, &dimX, 4);
+  std::memcpy(wrongDims.data() + 92, &dimX, 4);  // dims[0], see the layout in sdf_cache.cpp
   resealChecksum(wrongDims);
   writeBytes(path, wrongDims);
   QVERIFY(identical(sdf::loadOrBakeSdf(mesh, o, dir.path()), fresh));

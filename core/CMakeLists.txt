@@ -23,7 +23,7 @@ add_library(hocap_core STATIC
 target_include_directories(hocap_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(hocap_core
   PUBLIC Eigen3::Eigen opencv_core nlohmann_json::nlohmann_json yaml-cpp Ceres::ceres
-  PRIVATE hocap_warnings opencv_imgcodecs opencv_imgproc assimp::assimp PkgConfig::LIBZIP ZLIB::ZLIB)
+  PRIVATE hocap_warnings opencv_imgcodecs opencv_imgproc opencv_surface_matching assimp::assimp PkgConfig::LIBZIP ZLIB::ZLIB)
 set_target_properties(hocap_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # Each concern adds its sources to hocap_core from its own folder.

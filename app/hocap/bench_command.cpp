@@ -108,7 +108,7 @@ nlohmann::json benchSdfSample(const sdf::SdfGrid& grid) {
 
 std::vector<nlohmann::json> benchTracker(const io::TriangleMesh& mesh, const sdf::SdfGrid& grid, const std::string& meshName) {
   std::mt19937_64 rng(11);
-  const int trials = 10;
+  const int trials = 30;
   double oursS = 0, icpS = 0;
   int iterations = 0;
   std::vector<PoseError> oursE, icpE;

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
+#include "bench_hands_triangulate.h"
 #include "commands.h"
 #include "geometry/se3.h"
 #include "io/format_error.h"
@@ -147,6 +148,8 @@ std::vector<nlohmann::json> benchTracker(const io::TriangleMesh& mesh, const sdf
           entry("sdf-tracker-translation-error", "mm", mean(oursE, false), "PCL point-to-plane ICP", mean(icpE, false), notes)};
 }
 
+constexpr const char* kBenchNames = "sdf-bake, sdf-sample, sdf-tracker, hand-triangulation";
+
 struct BenchArgs {
   std::string only;
   bool json = false;
@@ -171,8 +174,10 @@ int runBench(const BenchArgs& a) {
   if (want("sdf-sample")) out["benchmarks"].push_back(benchSdfSample(grid));
   if (want("sdf-tracker"))
     for (auto& e : benchTracker(mesh, grid, meshName)) out["benchmarks"].push_back(e);
+  if (want("hand-triangulation"))
+    for (auto& e : benchTriangulation()) out["benchmarks"].push_back(e);
   if (out["benchmarks"].empty()) {
-    std::cerr << "hocap bench: no benchmark named '" << a.only << "' (sdf-bake, sdf-sample, sdf-tracker)\n";
+    std::cerr << "hocap bench: no benchmark named '" << a.only << "' (" << kBenchNames << ")\n";
     return 2;
   }
   if (a.json) {
@@ -191,7 +196,7 @@ int runBench(const BenchArgs& a) {
 CommandRunner addBenchCommand(CLI::App& app) {
   auto a = std::make_shared<BenchArgs>();
   auto* cmd = app.add_subcommand("bench", "Time the heavy stages next to what a user would otherwise use");
-  cmd->add_option("--only", a->only, "run only benchmarks whose name starts with this (sdf-bake, sdf-sample, sdf-tracker)");
+  cmd->add_option("--only", a->only, std::string("run only benchmarks whose name starts with this (") + kBenchNames + ")");
   cmd->add_flag("--json", a->json, "print one JSON document on stdout");
   return [a] { return runBench(*a); };
 }

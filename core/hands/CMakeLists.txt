@@ -4,4 +4,6 @@ target_sources(hocap_core PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/../io/pickle.cpp
   mano_files.cpp
   mano_model.cpp
+  keypoint_triangulator.cpp
+  trajectory.cpp
 )

@@ -88,7 +88,7 @@ StageRun runStage(Stage& stage, const StageContext& ctx) {
   StageRun result;
   result.stage = stage.name();
   const auto start = std::chrono::system_clock::now();
-  const auto folder = ctx.processed() / stage.folder();
+  const auto folder = ctx.processed() / stage.recordFolder();
   try {
     StageReport report = stage.run(ctx);
     if (ctx.cancelled()) throw std::runtime_error("cancelled");
@@ -146,6 +146,8 @@ namespace hocap::pipeline {
 
 std::unique_ptr<Stage> makeStage(const std::string& name) {
   if (name == "segment") return makeSegmentImportStage();
+  if (name == "hand-detect") return makeHandDetectImportStage();
+  if (name == "hand-triangulate") return makeHandTriangulateStage();
   if (name == "object-init") return makeObjectInitStage();
   if (name == "object-track") return makeObjectTrackStage();
   return nullptr;

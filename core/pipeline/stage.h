@@ -58,6 +58,9 @@ class Stage {
   virtual ~Stage() = default;
   virtual std::string name() const = 0;    // as on the command line: "object-track"
   virtual std::string folder() const = 0;  // under processed/: "object_pose_solver"
+  // Where run.json and quality.json go, under processed/: the output folder, unless two
+  // stages share one (hand-detect and hand-triangulate both write to hand_detection/).
+  virtual std::string recordFolder() const { return folder(); }
   // Throws on failures that stop the whole stage; per-frame problems go into the report.
   virtual StageReport run(const StageContext& context) = 0;
 };

@@ -7,6 +7,8 @@
 namespace hocap::pipeline {
 
 std::unique_ptr<Stage> makeSegmentImportStage();
+std::unique_ptr<Stage> makeHandDetectImportStage();
+std::unique_ptr<Stage> makeHandTriangulateStage();
 std::unique_ptr<Stage> makeObjectInitStage();
 std::unique_ptr<Stage> makeObjectTrackStage();
 

@@ -9,3 +9,6 @@ hocap_add_qtest(test_mano_files SOURCES test_mano_files.cpp)
 foreach(t test_mano_model test_mano_files)
   target_compile_definitions(${t} PRIVATE HOCAP_MANO_FIXTURE_SCRIPT="${HOCAP_MANO_FIXTURE_SCRIPT}")
 endforeach()
+# Real stereo chessboard pairs from opencv-doc, calibrated with OpenCV inside the test.
+hocap_add_qtest(test_triangulation_real SOURCES test_triangulation_real.cpp LIBS opencv_calib3d opencv_imgcodecs opencv_imgproc)
+hocap_add_qtest(test_trajectory SOURCES test_trajectory.cpp)

@@ -1,0 +1,16 @@
+#pragma once
+// One entry of `hocap bench`, in the shape architecture.md fixes for its JSON; shared so that
+// every bench file writes the same fields.
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace hocap::cli {
+
+// ratio > 1 means ours is better: base / ours for times and errors, ours / base for rates.
+inline nlohmann::json benchEntry(const std::string& name, const std::string& unit, double ours, const std::string& baseline,
+                                 double base, const std::string& notes, bool lowerIsBetter = true) {
+  return {{"name", name}, {"unit", unit}, {"ours", ours}, {"baseline", {{"name", baseline}, {"value", base}}},
+          {"ratio", lowerIsBetter ? base / ours : ours / base}, {"notes", notes}};
+}
+
+}  // namespace hocap::cli

@@ -1,0 +1,53 @@
+// Stage `hand-detect` as an import: MediaPipe's landmarks already in
+// processed/hand_detection/mp_handmarks_results.npz (from `hocap synth` or the reference
+// scripts) are checked and summarised per frame; nothing is rewritten. The live detector
+// (issue 8) replaces this when --redetect is given.
+#include "io/format_error.h"
+#include "pipeline/hand_landmarks.h"
+#include "pipeline/stages.h"
+
+namespace hocap::pipeline {
+namespace {
+
+class HandDetectImportStage : public Stage {
+ public:
+  std::string name() const override { return "hand-detect"; }
+  std::string folder() const override { return "hand_detection"; }
+
+  StageReport run(const StageContext& ctx) override {
+    const auto& seq = *ctx.sequence;
+    const auto path = ctx.input(kHandmarksFile);
+    if (ctx.redetect) throw std::runtime_error("--redetect needs the live MediaPipe hand detector, which this version does not have yet");
+    const auto marks = readHandLandmarks(path, seq);
+    StageReport report;
+    report.inputs = {path};
+    report.parameters = {{"source", "imported"}};
+    for (const auto& p : marks.problems) report.failures.push_back({-1, "", p});
+    QualityTable q(name(), seq.numFrames());
+    q.setUnit("views", "count");
+    q.setUnit("joints", "count");
+    const char* sides[2] = {"right", "left"};
+    for (int f = ctx.frames.begin; f < ctx.frames.end; ++f) {
+      for (int s = 0; s < 2; ++s) {
+        int views = 0, joints = 0;
+        for (int v = 0; v < static_cast<int>(seq.realsense.size()); ++v) {
+          if (!marks.hasView(v)) continue;
+          int here = 0;
+          for (int j = 0; j < 21; ++j) here += marks.at(v, s, f, j).has_value();
+          views += here > 0;
+          joints += here;
+        }
+        q.set(sides[s], "views", f, views);
+        q.set(sides[s], "joints", f, joints);
+      }
+    }
+    report.quality = std::move(q);
+    return report;
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Stage> makeHandDetectImportStage() { return std::make_unique<HandDetectImportStage>(); }
+
+}  // namespace hocap::pipeline

@@ -1,0 +1,117 @@
+// `hocap run --stages hand-detect,hand-triangulate` on a synthetic recording: the imported
+// MediaPipe landmarks triangulated per joint against the ground truth, and bad landmark
+// files (NaN, a side missing, a frame with none) giving per-frame failures, never a crash.
+#include <QtTest>
+#include <nlohmann/json.hpp>
+
+#include "io/npy.h"
+#include "test_support.h"
+
+using namespace hocap;
+using test::qs;
+
+class TestRunHands : public QObject {
+  Q_OBJECT
+ private slots:
+  void triangulatedJointsNearTruth();
+  void badLandmarksArePerFrameFailures();
+  void missingLandmarksStopTheStage();
+};
+
+namespace {
+
+// Median 3D error (mm) of `file` against ground truth over the joints present in both.
+double medianErrorMm(const std::filesystem::path& seq, const std::string& file, double* coverage = nullptr) {
+  const auto gt = io::readNpy(seq / "ground_truth/hand_joints_3d.npy").values<float>();
+  const auto got = io::readNpy(seq / "processed/hand_detection" / file).values<float>();
+  std::vector<double> e;
+  int truth = 0;
+  for (std::size_t i = 0; i + 2 < gt.size(); i += 3) {
+    if (gt[i] == -1) continue;
+    ++truth;
+    if (got[i] == -1) continue;
+    e.push_back(1000 * std::sqrt(std::pow(gt[i] - got[i], 2) + std::pow(gt[i + 1] - got[i + 1], 2) + std::pow(gt[i + 2] - got[i + 2], 2)));
+  }
+  if (coverage) *coverage = double(e.size()) / std::max(1, truth);
+  if (e.empty()) return 1e9;
+  std::nth_element(e.begin(), e.begin() + static_cast<std::ptrdiff_t>(e.size() / 2), e.end());
+  return e[e.size() / 2];
+}
+
+}  // namespace
+
+void TestRunHands::triangulatedJointsNearTruth() {
+  test::TempDir dir("run-hands");
+  const auto root = test::copyTree(std::filesystem::path(HOCAP_TEST_DATA) / "synth_a", dir.path() / "root");
+  const auto seq = test::sequenceIn(root);
+  const auto r = test::runCli({"run", qs(seq), "--stages", "hand-detect,hand-triangulate"});
+  QVERIFY2(r.exitCode == 0, qPrintable(r.err));
+  double coverage = 0;
+  const double raw = medianErrorMm(seq, "mp_joints_3d_raw.npy", &coverage);
+  const double smooth = medianErrorMm(seq, "mp_joints_3d_interpolated.npy");
+  qInfo("raw median %.2f mm (%.1f%% of joints), smoothed %.2f mm", raw, 100 * coverage, smooth);
+  // 3 px detector noise in 8 views, 30 frames of fast motion (the 300-frame figures are in
+  // the issue note): the raw joints sit at the noise floor of about 5 mm.
+  QVERIFY2(raw < 6.0, qPrintable(QString::number(raw)));
+  QVERIFY2(smooth < 8.0, qPrintable(QString::number(smooth)));
+  QVERIFY(coverage > 0.95);
+  QCOMPARE(io::readNpy(seq / "processed/hand_detection/mp_joints_3d_raw.npy").shape, (std::vector<std::size_t>{2, 30, 21, 3}));
+  // Provenance of the two stages in their own folders, beside the shared outputs.
+  const auto run = nlohmann::json::parse(test::readText(seq / "processed/hand_detection/triangulation/run.json"));
+  QCOMPARE(run["stage"].get<std::string>(), std::string("hand-triangulate"));
+  QVERIFY(std::filesystem::exists(seq / "processed/hand_detection/triangulation/quality.json"));
+  QCOMPARE(nlohmann::json::parse(test::readText(seq / "processed/hand_detection/run.json"))["stage"].get<std::string>(), std::string("hand-detect"));
+}
+
+void TestRunHands::badLandmarksArePerFrameFailures() {
+  test::TempDir dir("run-hands-bad");
+  const auto root = test::copyTree(std::filesystem::path(HOCAP_TEST_DATA) / "synth_a", dir.path() / "root");
+  const auto seq = test::sequenceIn(root);
+  const auto npz = seq / "processed/hand_detection/mp_handmarks_results.npz";
+  // As float: NaN in frame 3 for every view's right hand, the left hand gone from frame 10
+  // on in every view, nothing at all in frame 20; one camera's key removed.
+  const auto py = test::runPython(R"(
+import numpy as np, sys
+d = dict(np.load(sys.argv[1]))
+keys = sorted(d)
+out = {}
+for k in keys[1:]:
+    a = d[k].astype(np.float32)
+    a[0, 3] = np.nan
+    a[1, 10:] = -1
+    a[:, 20] = -1
+    out[k] = a
+np.savez_compressed(sys.argv[1], **out)
+)", {qs(npz)});
+  QVERIFY2(py.exitCode == 0, qPrintable(py.err));
+  const auto r = test::runCli({"run", qs(seq), "--stages", "hand-detect,hand-triangulate"});
+  QVERIFY2(r.exitCode == 0, qPrintable(r.err + r.out));
+  const auto run = nlohmann::json::parse(test::readText(seq / "processed/hand_detection/triangulation/run.json"));
+  bool frame3 = false, left12 = false, frame20 = false, camera = false;
+  for (const auto& f : run["failures"]) {
+    const int frame = f["frame"].get<int>();
+    const auto track = f["track"].get<std::string>();
+    frame3 |= frame == 3 && track == "right";
+    left12 |= frame == 12 && track == "left";
+    frame20 |= frame == 20;
+    camera |= frame == -1 && f["reason"].get<std::string>().find("no key") != std::string::npos;
+  }
+  QVERIFY(frame3 && left12 && frame20 && camera);
+  // The other frames are triangulated.
+  const auto raw = io::readNpy(seq / "processed/hand_detection/mp_joints_3d_raw.npy").values<float>();
+  const auto at = [&](int side, int frame, int joint) { return raw[((static_cast<std::size_t>(side) * 30 + frame) * 21 + joint) * 3]; };
+  QVERIFY(at(0, 3, 0) == -1 && at(0, 4, 0) != -1 && at(1, 5, 0) != -1 && at(1, 12, 0) == -1 && at(0, 20, 5) == -1);
+}
+
+void TestRunHands::missingLandmarksStopTheStage() {
+  test::TempDir dir("run-hands-none");
+  const auto root = test::copyTree(std::filesystem::path(HOCAP_TEST_DATA) / "synth_a", dir.path() / "root");
+  const auto seq = test::sequenceIn(root);
+  std::filesystem::remove(seq / "processed/hand_detection/mp_handmarks_results.npz");
+  const auto r = test::runCli({"run", qs(seq), "--stages", "hand-triangulate"});
+  QVERIFY(r.exitCode != 0);
+  QVERIFY2((r.err + r.out).contains("mp_handmarks_results.npz: no hand landmarks"), qPrintable(r.err + r.out));
+}
+
+QTEST_GUILESS_MAIN(TestRunHands)
+#include "test_run_hands.moc"

@@ -65,7 +65,10 @@ vtk_module_autoinit(TARGETS test_stack_links MODULES ${VTK_LIBRARIES})
 # Acceptance figures on 300 frames (left out of CI; run with: bash packaging/run-tests.sh -L acceptance).
 add_test(NAME acceptance_object_poses_300
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/acceptance/object_poses_300.sh $<TARGET_FILE:hocap> ${HOCAP_TEST_DATA})
-set_tests_properties(acceptance_object_poses_300 PROPERTIES LABELS acceptance TIMEOUT 1800)
+set_tests_properties(acceptance_object_poses_300 PROPERTIES LABELS acceptance TIMEOUT 1800 RESOURCE_LOCK acc300)
+add_test(NAME acceptance_hands_300
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/acceptance/hands_300.sh $<TARGET_FILE:hocap> ${HOCAP_TEST_DATA})
+set_tests_properties(acceptance_hands_300 PROPERTIES LABELS acceptance TIMEOUT 1800 RESOURCE_LOCK acc300)
 
 # No Qt5 library may be linked into any of our binaries (VTK and PCL pull Qt5 onto the disk).
 add_test(NAME test_no_qt5_linked

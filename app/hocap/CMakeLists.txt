@@ -5,6 +5,7 @@ add_executable(hocap
   synth_command.cpp
   run_command.cpp
   bench_command.cpp
+  bench_hands_fit.cpp
   bench_hands_triangulate.cpp
 )
 target_link_libraries(hocap PRIVATE hocap_core hocap_warnings CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
+#include "bench_hands_fit.h"
 #include "bench_hands_triangulate.h"
 #include "commands.h"
 #include "geometry/se3.h"
@@ -148,7 +149,7 @@ std::vector<nlohmann::json> benchTracker(const io::TriangleMesh& mesh, const sdf
           entry("sdf-tracker-translation-error", "mm", mean(oursE, false), "PCL point-to-plane ICP", mean(icpE, false), notes)};
 }
 
-constexpr const char* kBenchNames = "sdf-bake, sdf-sample, sdf-tracker, hand-triangulation";
+constexpr const char* kBenchNames = "sdf-bake, sdf-sample, sdf-tracker, hand-triangulation, mano-fit-keypoints, mano-fit-surface, mano-load";
 
 struct BenchArgs {
   std::string only;
@@ -176,6 +177,8 @@ int runBench(const BenchArgs& a) {
     for (auto& e : benchTracker(mesh, grid, meshName)) out["benchmarks"].push_back(e);
   if (want("hand-triangulation"))
     for (auto& e : benchTriangulation()) out["benchmarks"].push_back(e);
+  if (want("mano"))
+    for (auto& e : benchManoFit()) out["benchmarks"].push_back(e);
   if (out["benchmarks"].empty()) {
     std::cerr << "hocap bench: no benchmark named '" << a.only << "' (" << kBenchNames << ")\n";
     return 2;

@@ -6,4 +6,8 @@ target_sources(hocap_core PRIVATE
   mano_model.cpp
   keypoint_triangulator.cpp
   trajectory.cpp
+  mano_joints.cpp
+  mano_surface.cpp
+  mano_fitter.cpp
+  mano_shape.cpp
 )

@@ -12,3 +12,4 @@ endforeach()
 # Real stereo chessboard pairs from opencv-doc, calibrated with OpenCV inside the test.
 hocap_add_qtest(test_triangulation_real SOURCES test_triangulation_real.cpp LIBS opencv_calib3d opencv_imgcodecs opencv_imgproc)
 hocap_add_qtest(test_trajectory SOURCES test_trajectory.cpp)
+hocap_add_qtest(test_mano_fitter SOURCES test_mano_fitter.cpp)

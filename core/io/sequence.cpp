@@ -170,4 +170,6 @@ SequenceLoad loadSequence(const std::filesystem::path& folderIn) {
   return result;
 }
 
+std::filesystem::path manoShapePath(const Sequence& seq) { return manoPath(seq); }
+
 }  // namespace hocap::io

@@ -56,6 +56,10 @@ struct Sequence {
   const Camera* camera(const std::string& serial) const;
 };
 
+// The subject's MANO shape file: calibration/mano/subject_N.yaml (v2) or
+// calibration/mano/<subject>/mano.json (v1).
+std::filesystem::path manoShapePath(const Sequence& seq);
+
 struct SequenceLoad {
   std::optional<Sequence> sequence;  // absent only when meta itself cannot be read
   Problems problems;

@@ -1,7 +1,9 @@
 # core/pipeline: stages over frame ranges, progress and cancellation, provenance, quality.
 target_sources(hocap_core PRIVATE
   frame_range.cpp
+  hand_calibrate_stage.cpp
   hand_detect_import_stage.cpp
+  hand_fit_stage.cpp
   hand_landmarks.cpp
   hand_triangulate_stage.cpp
   object_cloud.cpp

@@ -40,4 +40,23 @@ std::vector<Eigen::Vector3f> objectCloud(const io::Sequence& seq, const FrameIma
   return geometry::fuseViews(views, voxel);
 }
 
+std::vector<Eigen::Vector3f> nonObjectCloud(const io::Sequence& seq, const FrameImages& images, double voxel) {
+  std::vector<cv::Mat> keep(seq.realsense.size());
+  std::vector<geometry::DepthView> views;
+  for (std::size_t v = 0; v < seq.realsense.size(); ++v) {
+    const auto& cam = seq.realsense[v];
+    if (images.depth[v].empty() || !cam.world_from_cam) continue;
+    if (images.mask[v].empty()) {
+      keep[v] = cv::Mat(images.depth[v].size(), CV_8UC1, cv::Scalar(255));
+    } else {
+      // Objects grown by 2 px: their borders carry the object's depth into the hand's points.
+      cv::Mat objects;
+      cv::dilate(images.mask[v] > 0, objects, cv::getStructuringElement(cv::MORPH_ELLIPSE, {5, 5}));
+      keep[v] = objects == 0;
+    }
+    views.push_back({&images.depth[v], &keep[v], 255, {cam.K, *cam.world_from_cam, cam.width, cam.height}});
+  }
+  return geometry::fuseViews(views, voxel);
+}
+
 }  // namespace hocap::pipeline

@@ -25,4 +25,10 @@ inline constexpr double kObjectCloudVoxel = 0.003;  // about 1-6k points per han
 std::vector<Eigen::Vector3f> objectCloud(const io::Sequence& seq, const FrameImages& images, int objectIndex,
                                          double voxel = kObjectCloudVoxel);
 
+// The fused cloud of everything no object mask claims (hands, arms, table), 3 mm voxels as
+// the reference's hand points: the hand fit isolates its hand's points from it by distance to
+// the posed MANO surface.
+inline constexpr double kHandCloudVoxel = 0.003;
+std::vector<Eigen::Vector3f> nonObjectCloud(const io::Sequence& seq, const FrameImages& images, double voxel = kHandCloudVoxel);
+
 }  // namespace hocap::pipeline

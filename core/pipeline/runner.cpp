@@ -54,15 +54,16 @@ std::optional<QualityTable> readQuality(const std::filesystem::path& path) {
 
 const std::vector<std::string>& stageOrder() {
   static const std::vector<std::string> order{"segment", "hand-detect", "hand-triangulate", "object-init", "object-track",
-                                              "hand-fit", "joint", "hololens", "labels"};
+                                              "hand-calibrate", "hand-fit", "joint", "hololens", "labels"};
   return order;
 }
 
 std::vector<std::string> parseStageList(const std::string& list) {
   std::vector<std::string> wanted;
   if (list == "all") {
+    // A subject's shape is calibrated once, on request: `all` leaves hand-calibrate out.
     for (const auto& s : stageOrder())
-      if (makeStage(s)) wanted.push_back(s);
+      if (s != "hand-calibrate" && makeStage(s)) wanted.push_back(s);
     return wanted;
   }
   std::stringstream ss(list);
@@ -71,7 +72,7 @@ std::vector<std::string> parseStageList(const std::string& list) {
     if (item.empty()) continue;
     bool known = false;
     for (const auto& s : stageOrder()) known |= s == item;
-    if (!known) throw std::invalid_argument("unknown stage '" + item + "' (stages: segment, hand-detect, hand-triangulate, object-init, object-track, hand-fit, joint, hololens, labels)");
+    if (!known) throw std::invalid_argument("unknown stage '" + item + "' (stages: segment, hand-detect, hand-triangulate, object-init, object-track, hand-calibrate, hand-fit, joint, hololens, labels)");
     if (!makeStage(item)) throw std::invalid_argument("stage '" + item + "' is not available in this version");
     wanted.push_back(item);
   }
@@ -150,6 +151,8 @@ std::unique_ptr<Stage> makeStage(const std::string& name) {
   if (name == "hand-triangulate") return makeHandTriangulateStage();
   if (name == "object-init") return makeObjectInitStage();
   if (name == "object-track") return makeObjectTrackStage();
+  if (name == "hand-fit") return makeHandFitStage();
+  if (name == "hand-calibrate") return makeHandCalibrateStage();
   return nullptr;
 }
 

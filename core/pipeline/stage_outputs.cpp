@@ -45,6 +45,9 @@ std::filesystem::path StageOutputs::commit(const std::filesystem::path& processe
       std::error_code ec;
       auto rel = std::filesystem::relative(path, processed, ec);
       if (ec || rel.empty() || rel.native().starts_with("..")) rel = std::filesystem::relative(path, processed.parent_path(), ec);
+      // Outside the sequence too (the subject's calibration/mano/): under external/ with its
+      // whole path, never above the backup folder.
+      if (ec || rel.empty() || rel.native().starts_with("..")) rel = std::filesystem::path("external") / std::filesystem::absolute(path).relative_path();
       const auto dst = backup / rel;
       std::filesystem::create_directories(dst.parent_path());
       std::filesystem::copy_file(path, dst, std::filesystem::copy_options::overwrite_existing);

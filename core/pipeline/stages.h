@@ -10,6 +10,8 @@ std::unique_ptr<Stage> makeSegmentImportStage();
 std::unique_ptr<Stage> makeHandDetectImportStage();
 std::unique_ptr<Stage> makeHandTriangulateStage();
 std::unique_ptr<Stage> makeObjectInitStage();
+std::unique_ptr<Stage> makeHandFitStage();
+std::unique_ptr<Stage> makeHandCalibrateStage();
 std::unique_ptr<Stage> makeObjectTrackStage();
 
 }  // namespace hocap::pipeline

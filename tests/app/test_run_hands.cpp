@@ -4,7 +4,10 @@
 #include <QtTest>
 #include <nlohmann/json.hpp>
 
+#include "geometry/pinhole_camera.h"
+#include "io/calibration.h"
 #include "io/npy.h"
+#include "io/sequence.h"
 #include "test_support.h"
 
 using namespace hocap;
@@ -16,6 +19,8 @@ class TestRunHands : public QObject {
   void triangulatedJointsNearTruth();
   void badLandmarksArePerFrameFailures();
   void missingLandmarksStopTheStage();
+  void handFitBelowPaperAndBetterThanKeypoints();
+  void calibrationWritesTheSubjectsShape();
 };
 
 namespace {
@@ -111,6 +116,91 @@ void TestRunHands::missingLandmarksStopTheStage() {
   const auto r = test::runCli({"run", qs(seq), "--stages", "hand-triangulate"});
   QVERIFY(r.exitCode != 0);
   QVERIFY2((r.err + r.out).contains("mp_handmarks_results.npz: no hand landmarks"), qPrintable(r.err + r.out));
+}
+
+namespace {
+
+struct FitErrors {
+  double mpjpeMm = 0, reprojectionPx = 0;
+};
+
+// Fitted joints (2,N,21,3) against ground truth for one side: mean 3D error and mean 2D
+// error of their projections into every RealSense view.
+FitErrors fitErrors(const std::filesystem::path& seq, const std::string& file, int side) {
+  const auto load = io::loadSequence(seq);
+  const auto gt = io::readNpy(seq / "ground_truth/hand_joints_3d.npy").values<float>();
+  const auto got = io::readNpy(seq / "processed/hand_pose_solver" / file).values<float>();
+  const std::size_t N = gt.size() / (2 * 21 * 3);
+  double e3 = 0, e2 = 0;
+  int n3 = 0, n2 = 0;
+  for (std::size_t f = 0; f < N; ++f)
+    for (std::size_t j = 0; j < 21; ++j) {
+      const std::size_t at = ((static_cast<std::size_t>(side) * N + f) * 21 + j) * 3;
+      if (gt[at] == -1 || got[at] == -1) continue;
+      const Eigen::Vector3d a(gt[at], gt[at + 1], gt[at + 2]), b(got[at], got[at + 1], got[at + 2]);
+      e3 += (a - b).norm(), ++n3;
+      for (const auto& c : load.sequence->realsense) {
+        const geometry::PinholeCamera cam{c.K, *c.world_from_cam, c.width, c.height};
+        const auto pa = cam.projectWorld(a), pb = cam.projectWorld(b);
+        if (!pa || !pb || !cam.inFrustum(a)) continue;
+        e2 += (pa->head<2>() - pb->head<2>()).norm(), ++n2;
+      }
+    }
+  return {1000 * e3 / std::max(1, n3), e2 / std::max(1, n2)};
+}
+
+}  // namespace
+
+void TestRunHands::handFitBelowPaperAndBetterThanKeypoints() {
+  test::TempDir dir("run-hands-fit");
+  const auto root = test::copyTree(std::filesystem::path(HOCAP_TEST_DATA) / "synth_a", dir.path() / "root");
+  const auto seq = test::sequenceIn(root);
+  const auto r = test::runCli({"run", qs(seq), "--stages", "segment,hand-detect,hand-triangulate,hand-fit"});
+  QVERIFY2(r.exitCode == 0, qPrintable(r.err + r.out));
+  const double paper[2] = {3.82, 4.58};  // the paper's right and left hand pixel errors
+  for (int side = 0; side < 2; ++side) {
+    const auto a = fitErrors(seq, "joints_3d_kpt.npy", side), b = fitErrors(seq, "joints_3d.npy", side);
+    qInfo("side %d: keypoint pass %.2f mm %.2f px, surface pass %.2f mm %.2f px", side, a.mpjpeMm, a.reprojectionPx, b.mpjpeMm, b.reprojectionPx);
+    QVERIFY(b.mpjpeMm < 8.0);
+    QVERIFY(b.reprojectionPx < paper[side]);
+    QVERIFY(b.reprojectionPx < a.reprojectionPx);
+  }
+  QCOMPARE(io::readNpy(seq / "processed/hand_pose_solver/poses_m.npy").shape, (std::vector<std::size_t>{2, 30, 51}));
+  QCOMPARE(io::readNpy(seq / "processed/hand_pose_solver/poses_m_kpt.npy").shape, (std::vector<std::size_t>{2, 30, 51}));
+
+  // Without the MANO files the stage stops and names what it looked for.
+  std::filesystem::remove_all(root / "mano_models");
+  const auto none = test::runCli({"run", qs(seq), "--stages", "hand-fit"});
+  QVERIFY(none.exitCode != 0);
+  QVERIFY2((none.err + none.out).contains("MANO_RIGHT.pkl"), qPrintable(none.err + none.out));
+  QVERIFY(std::filesystem::exists(seq / "processed/hand_pose_solver/poses_m.npy"));  // the earlier result stays
+}
+
+void TestRunHands::calibrationWritesTheSubjectsShape() {
+  test::TempDir dir("run-hands-calibrate");
+  const auto root = test::copyTree(std::filesystem::path(HOCAP_TEST_DATA) / "synth_a", dir.path() / "root");
+  const auto seq = test::sequenceIn(root);
+  const auto shapeFile = root / "calibration/mano/subject_1.yaml";
+  const auto truth = io::readManoBetasYaml(shapeFile);
+  const auto r = test::runCli({"run", qs(seq), "--stages", "hand-detect,hand-triangulate,hand-calibrate"});
+  QVERIFY2(r.exitCode == 0, qPrintable(r.err + r.out));
+  const auto betas = io::readManoBetasYaml(shapeFile);
+  QCOMPARE(betas.size(), std::size_t{10});
+  double err = 0, norm = 0;
+  for (std::size_t b = 0; b < 10; ++b) err += std::pow(betas[b] - truth[b], 2), norm += truth[b] * truth[b];
+  qInfo("betas relative error %.2f (the mean shape: 1), first %.3f (true %.3f)", std::sqrt(err / norm), betas[0], truth[0]);
+  // From 4-5 mm triangulated joints and depth only the leading betas are observable; the
+  // clean-point recovery within 10% is test_mano_fitter's.
+  QVERIFY(std::sqrt(err / norm) < 0.8);
+  QVERIFY(std::abs(betas[0] - truth[0]) < 0.2);
+  // The file it replaced is kept.
+  bool backedUp = false;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(seq / "processed/backup/hand-calibrate"))
+    backedUp |= e.path().filename() == "subject_1.yaml";
+  QVERIFY(backedUp);
+  // `all` leaves it out: a subject is calibrated once.
+  const auto all = test::runCli({"run", qs(seq), "--stages", "all", "--frames", "0:2"});
+  QVERIFY(!(all.out + all.err).contains("hand-calibrate"));
 }
 
 QTEST_GUILESS_MAIN(TestRunHands)

@@ -20,3 +20,7 @@ echo
 echo
 echo "demo: object poses against the ground truth"
 /usr/bin/python3 "$repo/tests/acceptance/evaluate_object_poses.py" "$seq" || echo "demo: (below the issue's bar on this short sequence)"
+echo
+echo "demo: hand joints against the ground truth"
+/usr/bin/python3 "$repo/tests/acceptance/evaluate_hand_joints.py" "$seq" || echo "demo: (below the issue's bar on this short sequence)"
+/usr/bin/python3 "$repo/tests/acceptance/evaluate_hand_fit.py" "$seq" || echo "demo: (below the issue's bar on this short sequence)"

@@ -5,7 +5,9 @@
 // own DLT puts it from the same pixels. The board's true square size is unknown, so one square
 // is called 25 mm; every figure is relative to it.
 #include <QtTest>
+#include <cmath>
 #include <filesystem>
+#include <limits>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -29,9 +31,18 @@ bool detect(const std::filesystem::path& file, std::vector<cv::Point2f>& corners
   if (image.empty()) return false;
   size = image.size();
   if (!cv::findChessboardCorners(image, kBoard, corners, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE)) return false;
-  // A 15x15 search window, half a square in these images: the sample's 23x23 reaches the
-  // neighbouring corners and doubles the calibration's RMS (0.46 px against 0.20 px).
-  cv::cornerSubPix(image, corners, cv::Size(7, 7), cv::Size(-1, -1),
+  // The refinement's window scales with the board in this image: a half-width of 0.3 of the
+  // smallest square (6 to 11 px here, 21 to 37 px squares). A larger window averages more edge
+  // pixels, but from about 0.37 corners at the board's border drift by pixels (the calibration's
+  // RMS doubles); one fixed size is too small for the near boards or too large for the far ones.
+  double square = std::numeric_limits<double>::max();
+  for (int i = 0; i < kCorners; ++i) {
+    if ((i + 1) % kBoard.width) square = std::min(square, double(cv::norm(corners[size_t(i + 1)] - corners[size_t(i)])));
+    if (i + kBoard.width < kCorners)
+      square = std::min(square, double(cv::norm(corners[size_t(i + kBoard.width)] - corners[size_t(i)])));
+  }
+  const int halfWindow = std::max(2, int(std::lround(0.3 * square)));
+  cv::cornerSubPix(image, corners, cv::Size(halfWindow, halfWindow), cv::Size(-1, -1),
                    cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 30, 0.01));
   return true;
 }
@@ -110,8 +121,10 @@ void TestTriangulationReal::initTestCase() {
 
   cv::Mat K1, D1, K2, D2, R, T, E, F;
   std::vector<cv::Mat> rv, tv;
-  const double rms1 = cv::calibrateCamera(objects, lefts, size, K1, D1, rv, tv);
-  const double rms2 = cv::calibrateCamera(objects, rights, size, K2, D2, rv, tv);
+  // k3 fixed at 0, OpenCV's advice for lenses that are not fisheye: twelve views of a 640x480
+  // image do not determine the sixth-order term, which only trades off against k1 and k2.
+  const double rms1 = cv::calibrateCamera(objects, lefts, size, K1, D1, rv, tv, cv::CALIB_FIX_K3);
+  const double rms2 = cv::calibrateCamera(objects, rights, size, K2, D2, rv, tv, cv::CALIB_FIX_K3);
   const double rmsStereo = cv::stereoCalibrate(objects, lefts, rights, K1, D1, K2, D2, size, R, T, E, F, cv::CALIB_FIX_INTRINSIC);
   qInfo("calibration on %zu pairs: RMS left %.3f px, right %.3f px, stereo %.3f px; baseline %.1f mm", objects.size(), rms1, rms2,
         rmsStereo, cv::norm(T) * 1000);
@@ -184,10 +197,12 @@ void TestTriangulationReal::heldOutBoardIsFlatWithItsSquareSize() {
         "%.2f%% on average, %.2f%% at most; at most %.4f mm from OpenCV's DLT",
         kHeldOut.c_str(), mean.norm() * 1000, planeRms * 1000, 100 * planeRms / kSquare, pairs, 100 * meanDev, 100 * maxDev,
         fromDlt * 1000);
-  // Not 1%: with an 84 mm baseline at 29 cm and 0.2 px corners, the depth alone is uncertain by
-  // about 0.4 mm, 1.5% of a square, and OpenCV's DLT from the same pixels is as far from flat.
-  // A wrong pose or intrinsic bends or scales the board by several percent.
-  QVERIFY2(planeRms < 0.015 * kSquare, qPrintable(QString("plane RMS %1 mm").arg(planeRms * 1000)));
+  // 1% of a square, with little margin: this pair is at 0.96%, and holding out each of the 13
+  // pairs in turn gives 1.0% on average, 0.89% median, 1.7% at worst; OpenCV's DLT from the same
+  // pixels is as far from flat, so the figure is the calibration's and the corners' precision.
+  // Judge a change to detection or calibration on all pairs, not on this one. A wrong pose or
+  // intrinsic bends or scales the board by several percent.
+  QVERIFY2(planeRms < 0.01 * kSquare, qPrintable(QString("plane RMS %1 mm").arg(planeRms * 1000)));
   QVERIFY2(meanDev < 0.02, qPrintable(QString("mean deviation %1%").arg(100 * meanDev)));
   // Two views with residuals of a tenth of a pixel: the reprojection optimum and the algebraic
   // one are micrometres apart; a triangulator reading a camera otherwise than its projection

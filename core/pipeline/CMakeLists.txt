@@ -4,6 +4,7 @@ target_sources(hocap_core PRIVATE
   hand_calibrate_stage.cpp
   hand_detect_import_stage.cpp
   hand_fit_stage.cpp
+  hand_joints.cpp
   hand_landmarks.cpp
   hand_triangulate_stage.cpp
   object_cloud.cpp

@@ -10,14 +10,13 @@
 #include "hands/mano_files.h"
 #include "hands/mano_shape.h"
 #include "io/format_error.h"
-#include "io/npy.h"
+#include "pipeline/hand_joints.h"
 #include "pipeline/object_cloud.h"
 #include "pipeline/stages.h"
 
 namespace hocap::pipeline {
 namespace {
 
-constexpr const char* kSides[2] = {"right", "left"};
 constexpr int kCalibrationFrames = 12;
 constexpr int kMinJoints = 18;  // a frame whose hand is mostly triangulated
 
@@ -30,20 +29,15 @@ class HandCalibrateStage : public Stage {
   StageReport run(const StageContext& ctx) override {
     const auto& seq = *ctx.sequence;
     const int N = seq.numFrames();
-    const auto jointsPath = ctx.input("processed/hand_detection/mp_joints_3d_interpolated.npy");
-    if (!std::filesystem::exists(jointsPath)) throw io::FormatError(jointsPath, "no triangulated joints: run the hand-triangulate stage first");
-    const auto array = io::readNpy(jointsPath);
-    if (array.shape != std::vector<std::size_t>{2, static_cast<std::size_t>(N), 21, 3})
-      throw io::FormatError(jointsPath, "shape " + array.shapeString() + ", expected (2, " + std::to_string(N) + ", 21, 3)");
-    const auto joints = array.asDoubles();
-    auto present = [&](int s, int f, int j) { return joints[((static_cast<std::size_t>(s) * N + f) * 21 + j) * 3] != -1; };
+    const auto jointsPath = ctx.input(kTriangulatedJointsFile);
+    const auto joints = readTriangulatedJoints(jointsPath, N);
 
     // The side with more well-triangulated frames in the range, and those frames.
     std::array<std::vector<int>, 2> usable;
     for (int s = 0; s < 2; ++s)
       for (int f = ctx.frames.begin; f < ctx.frames.end; ++f) {
         int n = 0;
-        for (int j = 0; j < 21; ++j) n += present(s, f, j);
+        for (int j = 0; j < 21; ++j) n += joints.present(s, f, j);
         if (n >= kMinJoints) usable[static_cast<std::size_t>(s)].push_back(f);
       }
     const int s = usable[1].size() > usable[0].size() ? 1 : 0;
@@ -71,16 +65,12 @@ class HandCalibrateStage : public Stage {
     for (int f : chosen) {
       if (ctx.cancelled()) return report;
       hands::ShapeFrame frame;
-      for (int j = 0; j < 21; ++j) {
-        const std::size_t at = ((static_cast<std::size_t>(s) * N + f) * 21 + j) * 3;
-        frame.targets[static_cast<std::size_t>(j)] = Eigen::Vector3d(joints[at], joints[at + 1], joints[at + 2]);
-        frame.weights[static_cast<std::size_t>(j)] = present(s, f, j) ? 1 : 0;
-      }
+      joints.targets(s, f, frame.targets, frame.weights);
       hands::Pose51 start = hands::Pose51::Zero();
       if (frame.weights[0] > 0) start.tail<3>() = frame.targets[0];
       const auto a = fitter.fitKeypoints(frame.targets, frame.weights, start, mean);
       if (!a.ok) {
-        report.failures.push_back({f, kSides[s], "keypoint fit: " + a.reason});
+        report.failures.push_back({f, kHandSides[s], "keypoint fit: " + a.reason});
         continue;
       }
       frame.startPose = a.pose51;
@@ -96,13 +86,13 @@ class HandCalibrateStage : public Stage {
     for (int b = 0; b < 10; ++b) yaml << (b ? ", " : "") << calibration.betas[static_cast<std::size_t>(b)];
     yaml << "]\n";
     report.outputs.add(io::manoShapePath(seq), yaml.str());
-    report.parameters = {{"side", kSides[s]}, {"frames", chosen}, {"beta_prior", params.beta_prior}, {"betas", calibration.betas}};
+    report.parameters = {{"side", kHandSides[s]}, {"frames", chosen}, {"beta_prior", params.beta_prior}, {"betas", calibration.betas}};
     QualityTable q(name(), N);
     q.setUnit("joint_error", "mm");
     q.setUnit("surface_rms", "mm");
     for (std::size_t i = 0; i < frames.size() && i < calibration.joint_error_m.size(); ++i) {
-      q.set(kSides[s], "joint_error", chosen[i], calibration.joint_error_m[i] * 1000);
-      if (i < calibration.surface_rms_m.size()) q.set(kSides[s], "surface_rms", chosen[i], calibration.surface_rms_m[i] * 1000);
+      q.set(kHandSides[s], "joint_error", chosen[i], calibration.joint_error_m[i] * 1000);
+      if (i < calibration.surface_rms_m.size()) q.set(kHandSides[s], "surface_rms", chosen[i], calibration.surface_rms_m[i] * 1000);
     }
     report.quality = std::move(q);
     return report;

@@ -3,6 +3,7 @@
 // scripts) are checked and summarised per frame; nothing is rewritten. The live detector
 // (issue 8) replaces this when --redetect is given.
 #include "io/format_error.h"
+#include "pipeline/hand_joints.h"
 #include "pipeline/hand_landmarks.h"
 #include "pipeline/stages.h"
 
@@ -26,7 +27,6 @@ class HandDetectImportStage : public Stage {
     QualityTable q(name(), seq.numFrames());
     q.setUnit("views", "count");
     q.setUnit("joints", "count");
-    const char* sides[2] = {"right", "left"};
     for (int f = ctx.frames.begin; f < ctx.frames.end; ++f) {
       for (int s = 0; s < 2; ++s) {
         int views = 0, joints = 0;
@@ -37,8 +37,8 @@ class HandDetectImportStage : public Stage {
           views += here > 0;
           joints += here;
         }
-        q.set(sides[s], "views", f, views);
-        q.set(sides[s], "joints", f, joints);
+        q.set(kHandSides[s], "views", f, views);
+        q.set(kHandSides[s], "joints", f, joints);
       }
     }
     report.quality = std::move(q);

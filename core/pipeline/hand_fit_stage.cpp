@@ -12,6 +12,7 @@
 #include "hands/mano_fitter.h"
 #include "io/format_error.h"
 #include "io/npy.h"
+#include "pipeline/hand_joints.h"
 #include "pipeline/hand_landmarks.h"
 #include "pipeline/object_cloud.h"
 #include "pipeline/stages.h"
@@ -19,7 +20,6 @@
 namespace hocap::pipeline {
 namespace {
 
-constexpr const char* kSides[2] = {"right", "left"};
 constexpr double kHandPointRadius = 0.01;
 
 class HandFitStage : public Stage {
@@ -30,12 +30,8 @@ class HandFitStage : public Stage {
   StageReport run(const StageContext& ctx) override {
     const auto& seq = *ctx.sequence;
     const int N = seq.numFrames();
-    const auto jointsPath = ctx.input("processed/hand_detection/mp_joints_3d_interpolated.npy");
-    if (!std::filesystem::exists(jointsPath)) throw io::FormatError(jointsPath, "no triangulated joints: run the hand-triangulate stage first");
-    const auto jointsArray = io::readNpy(jointsPath);
-    if (jointsArray.shape != std::vector<std::size_t>{2, static_cast<std::size_t>(N), 21, 3})
-      throw io::FormatError(jointsPath, "shape " + jointsArray.shapeString() + ", expected (2, " + std::to_string(N) + ", 21, 3)");
-    const auto joints = jointsArray.asDoubles();
+    const auto jointsPath = ctx.input(kTriangulatedJointsFile);
+    const auto joints = readTriangulatedJoints(jointsPath, N);
     StageReport report;
     report.inputs = {jointsPath};
     std::optional<HandLandmarks> marks;
@@ -68,7 +64,7 @@ class HandFitStage : public Stage {
 
     std::array<std::optional<hands::ManoModel>, 2> models;
     for (int s = 0; s < 2; ++s) {
-      if (!sideWanted(seq, s)) continue;
+      if (!sideInSequence(seq, s)) continue;
       const auto side = s == 0 ? hands::HandSide::Right : hands::HandSide::Left;
       models[static_cast<std::size_t>(s)] = hands::loadManoModelFor(side, ctx.mano_dir, seq.dataset_root);
       report.inputs.push_back(hands::findManoModel(side, ctx.mano_dir, seq.dataset_root));
@@ -84,16 +80,8 @@ class HandFitStage : public Stage {
         const hands::ManoFitter fitter(*models[static_cast<std::size_t>(s)], params);
         std::array<Eigen::Vector3d, 21> targets;
         std::array<double, 21> weights{};
-        int present = 0;
-        for (int j = 0; j < 21; ++j) {
-          const std::size_t at = ((static_cast<std::size_t>(s) * N + f) * 21 + j) * 3;
-          targets[static_cast<std::size_t>(j)] = Eigen::Vector3d(joints[at], joints[at + 1], joints[at + 2]);
-          if (joints[at] == -1 || !targets[static_cast<std::size_t>(j)].allFinite()) continue;
-          weights[static_cast<std::size_t>(j)] = 1;
-          ++present;
-        }
-        if (present == 0) {
-          report.failures.push_back({f, kSides[s], "no triangulated joints"});
+        if (joints.targets(s, f, targets, weights) == 0) {
+          report.failures.push_back({f, kHandSides[s], "no triangulated joints"});
           previous[static_cast<std::size_t>(s)].reset();
           continue;
         }
@@ -103,12 +91,12 @@ class HandFitStage : public Stage {
         const auto observations = agreeingLandmarks(seq, marks, s, f, targets, weights);
         const auto a = fitter.fitKeypoints(targets, weights, start, betas, previous[static_cast<std::size_t>(s)], observations);
         if (!a.ok) {
-          report.failures.push_back({f, kSides[s], "keypoint fit: " + a.reason});
+          report.failures.push_back({f, kHandSides[s], "keypoint fit: " + a.reason});
           previous[static_cast<std::size_t>(s)].reset();
           continue;
         }
         store(kpt, s, N, f, a.pose51);
-        q.set(kSides[s], "joint_error_kpt", f, a.mean_joint_error_m * 1000);
+        q.set(kHandSides[s], "joint_error_kpt", f, a.mean_joint_error_m * 1000);
 
         if (!cloudRead) {
           cloud = nonObjectCloud(seq, readFrameImages(seq, masks, f, report.failures));
@@ -119,15 +107,15 @@ class HandFitStage : public Stage {
         const auto points = hands::isolateHandPoints(cloud, posed, kHandPointRadius, &models[static_cast<std::size_t>(s)]->faces);
         auto b = fitter.fitWithSurface(targets, weights, points, a.pose51, betas, previous[static_cast<std::size_t>(s)], observations);
         if (!b.ok) {
-          report.failures.push_back({f, kSides[s], "surface fit: " + b.reason + " (the keypoint fit stands in)"});
+          report.failures.push_back({f, kHandSides[s], "surface fit: " + b.reason + " (the keypoint fit stands in)"});
           b = a;
         }
         store(full, s, N, f, b.pose51);
         storeJoints(fitted, s, N, f, hands::forward(*models[static_cast<std::size_t>(s)], b.pose51, betas));
         previous[static_cast<std::size_t>(s)] = b.pose51;
-        q.set(kSides[s], "joint_error", f, b.mean_joint_error_m * 1000);
-        q.set(kSides[s], "surface_rms", f, b.rms_surface_m * 1000);
-        q.set(kSides[s], "hand_points", f, static_cast<double>(points.size()));
+        q.set(kHandSides[s], "joint_error", f, b.mean_joint_error_m * 1000);
+        q.set(kHandSides[s], "surface_rms", f, b.rms_surface_m * 1000);
+        q.set(kHandSides[s], "hand_points", f, static_cast<double>(points.size()));
       }
       if (ctx.progress) ctx.progress(f - ctx.frames.begin + 1, ctx.frames.size(), "fitting MANO");
     }
@@ -140,11 +128,6 @@ class HandFitStage : public Stage {
   }
 
  private:
-  static bool sideWanted(const io::Sequence& seq, int s) {
-    const auto& sides = seq.meta.mano_sides;
-    return sides.empty() || std::find(sides.begin(), sides.end(), kSides[s]) != sides.end();
-  }
-
   static void storeJoints(std::vector<float>& joints, int s, int N, int f, const hands::ManoOutput& posed) {
     for (int j = 0; j < 21; ++j)
       for (int k = 0; k < 3; ++k) joints[((static_cast<std::size_t>(s) * N + f) * 21 + j) * 3 + k] = static_cast<float>(posed.joints21(j, k));

@@ -9,13 +9,12 @@
 #include "hands/keypoint_triangulator.h"
 #include "hands/trajectory.h"
 #include "io/npy.h"
+#include "pipeline/hand_joints.h"
 #include "pipeline/hand_landmarks.h"
 #include "pipeline/stages.h"
 
 namespace hocap::pipeline {
 namespace {
-
-constexpr const char* kSides[2] = {"right", "left"};
 
 class HandTriangulateStage : public Stage {
  public:
@@ -50,10 +49,7 @@ class HandTriangulateStage : public Stage {
              {"joints", "count"}, {"views", "count"}, {"reprojection", "px"}, {"confidence", "ratio"}, {"swapped_views", "count"}})
       q.setUnit(metric, unit);
 
-    const auto sideWanted = [&](int s) {
-      const auto& sides = seq.meta.mano_sides;
-      return sides.empty() || std::find(sides.begin(), sides.end(), kSides[s]) != sides.end();
-    };
+    const auto sideWanted = [&](int s) { return sideInSequence(seq, s); };
     // raw[s][f]: the triangulated joints; conf[s][f][j]: their confidence.
     std::vector<std::vector<hands::JointFrame>> raw(2, std::vector<hands::JointFrame>(static_cast<std::size_t>(N)));
     std::vector<std::vector<std::array<double, 21>>> conf(2, std::vector<std::array<double, 21>>(static_cast<std::size_t>(N)));
@@ -76,15 +72,15 @@ class HandTriangulateStage : public Stage {
           c += p.confidence;
         }
         if (joints == 0) {
-          report.failures.push_back({f, kSides[s], frameResult.detected[static_cast<std::size_t>(s)] ? "no joint seen in two agreeing views"
+          report.failures.push_back({f, kHandSides[s], frameResult.detected[static_cast<std::size_t>(s)] ? "no joint seen in two agreeing views"
                                                                                                      : "no landmarks of this hand in any view"});
           continue;
         }
-        q.set(kSides[s], "joints", f, joints);
-        q.set(kSides[s], "views", f, double(views) / joints);
-        q.set(kSides[s], "reprojection", f, err / joints);
-        q.set(kSides[s], "confidence", f, c / joints);
-        q.set(kSides[s], "swapped_views", f, frameResult.swapped);
+        q.set(kHandSides[s], "joints", f, joints);
+        q.set(kHandSides[s], "views", f, double(views) / joints);
+        q.set(kHandSides[s], "reprojection", f, err / joints);
+        q.set(kHandSides[s], "confidence", f, c / joints);
+        q.set(kHandSides[s], "swapped_views", f, frameResult.swapped);
       }
       if (ctx.progress) ctx.progress(f - ctx.frames.begin + 1, ctx.frames.size(), "triangulating");
     }

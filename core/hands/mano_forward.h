@@ -33,6 +33,19 @@ Eigen::Matrix<T, 3, 3> axisAngleToRotation(const T* w) {
   return R;
 }
 
+// pose51 -> the 16 joints' axis-angles (manopth's use_pca, flat_hand_mean false): the global
+// one as given, the fingers' = coeffs . hands_components + hands_mean. `components` has the
+// components as rows (45 x 45), `mean` 45 values.
+template <typename T, typename Components, typename Mean>
+void fullAxisAngles(const Components& components, const Mean& mean, const T* pose51, T* full) {
+  for (int i = 0; i < 3; ++i) full[i] = pose51[i];
+  for (int k = 0; k < 3 * (kManoJoints - 1); ++k) {
+    T a = T(mean[k]);
+    for (int c = 0; c < kManoPcaComponents; ++c) a += pose51[3 + c] * components(c, k);
+    full[3 + k] = a;
+  }
+}
+
 // pose51: global axis-angle [0:3], PCA coefficients [3:48], translation [48:51]; betas: 10.
 template <typename T>
 ManoOutputT<T> manoForward(const ManoModel& m, const T* pose51, const T* betas) {
@@ -42,12 +55,7 @@ ManoOutputT<T> manoForward(const ManoModel& m, const T* pose51, const T* betas) 
 
   // Axis-angle of all 16 joints: finger joints = coeffs . hands_components + hands_mean.
   T full[3 * J];
-  for (int i = 0; i < 3; ++i) full[i] = pose51[i];
-  for (int k = 0; k < 3 * (J - 1); ++k) {
-    T a = T(m.handsMean[k]);
-    for (int c = 0; c < kManoPcaComponents; ++c) a += pose51[3 + c] * m.handsComponents(c, k);
-    full[3 + k] = a;
-  }
+  fullAxisAngles(m.handsComponents, m.handsMean, pose51, full);
   Mat3 R[J];
   for (int j = 0; j < J; ++j) R[j] = axisAngleToRotation(full + 3 * j);
 

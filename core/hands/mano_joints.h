@@ -34,12 +34,7 @@ void manoJoints(const ManoJointsModel& m, const T* pose51, T* joints21) {
 
   // Finger axis-angles from the PCA coefficients (manopth's use_pca, flat_hand_mean false).
   T full[3 * J];
-  for (int i = 0; i < 3; ++i) full[i] = pose51[i];
-  for (int k = 0; k < 3 * (J - 1); ++k) {
-    T a = T(m.mean[k]);
-    for (int c = 0; c < kManoPcaComponents; ++c) a += pose51[3 + c] * m.components(c, k);
-    full[3 + k] = a;
-  }
+  fullAxisAngles(m.components, m.mean, pose51, full);
   Mat3 R[J], Rg[J];
   Vec3 tg[J];
   for (int j = 0; j < J; ++j) {

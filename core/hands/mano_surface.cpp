@@ -16,16 +16,6 @@ constexpr int J = kManoJoints;
 constexpr int kFull = 3 * J;  // axis-angles of the 16 joints, the chain's own unknowns
 using Jet48 = ceres::Jet<double, kFull>;
 
-// pose51 -> the 16 joints' axis-angles (manopth: coeffs . hands_components + hands_mean).
-void fullAxisAngles(const ManoModel& m, const double* pose51, double* full) {
-  for (int i = 0; i < 3; ++i) full[i] = pose51[i];
-  for (int k = 0; k < 3 * (J - 1); ++k) {
-    double a = m.handsMean[k];
-    for (int c = 0; c < kManoPcaComponents; ++c) a += pose51[3 + c] * m.handsComponents(c, k);
-    full[3 + k] = a;
-  }
-}
-
 // World rotation Rg_j and the skinning offset a_j = t_j - Rg_j J_j of every joint, in T = double
 // or in Jets over the 48 axis-angles (the chain rule along the kinematic tree, done by Ceres).
 template <typename T>
@@ -181,7 +171,7 @@ struct Kinematics {
 
 void kinematics(const ManoModel& m, const double* pose51, Kinematics& k) {
   double full[kFull];
-  fullAxisAngles(m, pose51, full);
+  fullAxisAngles(m.handsComponents, m.handsMean, pose51, full);
   for (int j = 0; j < J; ++j) {
     ceres::Jet<double, 3> w[3];
     for (int i = 0; i < 3; ++i) w[i] = ceres::Jet<double, 3>(full[3 * j + i], i);

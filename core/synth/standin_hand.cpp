@@ -362,8 +362,19 @@ hands::ManoModel makeStandinHand(HandSide side) {
   std::mt19937_64 rng(side == HandSide::Right ? 1234 : 4321);
   std::normal_distribution<double> gauss(0, 1);
   // Shape: beta0 scales about the wrist, beta1 lengthens the fingers, beta2 widens the palm;
-  // the rest are smooth small fields.
+  // the rest swell and thin the surface along its normals in smooth patterns of falling size,
+  // like MANO's later principal components. Along the normal, not along one fixed direction:
+  // a field that moves every vertex the same way is a translation of the whole hand, which the
+  // pose absorbs, and no fit could tell such a beta from the hand's position.
   m.shapeDirs = Eigen::MatrixXd::Zero(3 * V, hands::kManoShapes);
+  Eigen::MatrixX3d normals = Eigen::MatrixX3d::Zero(V, 3);
+  for (int f = 0; f < m.faces.rows(); ++f) {
+    const Vec3 p0 = m.vTemplate.row(m.faces(f, 0)).transpose(), p1 = m.vTemplate.row(m.faces(f, 1)).transpose(),
+               p2 = m.vTemplate.row(m.faces(f, 2)).transpose();
+    const Vec3 n = (p1 - p0).cross(p2 - p0);  // area-weighted
+    for (int k = 0; k < 3; ++k) normals.row(m.faces(f, k)) += n.transpose();
+  }
+  normals.rowwise().normalize();
   std::array<Vec3, hands::kManoShapes> fieldDir;
   for (auto& d : fieldDir) d = Vec3(gauss(rng), gauss(rng), gauss(rng)).normalized();
   for (int i = 0; i < V; ++i) {
@@ -372,8 +383,12 @@ hands::ManoModel makeStandinHand(HandSide side) {
       m.shapeDirs(3 * i + k, 0) = 0.04 * p[k];
       m.shapeDirs(3 * i + k, 1) = k == 0 ? 0.06 * std::max(0.0, p.x() - 0.08) : 0.0;
       m.shapeDirs(3 * i + k, 2) = k == 2 ? 0.05 * p.z() : 0.0;
-      for (int s = 3; s < hands::kManoShapes; ++s)
-        m.shapeDirs(3 * i + k, s) = 0.0015 * std::sin(20 * p.dot(fieldDir[static_cast<std::size_t>(s)]) + s) * fieldDir[static_cast<std::size_t>(s)][k];
+    }
+    for (int s = 3; s < hands::kManoShapes; ++s) {
+      const auto si = static_cast<std::size_t>(s);
+      const double amplitude = 0.003 * std::pow(0.85, s - 3), wavenumber = 25.0 + 5.0 * (s - 3);  // 3 mm down to 1.1 mm
+      const double h = amplitude * std::cos(wavenumber * p.dot(fieldDir[si]) + s);
+      for (int k = 0; k < 3; ++k) m.shapeDirs(3 * i + k, s) = h * normals(i, k);
     }
   }
   // Pose blend shapes: a small bulge along the vertex's direction from its joint.

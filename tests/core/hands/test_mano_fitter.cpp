@@ -392,11 +392,7 @@ void TestManoFitter::shapeCalibrationRecoversBetas() {
   QString text;
   for (double x : r.betas) text += QString::number(x, 'f', 3) + " ";
   qInfo("betas %s; relative error %.3f; %.1f s", qPrintable(text), rel, s);
-  QVERIFY(rel < 0.25);  // what it reaches now: see the expected failure below
-  // The goal. The stand-in's betas 3..9 are smooth 1.5 mm fields, close to rigid and finger
-  // motions: the joint solve settles near 0.14 however many rounds it gets.
-  QEXPECT_FAIL("", "shape calibration settles near 14% on the stand-in, not yet within 10%", Continue);
-  QVERIFY(rel < 0.1);
+  QVERIFY(rel < 0.1);  // the bar
   for (double e : r.joint_error_m) QVERIFY(e < 0.003);
 }
 

@@ -10,4 +10,5 @@ target_sources(hocap_core PRIVATE
   mano_surface.cpp
   mano_fitter.cpp
   mano_shape.cpp
+  pose_window.cpp
 )

@@ -25,6 +25,7 @@ struct RunArgs {
   std::string manoDir;
   std::string workspace;
   bool overwrite = false;
+  int handWindow = 0;
   bool json = false;
 };
 
@@ -61,6 +62,7 @@ int runRun(const RunArgs& a) {
   ctx.threads = a.threads > 0 ? a.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   ctx.redetect = a.redetect;
   ctx.overwrite = a.overwrite;
+  ctx.hand_window = a.handWindow;
   ctx.mano_dir = a.manoDir;
   ctx.cache_dir = cacheDir();
   nlohmann::json out{{"sequence", seq.folder.string()}, {"frames", {range.begin, range.end}}, {"stages", nlohmann::json::array()}};
@@ -110,6 +112,10 @@ CommandRunner addRunCommand(CLI::App& app) {
   cmd->add_option("--mano-dir", a->manoDir, "folder holding MANO_RIGHT.pkl and MANO_LEFT.pkl");
   cmd->add_option("--workspace", a->workspace, "write everything that would go under SEQ/ here instead");
   cmd->add_flag("--overwrite", a->overwrite, "let the labels stage replace existing annotations (old ones go to backup)");
+  cmd->add_option("--hand-window", a->handWindow,
+                  "hand-fit: after the keypoint pass, fit each frame again tied to the mean pose of +-N frames (off by default: "
+                  "the triangulated joints are already spline-smoothed)")
+      ->check(CLI::Range(0, 30));
   cmd->add_flag("--json", a->json, "print one JSON document on stdout");
   return [a] { return runRun(*a); };
 }

@@ -1,7 +1,8 @@
 // Stage `hand-fit`: MANO fitted to every frame's hands in the paper's two passes (eq. 7 with
 // the prior of eq. 4). (a) ManoFitter on the smoothed triangulated joints plus the 2D
-// landmarks that agree with them, warm started from the previous frame: poses_m_kpt.npy, the
-// "initial" hand poses. (b) the same with the hand's points, isolated from the fused cloud of
+// landmarks that agree with them, warm started from the previous frame, then each frame fitted
+// again tied to the mean pose of a window of its neighbours: poses_m_kpt.npy, the "initial"
+// hand poses. (b) the same with the hand's points, isolated from the fused cloud of
 // everything no object mask claims by distance to the pass-(a) surface (the reference's
 // 0.01 m), against the posed MANO surface: poses_m.npy and joints_3d.npy. The joints of
 // pass (a) go to joints_3d_kpt.npy beside them, for the evaluation of the initial poses.
@@ -10,6 +11,7 @@
 
 #include "hands/mano_files.h"
 #include "hands/mano_fitter.h"
+#include "hands/pose_window.h"
 #include "io/format_error.h"
 #include "io/npy.h"
 #include "pipeline/hand_joints.h"
@@ -21,6 +23,12 @@ namespace hocap::pipeline {
 namespace {
 
 constexpr double kHandPointRadius = 0.01;
+// The window pass of (a) (`--hand-window N`, off by default): the tie to the neighbours' mean
+// pose in FitParams::smoothness units (rad^2, and mm^2 for the translation, next to the mean
+// squared joint error in mm^2): light, so that the joints still decide. Off by default because
+// the joints it fits are already spline-smoothed over time; on the synthetic recordings, whose
+// hands move fast, a window only lags (60 frames: MPJPE +0.03 mm at N=1; +0.7 and +1.6 mm at N=3 with a 0.1 tie).
+constexpr double kWindowTie = 0.01;
 
 class HandFitStage : public Stage {
  public:
@@ -54,9 +62,10 @@ class HandFitStage : public Stage {
     keepEarlier(outDir / "joints_3d_kpt.npy", {2, static_cast<std::size_t>(N), 21, 3}, fittedKpt, report);
 
     const hands::FitParams params;
+    const hands::PoseWindow window{ctx.hand_window, std::max(1.0, ctx.hand_window / 2.0)};
     report.parameters = {{"pose_prior", params.pose_prior}, {"smoothness", params.smoothness}, {"reprojection", params.reprojection},
                          {"surface", params.surface}, {"hand_point_radius_m", kHandPointRadius}, {"hand_cloud_voxel_m", kHandCloudVoxel},
-                         {"betas", betas}};
+                         {"window_radius", window.radius}, {"window_sigma", window.sigma}, {"window_tie", kWindowTie}, {"betas", betas}};
     QualityTable q(name(), N);
     for (const auto& [metric, unit] : std::vector<std::pair<std::string, std::string>>{
              {"joint_error_kpt", "mm"}, {"joint_error", "mm"}, {"surface_rms", "mm"}, {"hand_points", "count"}})
@@ -70,54 +79,97 @@ class HandFitStage : public Stage {
       report.inputs.push_back(hands::findManoModel(side, ctx.mano_dir, seq.dataset_root));
     }
 
+    // Pass (a) over all frames first: the window pass needs each frame's neighbours on both sides.
+    struct FrameFit {
+      std::array<Eigen::Vector3d, 21> targets;
+      std::array<double, 21> weights{};
+      std::vector<hands::JointObservation2D> observations;
+    };
+    const int F = ctx.frames.size();
+    std::array<std::vector<FrameFit>, 2> data;
+    std::array<std::vector<std::optional<hands::Pose51>>, 2> passA;
+    for (int s = 0; s < 2; ++s) {
+      data[static_cast<std::size_t>(s)].resize(static_cast<std::size_t>(F));
+      passA[static_cast<std::size_t>(s)].resize(static_cast<std::size_t>(F));
+      if (!models[static_cast<std::size_t>(s)]) continue;
+      const hands::ManoFitter fitter(*models[static_cast<std::size_t>(s)], params);
+      std::optional<hands::Pose51> previous;
+      for (int f = ctx.frames.begin; f < ctx.frames.end; ++f) {
+        if (ctx.cancelled()) return report;
+        auto& d = data[static_cast<std::size_t>(s)][static_cast<std::size_t>(f - ctx.frames.begin)];
+        if (joints.targets(s, f, d.targets, d.weights) == 0) {
+          report.failures.push_back({f, kHandSides[s], "no triangulated joints"});
+          previous.reset();
+          continue;
+        }
+        hands::Pose51 start = hands::Pose51::Zero();
+        if (previous) start = *previous;
+        else if (d.weights[0] > 0) start.tail<3>() = d.targets[0];  // the fitter moves it rigidly onto the palm
+        d.observations = agreeingLandmarks(seq, marks, s, f, d.targets, d.weights);
+        const auto a = fitter.fitKeypoints(d.targets, d.weights, start, betas, previous, d.observations);
+        if (!a.ok) {
+          report.failures.push_back({f, kHandSides[s], "keypoint fit: " + a.reason});
+          previous.reset();
+          continue;
+        }
+        passA[static_cast<std::size_t>(s)][static_cast<std::size_t>(f - ctx.frames.begin)] = a.pose51;
+        previous = a.pose51;
+        q.set(kHandSides[s], "joint_error_kpt", f, a.mean_joint_error_m * 1000);
+        if (ctx.progress) ctx.progress(s * F + f - ctx.frames.begin + 1, 4 * F, "fitting MANO to the keypoints");
+      }
+      // The window pass: each frame fitted again, tied to the mean of its neighbours' poses.
+      if (window.radius <= 0) continue;
+      hands::FitParams windowed = params;
+      windowed.smoothness = kWindowTie;
+      const hands::ManoFitter tied(*models[static_cast<std::size_t>(s)], windowed);
+      const auto anchors = hands::windowMeanPoses(passA[static_cast<std::size_t>(s)], window);
+      for (int i = 0; i < F; ++i) {
+        if (!anchors[static_cast<std::size_t>(i)]) continue;
+        const auto& d = data[static_cast<std::size_t>(s)][static_cast<std::size_t>(i)];
+        const auto& anchor = *anchors[static_cast<std::size_t>(i)];
+        const auto a = tied.fitKeypoints(d.targets, d.weights, anchor, betas, anchor, d.observations);
+        if (!a.ok) continue;  // the unsmoothed fit stands
+        passA[static_cast<std::size_t>(s)][static_cast<std::size_t>(i)] = a.pose51;
+        q.set(kHandSides[s], "joint_error_kpt", ctx.frames.begin + i, a.mean_joint_error_m * 1000);
+      }
+    }
+
     std::array<std::optional<hands::Pose51>, 2> previous;
     for (int f = ctx.frames.begin; f < ctx.frames.end; ++f) {
       if (ctx.cancelled()) return report;
       std::vector<Eigen::Vector3f> cloud;
       bool cloudRead = false;
       for (int s = 0; s < 2; ++s) {
-        if (!models[static_cast<std::size_t>(s)]) continue;
-        const hands::ManoFitter fitter(*models[static_cast<std::size_t>(s)], params);
-        std::array<Eigen::Vector3d, 21> targets;
-        std::array<double, 21> weights{};
-        if (joints.targets(s, f, targets, weights) == 0) {
-          report.failures.push_back({f, kHandSides[s], "no triangulated joints"});
+        const auto& poseA = passA[static_cast<std::size_t>(s)][static_cast<std::size_t>(f - ctx.frames.begin)];
+        if (!poseA) {
           previous[static_cast<std::size_t>(s)].reset();
           continue;
         }
-        hands::Pose51 start = hands::Pose51::Zero();
-        if (previous[static_cast<std::size_t>(s)]) start = *previous[static_cast<std::size_t>(s)];
-        else if (weights[0] > 0) start.tail<3>() = targets[0];  // the fitter moves it rigidly onto the palm
-        const auto observations = agreeingLandmarks(seq, marks, s, f, targets, weights);
-        const auto a = fitter.fitKeypoints(targets, weights, start, betas, previous[static_cast<std::size_t>(s)], observations);
-        if (!a.ok) {
-          report.failures.push_back({f, kHandSides[s], "keypoint fit: " + a.reason});
-          previous[static_cast<std::size_t>(s)].reset();
-          continue;
-        }
-        store(kpt, s, N, f, a.pose51);
-        q.set(kHandSides[s], "joint_error_kpt", f, a.mean_joint_error_m * 1000);
-
+        const auto& model = *models[static_cast<std::size_t>(s)];
+        const auto& d = data[static_cast<std::size_t>(s)][static_cast<std::size_t>(f - ctx.frames.begin)];
+        store(kpt, s, N, f, *poseA);
         if (!cloudRead) {
           cloud = nonObjectCloud(seq, readFrameImages(seq, masks, f, report.failures));
           cloudRead = true;
         }
-        const auto posed = hands::forward(*models[static_cast<std::size_t>(s)], a.pose51, betas);
+        const auto posed = hands::forward(model, *poseA, betas);
         storeJoints(fittedKpt, s, N, f, posed);
-        const auto points = hands::isolateHandPoints(cloud, posed, kHandPointRadius, &models[static_cast<std::size_t>(s)]->faces);
-        auto b = fitter.fitWithSurface(targets, weights, points, a.pose51, betas, previous[static_cast<std::size_t>(s)], observations);
+        const auto points = hands::isolateHandPoints(cloud, posed, kHandPointRadius, &model.faces);
+        const hands::ManoFitter fitter(model, params);
+        auto b = fitter.fitWithSurface(d.targets, d.weights, points, *poseA, betas, previous[static_cast<std::size_t>(s)], d.observations);
         if (!b.ok) {
           report.failures.push_back({f, kHandSides[s], "surface fit: " + b.reason + " (the keypoint fit stands in)"});
-          b = a;
+          b = fitter.fitKeypoints(d.targets, d.weights, *poseA, betas, previous[static_cast<std::size_t>(s)], d.observations);
+          if (!b.ok) continue;
         }
         store(full, s, N, f, b.pose51);
-        storeJoints(fitted, s, N, f, hands::forward(*models[static_cast<std::size_t>(s)], b.pose51, betas));
+        storeJoints(fitted, s, N, f, hands::forward(model, b.pose51, betas));
         previous[static_cast<std::size_t>(s)] = b.pose51;
         q.set(kHandSides[s], "joint_error", f, b.mean_joint_error_m * 1000);
         q.set(kHandSides[s], "surface_rms", f, b.rms_surface_m * 1000);
         q.set(kHandSides[s], "hand_points", f, static_cast<double>(points.size()));
       }
-      if (ctx.progress) ctx.progress(f - ctx.frames.begin + 1, ctx.frames.size(), "fitting MANO");
+      if (ctx.progress) ctx.progress(2 * F + 2 * (f - ctx.frames.begin + 1), 4 * F, "fitting MANO to the hand points");
     }
     report.outputs.add(outDir / "poses_m_kpt.npy", io::serializeNpy(io::NpyArray::from<float>({2, static_cast<std::size_t>(N), 51}, kpt)));
     report.outputs.add(outDir / "poses_m.npy", io::serializeNpy(io::NpyArray::from<float>({2, static_cast<std::size_t>(N), 51}, full)));

@@ -27,6 +27,7 @@ struct StageContext {
   int threads = 2;
   bool redetect = false;
   bool overwrite = false;
+  int hand_window = 0;  // hand-fit's window pass of (a): frames each side, 0 = off
   std::filesystem::path mano_dir;
   std::filesystem::path cache_dir;  // baked SDF grids and the like
   ProgressFn progress;

@@ -2,6 +2,8 @@
 // MediaPipe landmarks triangulated per joint against the ground truth, and bad landmark
 // files (NaN, a side missing, a frame with none) giving per-frame failures, never a crash.
 #include <QtTest>
+
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "geometry/pinhole_camera.h"
@@ -167,6 +169,20 @@ void TestRunHands::handFitBelowPaperAndBetterThanKeypoints() {
   }
   QCOMPARE(io::readNpy(seq / "processed/hand_pose_solver/poses_m.npy").shape, (std::vector<std::size_t>{2, 30, 51}));
   QCOMPARE(io::readNpy(seq / "processed/hand_pose_solver/poses_m_kpt.npy").shape, (std::vector<std::size_t>{2, 30, 51}));
+
+  // The optional window pass: recorded in run.json, it moves the keypoint poses a little and
+  // keeps them on the joints.
+  const auto before = io::readNpy(seq / "processed/hand_pose_solver/poses_m_kpt.npy").values<float>();
+  const auto w = test::runCli({"run", qs(seq), "--stages", "hand-fit", "--hand-window", "2"});
+  QVERIFY2(w.exitCode == 0, qPrintable(w.err + w.out));
+  std::ifstream runJson(seq / "processed/hand_pose_solver/run.json");
+  QCOMPARE(nlohmann::json::parse(runJson)["parameters"]["window_radius"].get<int>(), 2);
+  const auto after = io::readNpy(seq / "processed/hand_pose_solver/poses_m_kpt.npy").values<float>();
+  double moved = 0;
+  for (std::size_t i = 0; i < after.size(); ++i) moved = std::max(moved, double(std::abs(after[i] - before[i])));
+  QVERIFY(moved > 1e-5);
+  for (int side = 0; side < 2; ++side) QVERIFY(fitErrors(seq, "joints_3d_kpt.npy", side).mpjpeMm < 8.0);
+  QVERIFY(test::runCli({"run", qs(seq), "--stages", "hand-fit", "--hand-window", "-1"}).exitCode != 0);
 
   // Without the MANO files the stage stops and names what it looked for.
   std::filesystem::remove_all(root / "mano_models");

@@ -57,6 +57,8 @@ add_subdirectory(core/synth)
 add_subdirectory(core/sdf)
 add_subdirectory(core/objects)
 add_subdirectory(core/pipeline)
+add_subdirectory(core/joint)
+add_subdirectory(core/hololens)
 
 hocap_add_qtest(test_stack_links SOURCES test_stack_links.cpp
   LIBS ${VTK_LIBRARIES} ${PCL_LIBRARIES} opencv_dnn Ceres::ceres assimp::assimp glm::glm)

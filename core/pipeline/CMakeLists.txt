@@ -7,6 +7,9 @@ target_sources(hocap_core PRIVATE
   hand_joints.cpp
   hand_landmarks.cpp
   hand_triangulate_stage.cpp
+  hololens_stage.cpp
+  joint_stage.cpp
+  labels_stage.cpp
   object_cloud.cpp
   object_init_stage.cpp
   object_track_stage.cpp

@@ -153,6 +153,9 @@ std::unique_ptr<Stage> makeStage(const std::string& name) {
   if (name == "object-track") return makeObjectTrackStage();
   if (name == "hand-fit") return makeHandFitStage();
   if (name == "hand-calibrate") return makeHandCalibrateStage();
+  if (name == "joint") return makeJointStage();
+  if (name == "hololens") return makeHololensStage();
+  if (name == "labels") return makeLabelsStage();
   return nullptr;
 }
 

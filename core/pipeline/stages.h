@@ -13,5 +13,8 @@ std::unique_ptr<Stage> makeObjectInitStage();
 std::unique_ptr<Stage> makeHandFitStage();
 std::unique_ptr<Stage> makeHandCalibrateStage();
 std::unique_ptr<Stage> makeObjectTrackStage();
+std::unique_ptr<Stage> makeJointStage();
+std::unique_ptr<Stage> makeHololensStage();
+std::unique_ptr<Stage> makeLabelsStage();
 
 }  // namespace hocap::pipeline

@@ -1,0 +1,3 @@
+# core/hololens: HoloLens PV camera pose refinement against the rendered scene
+target_sources(hocap_core PRIVATE
+)

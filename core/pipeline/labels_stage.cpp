@@ -1,0 +1,8 @@
+// Stage `labels`: not in this version yet (makeStage reports it as unavailable).
+#include "pipeline/stages.h"
+
+namespace hocap::pipeline {
+
+std::unique_ptr<Stage> makeLabelsStage() { return nullptr; }
+
+}  // namespace hocap::pipeline

@@ -1,5 +1,6 @@
 # core/pipeline: stages over frame ranges, progress and cancellation, provenance, quality.
 target_sources(hocap_core PRIVATE
+  annotation_scene.cpp
   frame_range.cpp
   hand_calibrate_stage.cpp
   hand_detect_import_stage.cpp

@@ -1,0 +1,111 @@
+#include "pipeline/annotation_scene.h"
+
+#include <algorithm>
+
+#include "hands/mano_files.h"
+#include "io/annotation_files.h"
+#include "io/sequence.h"
+#include "pipeline/hand_joints.h"
+
+namespace hocap::pipeline {
+namespace {
+
+void readObjects(const std::filesystem::path& path, AnnotationPoses& out, long K) {
+  const auto a = io::readPosesO(path, K, out.num_frames);
+  const auto v = a.values<float>();
+  for (long k = 0; k < K; ++k)
+    for (int f = 0; f < out.num_frames; ++f) {
+      const float* p = v.data() + (static_cast<std::size_t>(k) * out.num_frames + f) * 7;
+      if (!io::isUnsetPose(p)) out.objects[static_cast<std::size_t>(k)][static_cast<std::size_t>(f)] = io::poseFromXyzwT(p);
+    }
+  out.sources.push_back(path);
+}
+
+void readHands(const std::filesystem::path& path, AnnotationPoses& out, const io::Sequence& seq) {
+  const auto a = io::readPosesM(path, out.num_frames);
+  const auto v = a.values<float>();
+  for (int s = 0; s < 2; ++s) {
+    if (!sideInSequence(seq, s)) continue;
+    for (int f = 0; f < out.num_frames; ++f) {
+      const float* p = v.data() + (static_cast<std::size_t>(s) * out.num_frames + f) * 51;
+      // -1 everywhere marks an absent hand; a real pose is never exactly that.
+      if (std::all_of(p, p + 51, [](float x) { return x == -1.0f; })) continue;
+      hands::Pose51 pose;
+      for (int i = 0; i < 51; ++i) pose[i] = p[i];
+      if (pose.allFinite()) out.hands[static_cast<std::size_t>(s)][static_cast<std::size_t>(f)] = pose;
+    }
+  }
+  out.sources.push_back(path);
+}
+
+}  // namespace
+
+AnnotationPoses readAnnotationPoses(const StageContext& ctx, PoseSource source) {
+  const auto& seq = *ctx.sequence;
+  AnnotationPoses out;
+  out.num_frames = seq.numFrames();
+  const long K = static_cast<long>(seq.objects.size());
+  out.objects.assign(static_cast<std::size_t>(K), std::vector<std::optional<Eigen::Isometry3d>>(static_cast<std::size_t>(out.num_frames)));
+  for (auto& h : out.hands) h.assign(static_cast<std::size_t>(out.num_frames), std::nullopt);
+  if (seq.betas.size() == 10) std::copy(seq.betas.begin(), seq.betas.end(), out.betas.begin());
+
+  const auto pick = [&](const char* joint, const char* separate) {
+    if (source == PoseSource::JointOrSeparate)
+      if (const auto p = ctx.input(joint); std::filesystem::exists(p)) return p;
+    return ctx.input(separate);
+  };
+  if (const auto p = pick("processed/joint_pose_solver/poses_o.npy", "processed/object_pose_solver/poses_o.npy"); std::filesystem::exists(p))
+    readObjects(p, out, K);
+  if (const auto p = pick("processed/joint_pose_solver/poses_m.npy", "processed/hand_pose_solver/poses_m.npy"); std::filesystem::exists(p))
+    readHands(p, out, seq);
+  return out;
+}
+
+SceneMeshes::SceneMeshes(const io::Sequence& seq, const std::filesystem::path& manoDir) {
+  for (const auto& obj : seq.objects) {
+    objects_.push_back(io::loadMesh(obj.cleaned_mesh));
+    inputs_.push_back(obj.cleaned_mesh);
+  }
+  for (int s = 0; s < 2; ++s) {
+    if (!sideInSequence(seq, s)) continue;
+    const auto side = s == 0 ? hands::HandSide::Right : hands::HandSide::Left;
+    inputs_.push_back(hands::findManoModel(side, manoDir, seq.dataset_root));
+    mano_[static_cast<std::size_t>(s)] = hands::loadManoModelFor(side, manoDir, seq.dataset_root);
+    const auto& faces = mano_[static_cast<std::size_t>(s)]->faces;
+    for (int i = 0; i < faces.rows(); ++i) handFaces_[static_cast<std::size_t>(s)].emplace_back(faces(i, 0), faces(i, 1), faces(i, 2));
+  }
+}
+
+std::vector<Eigen::Vector3f> SceneMeshes::handVertices(const AnnotationPoses& poses, int side, int frame) const {
+  std::vector<Eigen::Vector3f> out;
+  const auto& pose = poses.hands[static_cast<std::size_t>(side)][static_cast<std::size_t>(frame)];
+  if (!mano(side) || !pose) return out;
+  const auto posed = hands::forward(*mano(side), *pose, poses.betas);
+  out.reserve(static_cast<std::size_t>(posed.vertices.rows()));
+  for (int v = 0; v < posed.vertices.rows(); ++v) out.push_back(posed.vertices.row(v).transpose().cast<float>());
+  return out;
+}
+
+void SceneMeshes::draw(geometry::Rasterizer& r, const AnnotationPoses& poses, int frame) const {
+  for (int k = 0; k < numObjects() && k < static_cast<int>(poses.objects.size()); ++k) {
+    const auto& pose = poses.objects[static_cast<std::size_t>(k)][static_cast<std::size_t>(frame)];
+    if (!pose) continue;
+    geometry::RenderMesh m;
+    m.vertices = &objects_[static_cast<std::size_t>(k)].vertices;
+    m.faces = &objects_[static_cast<std::size_t>(k)].faces;
+    m.world_from_object = *pose;
+    m.label = static_cast<std::uint8_t>(k + 1);
+    r.draw(m);
+  }
+  for (int s = 0; s < 2; ++s) {
+    const auto vertices = handVertices(poses, s, frame);
+    if (vertices.empty()) continue;
+    geometry::RenderMesh m;
+    m.vertices = &vertices;
+    m.faces = &handFaces_[static_cast<std::size_t>(s)];
+    m.label = static_cast<std::uint8_t>(5 + s);
+    r.draw(m);
+  }
+}
+
+}  // namespace hocap::pipeline

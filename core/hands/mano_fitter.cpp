@@ -282,17 +282,7 @@ FitResult ManoFitter::fitWithSurface(const Targets& targets, const Weights& weig
   // start (iteratively reweighted least squares: a loss on one block would act on the sum).
   auto match = [&](std::vector<SurfaceMatch>& matches, double& sumSquared) {
     posedVertices(surface_, shaped, pose.data(), all, posed, nullptr);
-    const PosedSurface surface(surface_, posed, 0.01);
-    matches.clear();
-    sumSquared = 0;
-    for (const auto& p : points) {
-      const auto hit = surface.closest(p);
-      if (!hit.found || hit.distance > params_.surface_max_distance) continue;
-      const double robust = hit.distance > params_.surface_huber ? params_.surface_huber / hit.distance : 1.0;
-      matches.push_back({p, hit.normal, hit.vertex, hit.barycentric, robust});
-      sumSquared += hit.distance * hit.distance;
-    }
-    for (auto& m : matches) m.weight *= params_.surface / static_cast<double>(matches.size());
+    matches = matchSurfacePoints(surface_, posed, points, params_.surface_max_distance, params_.surface_huber, params_.surface, &sumSquared);
   };
 
   std::vector<SurfaceMatch> matches;

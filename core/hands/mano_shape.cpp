@@ -69,16 +69,9 @@ FrameResidual* frameResidual(const ManoSurfaceModel& surface, const ShapeFrame& 
   for (int v = 0; v < kManoVertices; ++v) all[static_cast<std::size_t>(v)] = v;
   RowMatrixX3<double> posed;
   posedVertices(surface, shaped, pose.data(), all, posed, nullptr);
-  const PosedSurface mesh(surface, posed, 0.01);
-  for (const auto& q : f.handPoints) {
-    const Eigen::Vector3d x = q.cast<double>();
-    if (!x.allFinite()) continue;
-    const auto hit = mesh.closest(x);
-    if (!hit.found || hit.distance > fit.surface_max_distance) continue;
-    const double robust = hit.distance > fit.surface_huber ? fit.surface_huber / hit.distance : 1.0;
-    res->matches.push_back({x, hit.normal, hit.vertex, hit.barycentric, robust});
-  }
-  for (auto& m : res->matches) m.weight *= frameScale * frameScale * fit.surface / static_cast<double>(res->matches.size());
+  std::vector<Eigen::Vector3d> points;
+  for (const auto& q : f.handPoints) points.push_back(q.cast<double>());
+  res->matches = matchSurfacePoints(surface, posed, points, fit.surface_max_distance, fit.surface_huber, frameScale * frameScale * fit.surface);
   return res;
 }
 

@@ -407,6 +407,25 @@ PosedSurface::Hit PosedSurface::closest(const Eigen::Vector3d& p) const {
   return best;
 }
 
+std::vector<SurfaceMatch> matchSurfacePoints(const ManoSurfaceModel& surface, const RowMatrixX3<double>& posed,
+                                             const std::vector<Eigen::Vector3d>& points, double maxDistance, double huber, double total,
+                                             double* sumSquared) {
+  const PosedSurface mesh(surface, posed, 0.01);
+  std::vector<SurfaceMatch> matches;
+  double sum = 0;
+  for (const auto& p : points) {
+    if (!p.allFinite()) continue;
+    const auto hit = mesh.closest(p);
+    if (!hit.found || hit.distance > maxDistance) continue;
+    const double robust = hit.distance > huber ? huber / hit.distance : 1.0;
+    matches.push_back({p, hit.normal, hit.vertex, hit.barycentric, robust});
+    sum += hit.distance * hit.distance;
+  }
+  for (auto& m : matches) m.weight *= total / static_cast<double>(matches.size());
+  if (sumSquared) *sumSquared = sum;
+  return matches;
+}
+
 ceres::CostFunction* makeSurfacePointsCost(const ManoSurfaceModel& surface, const ShapedMano& shaped, std::vector<SurfaceMatch> matches) {
   return new SurfacePointsCost(surface, shaped, std::move(matches));
 }
@@ -430,8 +449,13 @@ std::vector<Eigen::Vector3f> isolateHandPoints(const std::vector<Eigen::Vector3f
       longest = std::max(longest, (posed.vertices.row((*faces)(f, k)) - posed.vertices.row((*faces)(f, (k + 1) % 3))).norm());
     }
   const VertexGrid grid(posed.vertices, radius + longest);
+  // The cloud is everything no object claims (the table, arms): most of it is far from the
+  // hand's box, and a box test is far cheaper than the grid's neighbour search.
+  const Eigen::Vector3d lo = posed.vertices.colwise().minCoeff().transpose().array() - radius,
+                        hi = posed.vertices.colwise().maxCoeff().transpose().array() + radius;
   for (const auto& q : cloud) {
     const Eigen::Vector3d p = q.cast<double>();
+    if ((p.array() < lo.array()).any() || (p.array() > hi.array()).any()) continue;
     bool near = false;
     for (int v : grid.nearest(p)) {
       if (v < 0 || near) break;

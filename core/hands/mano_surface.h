@@ -100,6 +100,14 @@ struct SurfaceMatch {
   double weight = 1;  // the residual is sqrt(weight) * 1000 * normal . (point - surface) (mm)
 };
 
+// The points matched to their closest triangles of the posed mesh, those within `maxDistance`
+// kept. Robust weights of iteratively reweighted least squares (a loss on one block would act
+// on the sum): 1 within `huber`, huber / distance beyond; then scaled so that they sum to
+// `total` (the term is a mean). `sumSquared`: of the kept points' distances (m^2).
+std::vector<SurfaceMatch> matchSurfacePoints(const ManoSurfaceModel& surface, const RowMatrixX3<double>& posed,
+                                             const std::vector<Eigen::Vector3d>& points, double maxDistance, double huber, double total,
+                                             double* sumSquared = nullptr);
+
 // One residual per match: the point's distance (mm) along the matched triangle's normal to the
 // triangle as it moves with pose51 (one parameter block of 51). Analytic derivatives.
 ceres::CostFunction* makeSurfacePointsCost(const ManoSurfaceModel& surface, const ShapedMano& shaped,

@@ -1,5 +1,6 @@
 // Ceres lives here and in few other files: its templates are heavy on a 2-core build machine.
 #include "objects/sdf_tracker.h"
+#include "objects/sdf_points_cost.h"
 
 #include <ceres/ceres.h>
 
@@ -42,10 +43,7 @@ class SdfPointsCost : public ceres::CostFunction {
     const Eigen::Quaterniond rotation(w, x, y, z);
     const Eigen::Matrix3d R = rotation.toRotationMatrix();
     Eigen::Matrix3d dR[4];
-    dR[0] << 0, 2 * y, 2 * z, 2 * y, -4 * x, -2 * w, 2 * z, 2 * w, -4 * x;
-    dR[1] << -4 * y, 2 * x, 2 * w, 2 * x, 0, 2 * z, -2 * w, 2 * z, -4 * y;
-    dR[2] << -4 * z, -2 * w, 2 * x, 2 * w, -4 * z, 2 * y, 2 * x, 2 * y, 0;
-    dR[3] << 0, -2 * z, 2 * y, 2 * z, 0, -2 * x, -2 * y, 2 * x, 0;
+    rotationDerivatives(q, dR);
     const Eigen::Vector3d tt(t[0], t[1], t[2]);
     const Eigen::Matrix3d Rt = R.transpose();
     for (std::size_t i = 0; i < points_.size(); ++i) {
@@ -94,6 +92,18 @@ double sdfAt(const sdf::SdfGrid& grid, const Eigen::Isometry3d& objectFromWorld,
 }
 
 }  // namespace
+
+void rotationDerivatives(const double* q, Eigen::Matrix3d dR[4]) {
+  const double x = q[0], y = q[1], z = q[2], w = q[3];
+  dR[0] << 0, 2 * y, 2 * z, 2 * y, -4 * x, -2 * w, 2 * z, 2 * w, -4 * x;
+  dR[1] << -4 * y, 2 * x, 2 * w, 2 * x, 0, 2 * z, -2 * w, 2 * z, -4 * y;
+  dR[2] << -4 * z, -2 * w, 2 * x, 2 * w, -4 * z, 2 * y, 2 * x, 2 * y, 0;
+  dR[3] << 0, -2 * z, 2 * y, 2 * z, 0, -2 * x, -2 * y, 2 * x, 0;
+}
+
+ceres::CostFunction* makeSdfPointsCost(const std::vector<Eigen::Vector3d>& points, const std::vector<double>& weights, const sdf::SdfGrid* grid) {
+  return new SdfPointsCost(points, weights, grid);
+}
 
 SdfTracker::SdfTracker(const sdf::SdfGrid& grid, TrackerParams params) : grid_(grid), params_(std::move(params)) {}
 

@@ -25,10 +25,13 @@ std::vector<Eigen::Vector3f> depthToPoints(const DepthView& view, int stride, bo
 std::vector<Eigen::Vector3f> fuseViews(std::span<const DepthView> views, double voxel, const std::optional<AlignedBox>& crop) {
   std::vector<Eigen::Vector3f> all;
   for (const auto& view : views) {
-    for (const auto& p : depthToPoints(view)) {
-      if (crop && !crop->contains(p.cast<double>())) continue;
-      all.push_back(p);
+    const auto points = depthToPoints(view);
+    if (!crop) {
+      all.insert(all.end(), points.begin(), points.end());
+      continue;
     }
+    for (const auto& p : points)
+      if (crop->contains(p.cast<double>())) all.push_back(p);
   }
   return voxel > 0 ? voxelDownsample(all, voxel) : all;
 }

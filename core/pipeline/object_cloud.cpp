@@ -40,7 +40,8 @@ std::vector<Eigen::Vector3f> objectCloud(const io::Sequence& seq, const FrameIma
   return geometry::fuseViews(views, voxel);
 }
 
-std::vector<Eigen::Vector3f> nonObjectCloud(const io::Sequence& seq, const FrameImages& images, double voxel) {
+std::vector<Eigen::Vector3f> nonObjectCloud(const io::Sequence& seq, const FrameImages& images, double voxel,
+                                            const std::optional<geometry::AlignedBox>& near) {
   std::vector<cv::Mat> keep(seq.realsense.size());
   std::vector<geometry::DepthView> views;
   for (std::size_t v = 0; v < seq.realsense.size(); ++v) {
@@ -56,7 +57,14 @@ std::vector<Eigen::Vector3f> nonObjectCloud(const io::Sequence& seq, const Frame
     }
     views.push_back({&images.depth[v], &keep[v], 255, {cam.K, *cam.world_from_cam, cam.width, cam.height}});
   }
-  return geometry::fuseViews(views, voxel);
+  return geometry::fuseViews(views, voxel, near ? near : geometry::hocapWorkVolume());
+}
+
+void growBox(std::optional<geometry::AlignedBox>& box, const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& points, double margin) {
+  if (points.rows() == 0) return;
+  const Eigen::Vector3d lo = points.colwise().minCoeff().transpose().array() - margin, hi = points.colwise().maxCoeff().transpose().array() + margin;
+  if (!box) box = geometry::AlignedBox{lo, hi};
+  else box = geometry::AlignedBox{box->min.cwiseMin(lo), box->max.cwiseMax(hi)};
 }
 
 }  // namespace hocap::pipeline

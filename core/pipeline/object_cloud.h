@@ -4,9 +4,11 @@
 // object-init (the built-in initialisation) and object-track.
 #include <Eigen/Core>
 #include <filesystem>
+#include <optional>
 #include <opencv2/core.hpp>
 #include <vector>
 
+#include "geometry/depth_points.h"
 #include "io/sequence.h"
 #include "pipeline/stage.h"
 
@@ -29,6 +31,12 @@ std::vector<Eigen::Vector3f> objectCloud(const io::Sequence& seq, const FrameIma
 // the reference's hand points: the hand fit isolates its hand's points from it by distance to
 // the posed MANO surface.
 inline constexpr double kHandCloudVoxel = 0.003;
-std::vector<Eigen::Vector3f> nonObjectCloud(const io::Sequence& seq, const FrameImages& images, double voxel = kHandCloudVoxel);
+// `near`: only points inside this box (the hands' boxes grown by the isolation radius): the rest
+// of the cloud is the table and the room, most of the points and none of the hand's.
+std::vector<Eigen::Vector3f> nonObjectCloud(const io::Sequence& seq, const FrameImages& images, double voxel = kHandCloudVoxel,
+                                            const std::optional<geometry::AlignedBox>& near = std::nullopt);
+
+// Grows `box` (or starts it) to hold every row of `points` plus `margin` on each side.
+void growBox(std::optional<geometry::AlignedBox>& box, const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& points, double margin);
 
 }  // namespace hocap::pipeline

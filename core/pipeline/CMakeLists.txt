@@ -15,6 +15,7 @@ target_sources(hocap_core PRIVATE
   object_init_stage.cpp
   object_track_stage.cpp
   quality.cpp
+  result_arrays.cpp
   runner.cpp
   segment_import_stage.cpp
   stage_outputs.cpp

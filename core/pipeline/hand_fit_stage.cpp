@@ -17,6 +17,7 @@
 #include "pipeline/hand_joints.h"
 #include "pipeline/hand_landmarks.h"
 #include "pipeline/object_cloud.h"
+#include "pipeline/result_arrays.h"
 #include "pipeline/stages.h"
 
 namespace hocap::pipeline {
@@ -148,11 +149,16 @@ class HandFitStage : public Stage {
         const auto& model = *models[static_cast<std::size_t>(s)];
         const auto& d = data[static_cast<std::size_t>(s)][static_cast<std::size_t>(f - ctx.frames.begin)];
         store(kpt, s, N, f, *poseA);
+        const auto posed = hands::forward(model, *poseA, betas);
         if (!cloudRead) {
-          cloud = nonObjectCloud(seq, readFrameImages(seq, masks, f, report.failures));
+          // Only the points near the hands: both hands' pass-(a) surfaces, grown by the radius.
+          std::optional<geometry::AlignedBox> near;
+          for (int o = 0; o < 2; ++o)
+            if (const auto& p = passA[static_cast<std::size_t>(o)][static_cast<std::size_t>(f - ctx.frames.begin)])
+              growBox(near, hands::forward(*models[static_cast<std::size_t>(o)], *p, betas).vertices, kHandPointRadius);
+          cloud = nonObjectCloud(seq, readFrameImages(seq, masks, f, report.failures), kHandCloudVoxel, near);
           cloudRead = true;
         }
-        const auto posed = hands::forward(model, *poseA, betas);
         storeJoints(fittedKpt, s, N, f, posed);
         const auto points = hands::isolateHandPoints(cloud, posed, kHandPointRadius, &model.faces);
         const hands::ManoFitter fitter(model, params);
@@ -183,18 +189,6 @@ class HandFitStage : public Stage {
   static void storeJoints(std::vector<float>& joints, int s, int N, int f, const hands::ManoOutput& posed) {
     for (int j = 0; j < 21; ++j)
       for (int k = 0; k < 3; ++k) joints[((static_cast<std::size_t>(s) * N + f) * 21 + j) * 3 + k] = static_cast<float>(posed.joints21(j, k));
-  }
-
-  // A range run keeps the other frames of an earlier result; an unreadable one is reported.
-  static void keepEarlier(const std::filesystem::path& path, const std::vector<std::size_t>& shape, std::vector<float>& into, StageReport& report) {
-    if (!std::filesystem::exists(path)) return;
-    try {
-      const auto a = io::readNpy(path);
-      if (a.shape != shape) throw io::FormatError(path, "shape " + a.shapeString());
-      into = a.values<float>();
-    } catch (const std::exception& e) {
-      report.failures.push_back({-1, "", std::string("earlier result unreadable, replaced: ") + e.what()});
-    }
   }
 
   static void store(std::vector<float>& poses, int s, int N, int f, const hands::Pose51& p) {

@@ -5,6 +5,7 @@
 #include <random>
 
 #include "geometry/se3.h"
+#include "sdf/mesh_distance.h"
 #include "synth/standin_hand.h"
 
 namespace hocap::synth {
@@ -223,7 +224,40 @@ std::vector<SceneFrame> scriptScene(const std::vector<SynthObject>& objects, con
       out.hands[static_cast<std::size_t>(s)] = p;
     }
   }
+  separateHandsFromObjects(frames, objects, models, betas);
   return frames;
+}
+
+void separateHandsFromObjects(std::vector<SceneFrame>& frames, const std::vector<SynthObject>& objects,
+                              const std::array<const hands::ManoModel*, 2>& models, const std::array<double, 10>& betas, double tolerance) {
+  std::vector<sdf::MeshDistance> distance;
+  for (const auto& o : objects) distance.emplace_back(o.mesh);
+  for (auto& frame : frames)
+    for (int s = 0; s < 2; ++s) {
+      auto& pose = frame.hands[static_cast<std::size_t>(s)];
+      if (!pose || !models[static_cast<std::size_t>(s)]) continue;
+      // The deepest vertex inside any object, and the way out of it; the hand moves out by its
+      // depth, a few times, as the next deepest may be in another object or another finger.
+      for (int round = 0; round < 8; ++round) {
+        const auto out = hands::forward(*models[static_cast<std::size_t>(s)], *pose, betas);
+        double deepest = tolerance;
+        Eigen::Vector3d push = Eigen::Vector3d::Zero();
+        for (std::size_t k = 0; k < objects.size(); ++k) {
+          const Iso objectFromWorld = frame.objects[k].inverse();
+          const Eigen::Vector3d lo = distance[k].boxMin(), hi = distance[k].boxMax();
+          for (Eigen::Index v = 0; v < out.vertices.rows(); ++v) {
+            const Eigen::Vector3d p = objectFromWorld * Eigen::Vector3d(out.vertices.row(v).transpose());
+            if ((p.array() < lo.array()).any() || (p.array() > hi.array()).any()) continue;
+            const auto r = distance[k].query(p);
+            if (-r.distance <= deepest) continue;
+            deepest = -r.distance;
+            push = frame.objects[k].linear() * (r.closest - p);
+          }
+        }
+        if (push.isZero()) break;
+        pose->tail<3>() += push.normalized() * (push.norm() + 0.5 * tolerance);
+      }
+    }
 }
 
 }  // namespace hocap::synth

@@ -33,4 +33,11 @@ std::vector<SceneFrame> scriptScene(const std::vector<SynthObject>& objects,
                                     const std::array<const hands::ManoModel*, 2>& models,
                                     const std::array<double, 10>& betas, const ScriptOptions& options);
 
+// A real hand never sinks into what it holds; the scripted grasps are only roughly placed and
+// would, leaving ground truth no joint refinement could approach without losing accuracy.
+// Moves each hand out of the objects until no vertex is deeper than `tolerance` (m).
+void separateHandsFromObjects(std::vector<SceneFrame>& frames, const std::vector<SynthObject>& objects,
+                              const std::array<const hands::ManoModel*, 2>& models, const std::array<double, 10>& betas,
+                              double tolerance = 0.001);
+
 }  // namespace hocap::synth

@@ -1,3 +1,4 @@
-# core/joint: joint hand-object refinement (the paper's last refinement)
+# core/joint: joint hand-object refinement (the paper's last refinement).
 target_sources(hocap_core PRIVATE
+  joint_refiner.cpp
 )

@@ -1,0 +1,281 @@
+// Ceres lives here and in few other files: its templates are heavy on a 2-core build machine.
+#include "joint/joint_refiner.h"
+
+#include <ceres/ceres.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "hands/mano_surface.h"
+#include "objects/sdf_points_cost.h"
+
+namespace hocap::joint {
+namespace {
+
+using hands::Pose51;
+
+// Rotation (2 vec(q_ref^-1 q), ~ the rotation vector for small angles; q and -q alike) and
+// translation (mm) of an object pose from a reference, weighted: the tie to the input and the
+// smoothness against the previous frame.
+struct ObjectTie {
+  Eigen::Quaterniond ref;
+  Eigen::Vector3d refT;
+  double wr, wt;
+  template <typename T>
+  bool operator()(const T* q, const T* t, T* r) const {
+    // conj(ref) * q, q stored x, y, z, w.
+    const T w = T(ref.w()) * q[3] + T(ref.x()) * q[0] + T(ref.y()) * q[1] + T(ref.z()) * q[2];
+    const double s = (w < T(0)) ? -2.0 : 2.0;
+    const T vx = T(ref.w()) * q[0] - q[3] * T(ref.x()) - (T(ref.y()) * q[2] - T(ref.z()) * q[1]);
+    const T vy = T(ref.w()) * q[1] - q[3] * T(ref.y()) - (T(ref.z()) * q[0] - T(ref.x()) * q[2]);
+    const T vz = T(ref.w()) * q[2] - q[3] * T(ref.z()) - (T(ref.x()) * q[1] - T(ref.y()) * q[0]);
+    r[0] = T(s * wr) * vx;
+    r[1] = T(s * wr) * vy;
+    r[2] = T(s * wr) * vz;
+    for (int i = 0; i < 3; ++i) r[3 + i] = T(1000 * wt) * (t[i] - T(refT[i]));
+    return true;
+  }
+  static ceres::CostFunction* create(const Eigen::Isometry3d& pose, double rotationWeight, double translationWeight) {
+    return new ceres::AutoDiffCostFunction<ObjectTie, 6, 4, 3>(
+        new ObjectTie{Eigen::Quaterniond(pose.rotation()), pose.translation(), std::sqrt(rotationWeight), std::sqrt(translationWeight)});
+  }
+};
+
+// A hand's pose against a reference, per part: global rotation (rad), PCA values, translation
+// (mm); a weight of 0 leaves that part free. The tie, the smoothness and (with a zero
+// reference) the PCA prior of eq. 4.
+struct HandTie {
+  Pose51 ref;
+  double wr, wpca, wt;
+  template <typename T>
+  bool operator()(const T* p, T* r) const {
+    for (int i = 0; i < 51; ++i) r[i] = T(i < 3 ? wr : i < 48 ? wpca : 1000 * wt) * (p[i] - T(ref[i]));
+    return true;
+  }
+  static ceres::CostFunction* create(const Pose51& ref, double rotation, double pca, double translation) {
+    return new ceres::AutoDiffCostFunction<HandTie, 51, 51>(new HandTie{ref, std::sqrt(rotation), std::sqrt(pca), std::sqrt(translation)});
+  }
+};
+
+// The interpenetration term: r_i = sqrt(w) * 1000 * min(0, SDF_o(R^T (v_i(theta) - t))) for
+// candidate hand vertices i, over the hand's pose and the object's (q, t). Derivatives: the
+// grid's analytic gradient g, the skinning's vertex Jacobian, and R's derivatives in q.
+class PenetrationCost : public ceres::CostFunction {
+ public:
+  PenetrationCost(const hands::ManoSurfaceModel& surface, const hands::ShapedMano& shaped, std::vector<int> ids, const sdf::SdfGrid* grid,
+                  double weight)
+      : surface_(surface), shaped_(shaped), ids_(std::move(ids)), grid_(grid), scale_(1000 * std::sqrt(weight)) {
+    set_num_residuals(static_cast<int>(ids_.size()));
+    *mutable_parameter_block_sizes() = {hands::kManoPoseSize, 4, 3};
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    const double* q = parameters[1];
+    const double* t = parameters[2];
+    const bool wantPose = jacobians && jacobians[0];
+    hands::RowMatrixX3<double> values;
+    hands::PoseJacobian jv;
+    hands::posedVertices(surface_, shaped_, parameters[0], ids_, values, wantPose ? &jv : nullptr);
+    const Eigen::Matrix3d R = Eigen::Quaterniond(q[3], q[0], q[1], q[2]).toRotationMatrix();
+    Eigen::Matrix3d dR[4];
+    if (jacobians && jacobians[1]) objects::rotationDerivatives(q, dR);
+    const Eigen::Vector3d tt(t[0], t[1], t[2]);
+    for (std::size_t i = 0; i < ids_.size(); ++i) {
+      const Eigen::Vector3d v = values.row(static_cast<Eigen::Index>(i)).transpose() - tt;
+      Eigen::Vector3d g;
+      const double d = grid_->sampleWithGradient(R.transpose() * v, g);
+      const bool inside = d < 0;
+      residuals[i] = inside ? scale_ * d : 0.0;
+      if (!jacobians) continue;
+      const Eigen::Vector3d worldGradient = inside ? Eigen::Vector3d(scale_ * (R * g)) : Eigen::Vector3d::Zero();
+      if (wantPose)
+        for (int k = 0; k < hands::kManoPoseSize; ++k)
+          jacobians[0][i * hands::kManoPoseSize + k] = worldGradient.dot(jv.block<3, 1>(3 * static_cast<Eigen::Index>(i), k));
+      if (jacobians[1])
+        for (int k = 0; k < 4; ++k) jacobians[1][i * 4 + k] = inside ? scale_ * v.dot(dR[k] * g) : 0.0;
+      if (jacobians[2])
+        for (int k = 0; k < 3; ++k) jacobians[2][i * 3 + k] = -worldGradient[k];
+    }
+    return true;
+  }
+
+ private:
+  const hands::ManoSurfaceModel& surface_;
+  const hands::ShapedMano& shaped_;
+  std::vector<int> ids_;
+  const sdf::SdfGrid* grid_;
+  double scale_;
+};
+
+std::vector<Eigen::Vector3d> thinned(const std::vector<Eigen::Vector3f>& points, int maxPoints) {
+  std::vector<Eigen::Vector3d> out;
+  const std::size_t stride = maxPoints > 0 ? points.size() / static_cast<std::size_t>(maxPoints) + 1 : 1;
+  for (std::size_t i = 0; i < points.size(); i += stride)
+    if (points[i].allFinite()) out.push_back(points[i].cast<double>());
+  return out;
+}
+
+Eigen::Isometry3d poseOf(const Eigen::Quaterniond& q, const Eigen::Vector3d& t) {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = q.normalized().toRotationMatrix();
+  pose.translation() = t;
+  return pose;
+}
+
+struct HandState {
+  const HandInput* in;
+  hands::ManoSurfaceModel surface;
+  hands::ShapedMano shaped;
+  Pose51 pose;
+  std::vector<Eigen::Vector3d> points;
+  hands::RowMatrixX3<double> posed;  // all vertices at `pose`
+  std::vector<Eigen::Vector3d> vertices() const {
+    std::vector<Eigen::Vector3d> v(static_cast<std::size_t>(posed.rows()));
+    for (Eigen::Index i = 0; i < posed.rows(); ++i) v[static_cast<std::size_t>(i)] = posed.row(i).transpose();
+    return v;
+  }
+};
+
+}  // namespace
+
+double penetrationDepth(const std::vector<Eigen::Vector3d>& vertices, const std::vector<const sdf::SdfGrid*>& grids,
+                        const std::vector<Eigen::Isometry3d>& worldFromObject) {
+  double deepest = 0;
+  for (std::size_t k = 0; k < grids.size(); ++k) {
+    if (!grids[k] || !grids[k]->is_signed) continue;
+    const Eigen::Isometry3d objectFromWorld = worldFromObject[k].inverse();
+    for (const auto& v : vertices) deepest = std::max(deepest, -grids[k]->sample(objectFromWorld * v));
+  }
+  return deepest;
+}
+
+JointResult JointRefiner::refine(const std::vector<ObjectInput>& objects, const std::vector<HandInput>& handsIn) const {
+  JointResult result;
+  for (const auto& o : objects)
+    if (!o.grid || o.grid->empty()) {
+      result.reason = "object " + o.id + " has no SDF grid";
+      return result;
+    }
+  for (const auto& h : handsIn)
+    if (!h.model || !h.pose.allFinite()) {
+      result.reason = std::string(h.side == 0 ? "right" : "left") + " hand: no model or a non-finite input pose";
+      return result;
+    }
+
+  // Parameter blocks: the objects' (q, t) and the hands' 51 values, all starting at the inputs.
+  const std::size_t K = objects.size();
+  std::vector<Eigen::Quaterniond> q(K);
+  std::vector<Eigen::Vector3d> t(K);
+  std::vector<std::vector<Eigen::Vector3d>> objectPoints(K);
+  std::vector<const sdf::SdfGrid*> grids(K);
+  for (std::size_t k = 0; k < K; ++k) {
+    q[k] = Eigen::Quaterniond(objects[k].world_from_object.rotation());
+    t[k] = objects[k].world_from_object.translation();
+    objectPoints[k] = thinned(objects[k].points, params_.max_points);
+    grids[k] = objects[k].grid;
+  }
+  std::vector<HandState> handStates;
+  handStates.reserve(handsIn.size());
+  for (const auto& h : handsIn) handStates.push_back({&h, hands::ManoSurfaceModel(*h.model), hands::shapeMano(*h.model, h.betas), h.pose,
+                                                      thinned(h.points, params_.max_points), {}});
+  std::vector<int> allVertices(hands::kManoVertices);
+  std::iota(allVertices.begin(), allVertices.end(), 0);
+  auto poseHands = [&] {
+    for (auto& h : handStates) hands::posedVertices(h.surface, h.shaped, h.pose.data(), allVertices, h.posed, nullptr);
+  };
+  auto currentObjects = [&] {
+    std::vector<Eigen::Isometry3d> out(K);
+    for (std::size_t k = 0; k < K; ++k) out[k] = poseOf(q[k], t[k]);
+    return out;
+  };
+  poseHands();
+  for (const auto& h : handStates) result.penetration_before_m.push_back(penetrationDepth(h.vertices(), grids, currentObjects()));
+
+  for (int round = 0; round < params_.rounds; ++round) {
+    ceres::Problem problem;
+    // Band points and IRLS weights at this round's start, kept alive for the problem's life.
+    std::vector<std::vector<Eigen::Vector3d>> band(K);
+    std::vector<std::vector<double>> weights(K);
+    for (std::size_t k = 0; k < K; ++k) {
+      const Eigen::Isometry3d objectFromWorld = poseOf(q[k], t[k]).inverse();
+      for (const auto& p : objectPoints[k]) {
+        const double d = std::abs(grids[k]->sample(objectFromWorld * p));
+        if (d > params_.object_band_m) continue;
+        band[k].push_back(p);
+        weights[k].push_back(d > params_.huber_m ? params_.huber_m / d : 1.0);
+      }
+      problem.AddParameterBlock(q[k].coeffs().data(), 4, new ceres::EigenQuaternionManifold);
+      problem.AddParameterBlock(t[k].data(), 3);
+      if (!band[k].empty()) {
+        for (auto& w : weights[k]) w *= params_.object_sdf * 1e6 / static_cast<double>(band[k].size());  // m^2 -> mm^2, a mean
+        problem.AddResidualBlock(objects::makeSdfPointsCost(band[k], weights[k], grids[k]), nullptr, q[k].coeffs().data(), t[k].data());
+      }
+      problem.AddResidualBlock(ObjectTie::create(objects[k].world_from_object, params_.tie_rotation, params_.tie_translation), nullptr,
+                               q[k].coeffs().data(), t[k].data());
+      if (objects[k].previous)
+        problem.AddResidualBlock(ObjectTie::create(*objects[k].previous, params_.smooth_rotation, params_.smooth_translation), nullptr,
+                                 q[k].coeffs().data(), t[k].data());
+    }
+    for (auto& h : handStates) {
+      double* pose = h.pose.data();
+      const auto matches = hands::matchSurfacePoints(h.surface, h.posed, h.points, params_.surface_max_distance_m, params_.huber_m, params_.hand_surface);
+      if (!matches.empty()) problem.AddResidualBlock(hands::makeSurfacePointsCost(h.surface, h.shaped, matches), nullptr, pose);
+      problem.AddResidualBlock(HandTie::create(h.in->pose, params_.tie_rotation, params_.tie_pca, params_.tie_translation), nullptr, pose);
+      problem.AddResidualBlock(HandTie::create(Pose51::Zero(), 0, params_.pose_prior, 0), nullptr, pose);
+      if (h.in->previous) problem.AddResidualBlock(HandTie::create(*h.in->previous, params_.smooth_rotation, 0, params_.smooth_translation), nullptr, pose);
+      // Candidates of the interpenetration term: the vertices near or inside each object now.
+      for (std::size_t k = 0; k < K; ++k) {
+        if (!grids[k]->is_signed) continue;
+        const Eigen::Isometry3d objectFromWorld = poseOf(q[k], t[k]).inverse();
+        std::vector<int> ids;
+        for (Eigen::Index v = 0; v < h.posed.rows(); ++v)
+          if (grids[k]->sample(objectFromWorld * Eigen::Vector3d(h.posed.row(v).transpose())) < params_.penetration_band_m) ids.push_back(static_cast<int>(v));
+        if (!ids.empty())
+          problem.AddResidualBlock(new PenetrationCost(h.surface, h.shaped, std::move(ids), grids[k], params_.penetration), nullptr, pose,
+                                   q[k].coeffs().data(), t[k].data());
+      }
+    }
+    ceres::Solver::Options options;
+    // Block sparse: each object block meets only its points, each hand only its own; the dense
+    // normal equations spent most of the time multiplying zeros.
+    options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+    options.max_num_iterations = params_.iterations;
+    options.function_tolerance = 1e-6;
+    options.num_threads = 1;
+    options.logging_type = ceres::SILENT;
+    ceres::Solver::Summary summary;
+    ceres::Solve(options, &problem, &summary);
+    result.iterations += static_cast<int>(summary.iterations.size());
+    if (summary.termination_type == ceres::FAILURE) {
+      result.reason = "the joint solve failed: " + summary.message;
+      return result;
+    }
+    for (auto& qk : q) qk.normalize();
+    poseHands();
+  }
+
+  result.objects = currentObjects();
+  for (std::size_t k = 0; k < K; ++k) {
+    const Eigen::Isometry3d objectFromWorld = result.objects[k].inverse();
+    double sum = 0;
+    int n = 0;
+    for (const auto& p : objectPoints[k]) {
+      const double d = grids[k]->sample(objectFromWorld * p);
+      if (std::abs(d) > params_.object_band_m) continue;
+      sum += d * d, ++n;
+    }
+    result.object_rms_sdf_m.push_back(n ? std::sqrt(sum / n) : 0.0);
+  }
+  for (const auto& h : handStates) {
+    double sum = 0;
+    const auto matches = hands::matchSurfacePoints(h.surface, h.posed, h.points, params_.surface_max_distance_m, params_.huber_m, 1.0, &sum);
+    result.hand_rms_surface_m.push_back(matches.empty() ? 0.0 : std::sqrt(sum / static_cast<double>(matches.size())));
+    result.hands.push_back(h.pose);
+    result.penetration_after_m.push_back(penetrationDepth(h.vertices(), grids, result.objects));
+  }
+  result.ok = true;
+  return result;
+}
+
+}  // namespace hocap::joint

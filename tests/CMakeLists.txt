@@ -49,6 +49,8 @@ hocap_add_qtest(test_object_list SOURCES core/io/test_object_list.cpp)
 hocap_add_qtest(test_info_command SOURCES app/test_info_command.cpp FIXTURES hocap_trees)
 hocap_add_qtest(test_run_command SOURCES app/test_run_command.cpp FIXTURES synth LIBS opencv_imgcodecs)
 hocap_add_qtest(test_run_hands SOURCES app/test_run_hands.cpp FIXTURES synth)
+hocap_add_qtest(test_run_joint SOURCES app/test_run_joint.cpp FIXTURES synth)
+target_compile_definitions(test_run_joint PRIVATE HOCAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 hocap_add_qtest(test_problem_table_model SOURCES views/test_problem_table_model.cpp LIBS hocap_views)
 
 add_subdirectory(core/geometry)

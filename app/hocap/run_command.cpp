@@ -95,7 +95,19 @@ int runRun(const RunArgs& a) {
       break;  // later stages need this one's results
     }
   }
+  double total = 0;
+  for (const auto& j : out["stages"]) total += j["seconds"].get<double>();
+  out["total_seconds"] = total;
   if (a.json) std::cout << out.dump(2) << "\n";
+  else if (out["stages"].size() > 1) {
+    // The time table: where a whole run's minutes went, stage by stage.
+    std::printf("\n%-18s %10s %8s %s\n", "stage", "seconds", "share", "per-frame failures");
+    for (const auto& j : out["stages"])
+      std::printf("%-18s %10.1f %7.1f%% %s\n", j["stage"].get<std::string>().c_str(), j["seconds"].get<double>(),
+                  total > 0 ? 100 * j["seconds"].get<double>() / total : 0.0,
+                  j["ok"].get<bool>() ? std::to_string(j["failed_frames"].get<int>()).c_str() : "FAILED");
+    std::printf("%-18s %10.1f   (%d frames, %d threads)\n", "total", total, range.size(), ctx.threads);
+  }
   return exitCode;
 }
 

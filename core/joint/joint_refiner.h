@@ -26,7 +26,7 @@ struct JointParams {
   // translation; for a hand's PCA values per unit^2.
   double tie_rotation = 100.0;
   double tie_translation = 0.1;
-  double tie_pca = 1.0;
+  double tie_pca = 10.0;  // a PCA unit bends whole fingers: without points a hand would rather curl than lift
   // Smoothness against the previous frame's refined poses (objects; hands' global part).
   double smooth_rotation = 10.0;
   double smooth_translation = 0.01;

@@ -51,6 +51,7 @@ hocap_add_qtest(test_run_command SOURCES app/test_run_command.cpp FIXTURES synth
 hocap_add_qtest(test_run_hands SOURCES app/test_run_hands.cpp FIXTURES synth)
 hocap_add_qtest(test_run_joint SOURCES app/test_run_joint.cpp FIXTURES synth)
 target_compile_definitions(test_run_joint PRIVATE HOCAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+hocap_add_qtest(test_run_labels SOURCES app/test_run_labels.cpp FIXTURES synth LIBS opencv_imgcodecs)
 hocap_add_qtest(test_problem_table_model SOURCES views/test_problem_table_model.cpp LIBS hocap_views)
 
 add_subdirectory(core/geometry)
@@ -73,6 +74,9 @@ set_tests_properties(acceptance_object_poses_300 PROPERTIES LABELS acceptance TI
 add_test(NAME acceptance_hands_300
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/acceptance/hands_300.sh $<TARGET_FILE:hocap> ${HOCAP_TEST_DATA})
 set_tests_properties(acceptance_hands_300 PROPERTIES LABELS acceptance TIMEOUT 1800 RESOURCE_LOCK acc300)
+add_test(NAME acceptance_pipeline_300
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/acceptance/pipeline_300.sh $<TARGET_FILE:hocap> ${HOCAP_TEST_DATA})
+set_tests_properties(acceptance_pipeline_300 PROPERTIES LABELS acceptance TIMEOUT 3600 RESOURCE_LOCK acc300)
 
 # No Qt5 library may be linked into any of our binaries (VTK and PCL pull Qt5 onto the disk).
 add_test(NAME test_no_qt5_linked

@@ -3,6 +3,7 @@
 #include <cstring>
 
 #include "geometry/se3.h"
+#include "io/atomic_write.h"
 #include "io/format_error.h"
 #include "io/npz.h"
 
@@ -172,7 +173,9 @@ LabelFrame readLabelFrame(const std::filesystem::path& path, int height, int wid
   return l;
 }
 
-void writeLabelFrame(const std::filesystem::path& path, const LabelFrame& l) {
+void writeLabelFrame(const std::filesystem::path& path, const LabelFrame& label) { writeFileAtomic(path, serializeLabelFrame(label, path)); }
+
+std::vector<std::byte> serializeLabelFrame(const LabelFrame& l, const std::filesystem::path& path) {
   const std::size_t n = l.obj_poses.size();
   if (l.obj_class_inds.size() != n || l.obj_class_names.size() != n)
     throw FormatError(path, "label: obj_poses, obj_class_inds and obj_class_names differ in length");
@@ -196,7 +199,7 @@ void writeLabelFrame(const std::filesystem::path& path, const LabelFrame& l) {
                                                   std::span<const std::uint8_t>(mask.data, mask.total())));
   z.set("obj_class_inds", NpyArray::from<std::int64_t>({n}, l.obj_class_inds));
   z.set("obj_class_names", NpyArray::fromStrings({n}, l.obj_class_names));
-  writeNpz(path, z, NpzCompression::Deflated);
+  return serializeNpz(z, NpzCompression::Deflated);
 }
 
 }  // namespace hocap::io

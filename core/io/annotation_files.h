@@ -57,5 +57,8 @@ struct LabelFrame {
 // Validates every key, dtype and shape; `height`/`width` -1 accept any mask size.
 LabelFrame readLabelFrame(const std::filesystem::path& path, int height = -1, int width = -1);
 void writeLabelFrame(const std::filesystem::path& path, const LabelFrame& label);
+// The bytes writeLabelFrame would write (np.savez_compressed's layout), for stages that commit
+// their outputs together; `path` only names the file in errors.
+std::vector<std::byte> serializeLabelFrame(const LabelFrame& label, const std::filesystem::path& path);
 
 }  // namespace hocap::io

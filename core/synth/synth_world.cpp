@@ -309,6 +309,11 @@ SynthResult generateSynthetic(const SynthOptions& opt, const std::function<void(
     cv::Mat color = r.color().clone();
     if (opt.realistic) addColorNoise(color, opt.noise, streamSeed(opt.seed, f, 99, kColorNoise));
     io::writeColorJpeg(seq / kHololensSerial / ("color_" + io::frameId(f) + ".jpg"), color, 90);
+    // The reference runs SAM2 on the PV view too (objects only): the HoloLens pose is checked
+    // against it. View index 99 keeps the PV's random streams apart from the RealSense views'.
+    io::writeMaskPng(seq / "ground_truth" / "masks" / kHololensSerial / ("mask_" + io::frameId(f) + ".png"), r.labels());
+    io::writeMaskPng(seq / "processed/segmentation/sam2" / kHololensSerial / "mask" / ("mask_" + io::frameId(f) + ".png"),
+                     simulateSam2Mask(r.labels(), K, opt.detectors, isBad(f), streamSeed(opt.seed, f, 99, kMask)));
   };
 
   std::vector<std::thread> workers;

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The main job on the built-in demo sequence: a synthetic recording made by `hocap synth`
-# (cached after the first run). Until the GUI exists, the demo runs the pipeline stages built
-# so far on it headless and prints their results against the ground truth; later it opens
+# (cached after the first run). Until the GUI exists, the demo runs the whole pipeline
+# (`--stages all`) on it headless and prints its results against the ground truth; later it opens
 # hocap-studio where there is a display.
 set -euo pipefail
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -24,3 +24,8 @@ echo
 echo "demo: hand joints against the ground truth"
 /usr/bin/python3 "$repo/tests/acceptance/evaluate_hand_joints.py" "$seq" || echo "demo: (below the issue's bar on this short sequence)"
 /usr/bin/python3 "$repo/tests/acceptance/evaluate_hand_fit.py" "$seq" || echo "demo: (below the issue's bar on this short sequence)"
+echo
+echo "demo: joint refinement, HoloLens poses and label files against the ground truth"
+for check in evaluate_joint evaluate_hololens evaluate_labels; do
+  /usr/bin/python3 "$repo/tests/acceptance/$check.py" "$seq" || echo "demo: (below the issue's bar on this short sequence)"
+done

@@ -184,7 +184,10 @@ std::vector<SceneFrame> scriptScene(const std::vector<SynthObject>& objects, con
         carrier.pose = o * handFromObject.inverse();
         carrier.curl = 0.6;
       } else {
-        carrier.pose = lerpPose(o * handFromObject.inverse(), homePose(t.carrier), phase(tau, release, std::min(1.0, release + 0.18)));
+        // From where it let go: the handover point, or the target (here `o` is not yet this
+        // frame's object pose: in a handover the receiver moves it below).
+        const Iso released = handover ? mid : t.to;
+        carrier.pose = lerpPose(released * handFromObject.inverse(), homePose(t.carrier), phase(tau, release, std::min(1.0, release + 0.18)));
         carrier.curl = 0.6 - 0.5 * minJerk(phase(tau, release, release + 0.1));
       }
       if (handover) {
@@ -232,32 +235,58 @@ void separateHandsFromObjects(std::vector<SceneFrame>& frames, const std::vector
                               const std::array<const hands::ManoModel*, 2>& models, const std::array<double, 10>& betas, double tolerance) {
   std::vector<sdf::MeshDistance> distance;
   for (const auto& o : objects) distance.emplace_back(o.mesh);
-  for (auto& frame : frames)
-    for (int s = 0; s < 2; ++s) {
-      auto& pose = frame.hands[static_cast<std::size_t>(s)];
-      if (!pose || !models[static_cast<std::size_t>(s)]) continue;
-      // The deepest vertex inside any object, and the way out of it; the hand moves out by its
-      // depth, a few times, as the next deepest may be in another object or another finger.
-      for (int round = 0; round < 8; ++round) {
-        const auto out = hands::forward(*models[static_cast<std::size_t>(s)], *pose, betas);
-        double deepest = tolerance;
-        Eigen::Vector3d push = Eigen::Vector3d::Zero();
-        for (std::size_t k = 0; k < objects.size(); ++k) {
-          const Iso objectFromWorld = frame.objects[k].inverse();
-          const Eigen::Vector3d lo = distance[k].boxMin(), hi = distance[k].boxMax();
-          for (Eigen::Index v = 0; v < out.vertices.rows(); ++v) {
-            const Eigen::Vector3d p = objectFromWorld * Eigen::Vector3d(out.vertices.row(v).transpose());
-            if ((p.array() < lo.array()).any() || (p.array() > hi.array()).any()) continue;
-            const auto r = distance[k].query(p);
-            if (-r.distance <= deepest) continue;
-            deepest = -r.distance;
-            push = frame.objects[k].linear() * (r.closest - p);
-          }
+  // The way out for one hand in one frame: the deepest vertex inside any object moves out by
+  // its depth, a few times, as the next deepest may be in another object or another finger.
+  // At most `limit` in all: deeper means the script passes the hand through an object, and a
+  // push of several centimetres in one frame would be a jump no hand makes.
+  auto wayOut = [&](const SceneFrame& frame, int s, Pose51 pose, double limit) {
+    Eigen::Vector3d total = Eigen::Vector3d::Zero();
+    for (int round = 0; round < 8; ++round) {
+      const auto out = hands::forward(*models[static_cast<std::size_t>(s)], pose, betas);
+      double deepest = tolerance;
+      Eigen::Vector3d push = Eigen::Vector3d::Zero();
+      for (std::size_t k = 0; k < objects.size(); ++k) {
+        const Iso objectFromWorld = frame.objects[k].inverse();
+        const Eigen::Vector3d lo = distance[k].boxMin(), hi = distance[k].boxMax();
+        for (Eigen::Index v = 0; v < out.vertices.rows(); ++v) {
+          const Eigen::Vector3d p = objectFromWorld * Eigen::Vector3d(out.vertices.row(v).transpose());
+          if ((p.array() < lo.array()).any() || (p.array() > hi.array()).any()) continue;
+          const auto r = distance[k].query(p);
+          if (-r.distance <= deepest) continue;
+          deepest = -r.distance;
+          push = frame.objects[k].linear() * (r.closest - p);
         }
-        if (push.isZero()) break;
-        pose->tail<3>() += push.normalized() * (push.norm() + 0.5 * tolerance);
       }
+      if (push.isZero()) break;
+      const Eigen::Vector3d step = push.normalized() * (push.norm() + 0.5 * tolerance);
+      if ((total + step).norm() > limit) break;
+      total += step;
+      pose.tail<3>() += step;
     }
+    return total;
+  };
+  // Pushes per frame, then smoothed over time (Gaussian, sigma 2 frames) so the hand eases off
+  // the object as a hand would, then what is left pushed out frame by frame (a few mm at most).
+  const int N = static_cast<int>(frames.size());
+  for (int s = 0; s < 2; ++s) {
+    if (!models[static_cast<std::size_t>(s)]) continue;
+    std::vector<Eigen::Vector3d> push(static_cast<std::size_t>(N), Eigen::Vector3d::Zero());
+    for (int f = 0; f < N; ++f)
+      if (const auto& pose = frames[static_cast<std::size_t>(f)].hands[static_cast<std::size_t>(s)])
+        push[static_cast<std::size_t>(f)] = wayOut(frames[static_cast<std::size_t>(f)], s, *pose, 0.015);
+    for (int f = 0; f < N; ++f) {
+      auto& pose = frames[static_cast<std::size_t>(f)].hands[static_cast<std::size_t>(s)];
+      if (!pose) continue;
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      double wsum = 0;
+      for (int g = std::max(0, f - 6); g <= std::min(N - 1, f + 6); ++g) {
+        const double w = std::exp(-0.125 * (g - f) * (g - f));
+        sum += w * push[static_cast<std::size_t>(g)], wsum += w;
+      }
+      pose->tail<3>() += sum / wsum;
+      pose->tail<3>() += wayOut(frames[static_cast<std::size_t>(f)], s, *pose, 0.004);
+    }
+  }
 }
 
 }  // namespace hocap::synth

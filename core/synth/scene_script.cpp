@@ -237,8 +237,7 @@ void separateHandsFromObjects(std::vector<SceneFrame>& frames, const std::vector
   for (const auto& o : objects) distance.emplace_back(o.mesh);
   // The way out for one hand in one frame: the deepest vertex inside any object moves out by
   // its depth, a few times, as the next deepest may be in another object or another finger.
-  // At most `limit` in all: deeper means the script passes the hand through an object, and a
-  // push of several centimetres in one frame would be a jump no hand makes.
+  // At most `limit` in all: deeper means the script passes the hand through an object.
   auto wayOut = [&](const SceneFrame& frame, int s, Pose51 pose, double limit) {
     Eigen::Vector3d total = Eigen::Vector3d::Zero();
     for (int round = 0; round < 8; ++round) {
@@ -265,15 +264,19 @@ void separateHandsFromObjects(std::vector<SceneFrame>& frames, const std::vector
     }
     return total;
   };
-  // Pushes per frame, then smoothed over time (Gaussian, sigma 2 frames) so the hand eases off
-  // the object as a hand would, then what is left pushed out frame by frame (a few mm at most).
+  // Pushes per frame; each frame then takes the largest push within 3 frames (so that smoothing
+  // does not leave a deep frame short), smoothed over time (Gaussian, sigma 2 frames) so the
+  // hand eases off the object as a hand would; what is left is pushed out frame by frame.
   const int N = static_cast<int>(frames.size());
   for (int s = 0; s < 2; ++s) {
     if (!models[static_cast<std::size_t>(s)]) continue;
-    std::vector<Eigen::Vector3d> push(static_cast<std::size_t>(N), Eigen::Vector3d::Zero());
+    std::vector<Eigen::Vector3d> push(static_cast<std::size_t>(N), Eigen::Vector3d::Zero()), widest = push;
     for (int f = 0; f < N; ++f)
       if (const auto& pose = frames[static_cast<std::size_t>(f)].hands[static_cast<std::size_t>(s)])
-        push[static_cast<std::size_t>(f)] = wayOut(frames[static_cast<std::size_t>(f)], s, *pose, 0.015);
+        push[static_cast<std::size_t>(f)] = wayOut(frames[static_cast<std::size_t>(f)], s, *pose, 0.04);
+    for (int f = 0; f < N; ++f)
+      for (int g = std::max(0, f - 3); g <= std::min(N - 1, f + 3); ++g)
+        if (push[static_cast<std::size_t>(g)].norm() > widest[static_cast<std::size_t>(f)].norm()) widest[static_cast<std::size_t>(f)] = push[static_cast<std::size_t>(g)];
     for (int f = 0; f < N; ++f) {
       auto& pose = frames[static_cast<std::size_t>(f)].hands[static_cast<std::size_t>(s)];
       if (!pose) continue;
@@ -281,10 +284,10 @@ void separateHandsFromObjects(std::vector<SceneFrame>& frames, const std::vector
       double wsum = 0;
       for (int g = std::max(0, f - 6); g <= std::min(N - 1, f + 6); ++g) {
         const double w = std::exp(-0.125 * (g - f) * (g - f));
-        sum += w * push[static_cast<std::size_t>(g)], wsum += w;
+        sum += w * widest[static_cast<std::size_t>(g)], wsum += w;
       }
       pose->tail<3>() += sum / wsum;
-      pose->tail<3>() += wayOut(frames[static_cast<std::size_t>(f)], s, *pose, 0.004);
+      pose->tail<3>() += wayOut(frames[static_cast<std::size_t>(f)], s, *pose, 0.04);
     }
   }
 }

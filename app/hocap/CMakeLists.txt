@@ -7,6 +7,8 @@ add_executable(hocap
   bench_command.cpp
   bench_hands_fit.cpp
   bench_hands_triangulate.cpp
+  bench_hololens.cpp
+  bench_joint.cpp
 )
 target_link_libraries(hocap PRIVATE hocap_core hocap_warnings CLI11::CLI11 nlohmann_json::nlohmann_json)
 # The hand-triangulation bench's baseline is OpenCV's DLT.

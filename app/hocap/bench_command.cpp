@@ -8,6 +8,8 @@
 
 #include "bench_hands_fit.h"
 #include "bench_hands_triangulate.h"
+#include "bench_hololens.h"
+#include "bench_joint.h"
 #include "commands.h"
 #include "geometry/se3.h"
 #include "io/format_error.h"
@@ -149,7 +151,7 @@ std::vector<nlohmann::json> benchTracker(const io::TriangleMesh& mesh, const sdf
           entry("sdf-tracker-translation-error", "mm", mean(oursE, false), "PCL point-to-plane ICP", mean(icpE, false), notes)};
 }
 
-constexpr const char* kBenchNames = "sdf-bake, sdf-sample, sdf-tracker, hand-triangulation, mano-fit-keypoints, mano-fit-surface, mano-load";
+constexpr const char* kBenchNames = "sdf-bake, sdf-sample, sdf-tracker, hand-triangulation, mano-fit-keypoints, mano-fit-surface, mano-load, joint-refine, pv-refine";
 
 struct BenchArgs {
   std::string only;
@@ -179,6 +181,10 @@ int runBench(const BenchArgs& a) {
     for (auto& e : benchTriangulation()) out["benchmarks"].push_back(e);
   if (want("mano"))
     for (auto& e : benchManoFit()) out["benchmarks"].push_back(e);
+  if (want("joint-refine"))
+    for (auto& e : benchJointRefine()) out["benchmarks"].push_back(e);
+  if (want("pv-refine"))
+    for (auto& e : benchPvRefine()) out["benchmarks"].push_back(e);
   if (out["benchmarks"].empty()) {
     std::cerr << "hocap bench: no benchmark named '" << a.only << "' (" << kBenchNames << ")\n";
     return 2;

@@ -5,7 +5,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <numeric>
+#include <stdexcept>
 
 #include "hands/mano_surface.h"
 #include "objects/sdf_points_cost.h"
@@ -137,6 +139,104 @@ struct HandState {
   }
 };
 
+std::string inputProblem(const std::vector<ObjectInput>& objects, const std::vector<HandInput>& handsIn) {
+  for (const auto& o : objects)
+    if (!o.grid || o.grid->empty()) return "object " + o.id + " has no SDF grid";
+  for (const auto& h : handsIn)
+    if (!h.model || !h.pose.allFinite()) return std::string(h.side == 0 ? "right" : "left") + " hand: no model or a non-finite input pose";
+  return {};
+}
+
+// A frame's parameter blocks (the objects' (q, t) and the hands' 51 values, all starting at
+// the inputs) and its points; the round's band points and IRLS weights live here because the
+// ceres::Problem of the round reads them.
+struct FrameState {
+  const JointParams& params;
+  const std::vector<ObjectInput>& objects;
+  std::vector<Eigen::Quaterniond> q;
+  std::vector<Eigen::Vector3d> t;
+  std::vector<std::vector<Eigen::Vector3d>> objectPoints;
+  std::vector<const sdf::SdfGrid*> grids;
+  std::vector<HandState> handStates;
+  std::vector<std::vector<Eigen::Vector3d>> band;
+  std::vector<std::vector<double>> weights;
+
+  FrameState(const JointParams& p, const std::vector<ObjectInput>& objectsIn, const std::vector<HandInput>& handsIn)
+      : params(p), objects(objectsIn) {
+    const std::size_t K = objects.size();
+    q.resize(K), t.resize(K), objectPoints.resize(K), grids.resize(K);
+    for (std::size_t k = 0; k < K; ++k) {
+      q[k] = Eigen::Quaterniond(objects[k].world_from_object.rotation());
+      t[k] = objects[k].world_from_object.translation();
+      objectPoints[k] = thinned(objects[k].points, params.max_points);
+      grids[k] = objects[k].grid;
+    }
+    handStates.reserve(handsIn.size());
+    for (const auto& h : handsIn)
+      handStates.push_back({&h, hands::ManoSurfaceModel(*h.model), hands::shapeMano(*h.model, h.betas), h.pose, thinned(h.points, params.max_points), {}});
+    poseHands();
+  }
+
+  void poseHands() {
+    std::vector<int> allVertices(hands::kManoVertices);
+    std::iota(allVertices.begin(), allVertices.end(), 0);
+    for (auto& h : handStates) hands::posedVertices(h.surface, h.shaped, h.pose.data(), allVertices, h.posed, nullptr);
+  }
+
+  std::vector<Eigen::Isometry3d> currentObjects() const {
+    std::vector<Eigen::Isometry3d> out(q.size());
+    for (std::size_t k = 0; k < q.size(); ++k) out[k] = poseOf(q[k], t[k]);
+    return out;
+  }
+
+  // One round's terms at the current poses (hands posed): band points, IRLS weights, surface
+  // matches and interpenetration candidates are chosen here and stay fixed within the round.
+  void addRoundTerms(ceres::Problem& problem) {
+    const std::size_t K = objects.size();
+    band.assign(K, {});
+    weights.assign(K, {});
+    for (std::size_t k = 0; k < K; ++k) {
+      const Eigen::Isometry3d objectFromWorld = poseOf(q[k], t[k]).inverse();
+      for (const auto& p : objectPoints[k]) {
+        const double d = std::abs(grids[k]->sample(objectFromWorld * p));
+        if (d > params.object_band_m) continue;
+        band[k].push_back(p);
+        weights[k].push_back(d > params.huber_m ? params.huber_m / d : 1.0);
+      }
+      problem.AddParameterBlock(q[k].coeffs().data(), 4, new ceres::EigenQuaternionManifold);
+      problem.AddParameterBlock(t[k].data(), 3);
+      if (!band[k].empty()) {
+        for (auto& w : weights[k]) w *= params.object_sdf * 1e6 / static_cast<double>(band[k].size());  // m^2 -> mm^2, a mean
+        problem.AddResidualBlock(objects::makeSdfPointsCost(band[k], weights[k], grids[k]), nullptr, q[k].coeffs().data(), t[k].data());
+      }
+      problem.AddResidualBlock(ObjectTie::create(objects[k].world_from_object, params.tie_rotation, params.tie_translation), nullptr,
+                               q[k].coeffs().data(), t[k].data());
+      if (objects[k].previous)
+        problem.AddResidualBlock(ObjectTie::create(*objects[k].previous, params.smooth_rotation, params.smooth_translation), nullptr,
+                                 q[k].coeffs().data(), t[k].data());
+    }
+    for (auto& h : handStates) {
+      double* pose = h.pose.data();
+      const auto matches = hands::matchSurfacePoints(h.surface, h.posed, h.points, params.surface_max_distance_m, params.huber_m, params.hand_surface);
+      if (!matches.empty()) problem.AddResidualBlock(hands::makeSurfacePointsCost(h.surface, h.shaped, matches), nullptr, pose);
+      problem.AddResidualBlock(HandTie::create(h.in->pose, params.tie_rotation, params.tie_pca, params.tie_translation), nullptr, pose);
+      problem.AddResidualBlock(HandTie::create(Pose51::Zero(), 0, params.pose_prior, 0), nullptr, pose);
+      if (h.in->previous) problem.AddResidualBlock(HandTie::create(*h.in->previous, params.smooth_rotation, 0, params.smooth_translation), nullptr, pose);
+      // Candidates of the interpenetration term: the vertices near or inside each object now.
+      for (std::size_t k = 0; k < K; ++k) {
+        if (!grids[k]->is_signed) continue;
+        const Eigen::Isometry3d objectFromWorld = poseOf(q[k], t[k]).inverse();
+        std::vector<int> ids;
+        for (Eigen::Index v = 0; v < h.posed.rows(); ++v)
+          if (grids[k]->sample(objectFromWorld * Eigen::Vector3d(h.posed.row(v).transpose())) < params.penetration_band_m) ids.push_back(static_cast<int>(v));
+        if (!ids.empty())
+          problem.AddResidualBlock(new PenetrationCost(h.surface, h.shaped, std::move(ids), grids[k], params.penetration), nullptr, pose,
+                                   q[k].coeffs().data(), t[k].data());
+      }
+    }
+  }
+};
+
 }  // namespace
 
 double penetrationDepth(const std::vector<Eigen::Vector3d>& vertices, const std::vector<const sdf::SdfGrid*>& grids,
@@ -152,90 +252,16 @@ double penetrationDepth(const std::vector<Eigen::Vector3d>& vertices, const std:
 
 JointResult JointRefiner::refine(const std::vector<ObjectInput>& objects, const std::vector<HandInput>& handsIn) const {
   JointResult result;
-  for (const auto& o : objects)
-    if (!o.grid || o.grid->empty()) {
-      result.reason = "object " + o.id + " has no SDF grid";
-      return result;
-    }
-  for (const auto& h : handsIn)
-    if (!h.model || !h.pose.allFinite()) {
-      result.reason = std::string(h.side == 0 ? "right" : "left") + " hand: no model or a non-finite input pose";
-      return result;
-    }
+  result.reason = inputProblem(objects, handsIn);
+  if (!result.reason.empty()) return result;
 
-  // Parameter blocks: the objects' (q, t) and the hands' 51 values, all starting at the inputs.
+  FrameState s(params_, objects, handsIn);
   const std::size_t K = objects.size();
-  std::vector<Eigen::Quaterniond> q(K);
-  std::vector<Eigen::Vector3d> t(K);
-  std::vector<std::vector<Eigen::Vector3d>> objectPoints(K);
-  std::vector<const sdf::SdfGrid*> grids(K);
-  for (std::size_t k = 0; k < K; ++k) {
-    q[k] = Eigen::Quaterniond(objects[k].world_from_object.rotation());
-    t[k] = objects[k].world_from_object.translation();
-    objectPoints[k] = thinned(objects[k].points, params_.max_points);
-    grids[k] = objects[k].grid;
-  }
-  std::vector<HandState> handStates;
-  handStates.reserve(handsIn.size());
-  for (const auto& h : handsIn) handStates.push_back({&h, hands::ManoSurfaceModel(*h.model), hands::shapeMano(*h.model, h.betas), h.pose,
-                                                      thinned(h.points, params_.max_points), {}});
-  std::vector<int> allVertices(hands::kManoVertices);
-  std::iota(allVertices.begin(), allVertices.end(), 0);
-  auto poseHands = [&] {
-    for (auto& h : handStates) hands::posedVertices(h.surface, h.shaped, h.pose.data(), allVertices, h.posed, nullptr);
-  };
-  auto currentObjects = [&] {
-    std::vector<Eigen::Isometry3d> out(K);
-    for (std::size_t k = 0; k < K; ++k) out[k] = poseOf(q[k], t[k]);
-    return out;
-  };
-  poseHands();
-  for (const auto& h : handStates) result.penetration_before_m.push_back(penetrationDepth(h.vertices(), grids, currentObjects()));
+  for (const auto& h : s.handStates) result.penetration_before_m.push_back(penetrationDepth(h.vertices(), s.grids, s.currentObjects()));
 
   for (int round = 0; round < params_.rounds; ++round) {
     ceres::Problem problem;
-    // Band points and IRLS weights at this round's start, kept alive for the problem's life.
-    std::vector<std::vector<Eigen::Vector3d>> band(K);
-    std::vector<std::vector<double>> weights(K);
-    for (std::size_t k = 0; k < K; ++k) {
-      const Eigen::Isometry3d objectFromWorld = poseOf(q[k], t[k]).inverse();
-      for (const auto& p : objectPoints[k]) {
-        const double d = std::abs(grids[k]->sample(objectFromWorld * p));
-        if (d > params_.object_band_m) continue;
-        band[k].push_back(p);
-        weights[k].push_back(d > params_.huber_m ? params_.huber_m / d : 1.0);
-      }
-      problem.AddParameterBlock(q[k].coeffs().data(), 4, new ceres::EigenQuaternionManifold);
-      problem.AddParameterBlock(t[k].data(), 3);
-      if (!band[k].empty()) {
-        for (auto& w : weights[k]) w *= params_.object_sdf * 1e6 / static_cast<double>(band[k].size());  // m^2 -> mm^2, a mean
-        problem.AddResidualBlock(objects::makeSdfPointsCost(band[k], weights[k], grids[k]), nullptr, q[k].coeffs().data(), t[k].data());
-      }
-      problem.AddResidualBlock(ObjectTie::create(objects[k].world_from_object, params_.tie_rotation, params_.tie_translation), nullptr,
-                               q[k].coeffs().data(), t[k].data());
-      if (objects[k].previous)
-        problem.AddResidualBlock(ObjectTie::create(*objects[k].previous, params_.smooth_rotation, params_.smooth_translation), nullptr,
-                                 q[k].coeffs().data(), t[k].data());
-    }
-    for (auto& h : handStates) {
-      double* pose = h.pose.data();
-      const auto matches = hands::matchSurfacePoints(h.surface, h.posed, h.points, params_.surface_max_distance_m, params_.huber_m, params_.hand_surface);
-      if (!matches.empty()) problem.AddResidualBlock(hands::makeSurfacePointsCost(h.surface, h.shaped, matches), nullptr, pose);
-      problem.AddResidualBlock(HandTie::create(h.in->pose, params_.tie_rotation, params_.tie_pca, params_.tie_translation), nullptr, pose);
-      problem.AddResidualBlock(HandTie::create(Pose51::Zero(), 0, params_.pose_prior, 0), nullptr, pose);
-      if (h.in->previous) problem.AddResidualBlock(HandTie::create(*h.in->previous, params_.smooth_rotation, 0, params_.smooth_translation), nullptr, pose);
-      // Candidates of the interpenetration term: the vertices near or inside each object now.
-      for (std::size_t k = 0; k < K; ++k) {
-        if (!grids[k]->is_signed) continue;
-        const Eigen::Isometry3d objectFromWorld = poseOf(q[k], t[k]).inverse();
-        std::vector<int> ids;
-        for (Eigen::Index v = 0; v < h.posed.rows(); ++v)
-          if (grids[k]->sample(objectFromWorld * Eigen::Vector3d(h.posed.row(v).transpose())) < params_.penetration_band_m) ids.push_back(static_cast<int>(v));
-        if (!ids.empty())
-          problem.AddResidualBlock(new PenetrationCost(h.surface, h.shaped, std::move(ids), grids[k], params_.penetration), nullptr, pose,
-                                   q[k].coeffs().data(), t[k].data());
-      }
-    }
+    s.addRoundTerms(problem);
     ceres::Solver::Options options;
     // Block sparse: each object block meets only its points, each hand only its own; the dense
     // normal equations spent most of the time multiplying zeros.
@@ -251,31 +277,92 @@ JointResult JointRefiner::refine(const std::vector<ObjectInput>& objects, const 
       result.reason = "the joint solve failed: " + summary.message;
       return result;
     }
-    for (auto& qk : q) qk.normalize();
-    poseHands();
+    for (auto& qk : s.q) qk.normalize();
+    s.poseHands();
   }
 
-  result.objects = currentObjects();
+  result.objects = s.currentObjects();
   for (std::size_t k = 0; k < K; ++k) {
     const Eigen::Isometry3d objectFromWorld = result.objects[k].inverse();
     double sum = 0;
     int n = 0;
-    for (const auto& p : objectPoints[k]) {
-      const double d = grids[k]->sample(objectFromWorld * p);
+    for (const auto& p : s.objectPoints[k]) {
+      const double d = s.grids[k]->sample(objectFromWorld * p);
       if (std::abs(d) > params_.object_band_m) continue;
       sum += d * d, ++n;
     }
     result.object_rms_sdf_m.push_back(n ? std::sqrt(sum / n) : 0.0);
   }
-  for (const auto& h : handStates) {
+  for (const auto& h : s.handStates) {
     double sum = 0;
     const auto matches = hands::matchSurfacePoints(h.surface, h.posed, h.points, params_.surface_max_distance_m, params_.huber_m, 1.0, &sum);
     result.hand_rms_surface_m.push_back(matches.empty() ? 0.0 : std::sqrt(sum / static_cast<double>(matches.size())));
     result.hands.push_back(h.pose);
-    result.penetration_after_m.push_back(penetrationDepth(h.vertices(), grids, result.objects));
+    result.penetration_after_m.push_back(penetrationDepth(h.vertices(), s.grids, result.objects));
   }
   result.ok = true;
   return result;
+}
+
+struct JointLoss::Impl {
+  FrameState state;
+  std::unique_ptr<ceres::Problem> problem;
+  std::vector<double*> blocks;  // objects' q, t, then hands' poses: the gradient's order
+  Impl(const JointParams& p, const std::vector<ObjectInput>& o, const std::vector<HandInput>& h) : state(p, o, h) {}
+};
+
+JointLoss::JointLoss(const JointParams& params, const std::vector<ObjectInput>& objects, const std::vector<HandInput>& handsIn) {
+  if (const auto reason = inputProblem(objects, handsIn); !reason.empty()) throw std::invalid_argument(reason);
+  impl_ = std::make_unique<Impl>(params, objects, handsIn);
+  for (std::size_t k = 0; k < objects.size(); ++k) {
+    impl_->blocks.push_back(impl_->state.q[k].coeffs().data());
+    impl_->blocks.push_back(impl_->state.t[k].data());
+  }
+  for (auto& h : impl_->state.handStates) impl_->blocks.push_back(h.pose.data());
+  rematch();
+}
+
+JointLoss::~JointLoss() = default;
+
+void JointLoss::rematch() {
+  impl_->state.poseHands();
+  impl_->problem = std::make_unique<ceres::Problem>();
+  impl_->state.addRoundTerms(*impl_->problem);
+}
+
+int JointLoss::tangentSize() const {
+  return static_cast<int>(6 * impl_->state.q.size() + hands::kManoPoseSize * impl_->state.handStates.size());
+}
+
+double JointLoss::evaluate(std::vector<double>* gradient) {
+  ceres::Problem::EvaluateOptions options;
+  options.parameter_blocks = impl_->blocks;
+  options.num_threads = 1;
+  double cost = 0;
+  impl_->problem->Evaluate(options, &cost, nullptr, gradient, nullptr);
+  return cost;
+}
+
+void JointLoss::step(const std::vector<double>& delta) {
+  auto& s = impl_->state;
+  std::size_t i = 0;
+  const ceres::EigenQuaternionManifold rotation;
+  for (std::size_t k = 0; k < s.q.size(); ++k, i += 6) {
+    Eigen::Quaterniond moved;
+    rotation.Plus(s.q[k].coeffs().data(), delta.data() + i, moved.coeffs().data());
+    s.q[k] = moved;
+    for (int a = 0; a < 3; ++a) s.t[k][a] += delta[i + 3 + static_cast<std::size_t>(a)];
+  }
+  for (auto& h : s.handStates)
+    for (int a = 0; a < hands::kManoPoseSize; ++a, ++i) h.pose[a] += delta[i];
+}
+
+std::vector<Eigen::Isometry3d> JointLoss::objects() const { return impl_->state.currentObjects(); }
+
+std::vector<hands::Pose51> JointLoss::hands() const {
+  std::vector<hands::Pose51> out;
+  for (const auto& h : impl_->state.handStates) out.push_back(h.pose);
+  return out;
 }
 
 }  // namespace hocap::joint

@@ -8,6 +8,7 @@
 // inside it. The paper only lists the terms; the interpenetration term is what makes a joint
 // solve differ from two separate ones.
 #include <Eigen/Geometry>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -78,6 +79,33 @@ class JointRefiner {
 
  private:
   JointParams params_;
+};
+
+// The loss one round of JointRefiner::refine() minimises (the same terms, weights and
+// matching), at the poses it holds: for running other optimisers on exactly that loss
+// (`hocap bench`'s first-order baseline). rematch() chooses band points, surface matches and
+// interpenetration candidates anew at the current poses, as refine() does once per round.
+class JointLoss {
+ public:
+  // Throws std::invalid_argument where refine() would return a reason.
+  JointLoss(const JointParams& params, const std::vector<ObjectInput>& objects, const std::vector<HandInput>& hands);
+  ~JointLoss();
+  JointLoss(const JointLoss&) = delete;
+  JointLoss& operator=(const JointLoss&) = delete;
+
+  void rematch();
+  // 6 per object (rotation in the quaternion manifold's tangent, then translation), then 51 per hand.
+  int tangentSize() const;
+  // Ceres' cost (1/2 sum r^2) and, if asked, its gradient in that order and tangent space.
+  double evaluate(std::vector<double>* gradient);
+  // x <- x [+] delta: quaternions through their manifold, the rest added.
+  void step(const std::vector<double>& delta);
+  std::vector<Eigen::Isometry3d> objects() const;
+  std::vector<hands::Pose51> hands() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
 };
 
 // The deepest point of `vertices` (world) inside any of the objects (m; 0 if none is inside).

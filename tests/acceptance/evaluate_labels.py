@@ -16,6 +16,7 @@ N, K = meta['num_frames'], len(meta['object_ids'])
 want = {'cam_K': ('float32', (3, 3)), 'obj_poses': ('float32', (K, 4, 4)), 'hand_joints_3d': ('float32', (2, 21, 3)),
         'hand_joints_2d': ('int64', (2, 21, 2)), 'seg_mask': ('uint8', (480, 640)), 'obj_class_inds': ('int64', (K,))}
 met, files, ious = True, 0, []
+pooled = {}  # (object, view) -> [intersection, union] over its frames
 for serial in meta['realsense']['serials']:
     for f in range(N):
         path = '%s/%s/label_%06d.npz' % (seq, serial, f)
@@ -41,9 +42,14 @@ for serial in meta['realsense']['serials']:
             a, b = gt == k, z['seg_mask'] == k
             if a.sum() > 500:
                 ious.append((a & b).sum() / (a | b).sum())
+                p = pooled.setdefault((k, serial), [0, 0])
+                p[0] += (a & b).sum()
+                p[1] += (a | b).sum()
 ious = np.array(ious)
 print('%d label files; seg_mask IoU per object and view (> 500 px visible, %d cases): min %.3f, mean %.3f, share > 0.9: %.1f%%'
       % (files, len(ious), ious.min(), ious.mean(), 100 * (ious > 0.9).mean()))
+per_view = np.array([i / u for i, u in pooled.values()])
+print('pooled over the frames of each object and view (%d pairs): min %.3f, mean %.3f' % (len(per_view), per_view.min(), per_view.mean()))
 met &= bool(len(ious) > 0 and ious.min() > 0.9)
 print('bar (exact keys, dtypes, shapes; IoU > 0.9 everywhere):', 'met' if met else 'MISSED')
 sys.exit(0 if met else 1)

@@ -7,6 +7,8 @@
 #include <nlohmann/json.hpp>
 
 #include "geometry/pinhole_camera.h"
+#include "hands/mano_files.h"
+#include "hands/mano_surface.h"
 #include "io/calibration.h"
 #include "io/npy.h"
 #include "io/sequence.h"
@@ -205,10 +207,21 @@ void TestRunHands::calibrationWritesTheSubjectsShape() {
   double err = 0, norm = 0;
   for (std::size_t b = 0; b < 10; ++b) err += std::pow(betas[b] - truth[b], 2), norm += truth[b] * truth[b];
   qInfo("betas relative error %.2f (the mean shape: 1), first %.3f (true %.3f)", std::sqrt(err / norm), betas[0], truth[0]);
-  // From 4-5 mm triangulated joints and depth only the leading betas are observable; the
-  // clean-point recovery within 10% is test_mano_fitter's.
+  // From 4-5 mm triangulated joints and depth the betas trade off (a swelling along the
+  // normals looks much like a larger hand), so the check is on the shape they make: the
+  // calibrated rest mesh must be far nearer the true one than the mean shape is. The
+  // clean-point recovery of the betas within 10% is test_mano_fitter's.
   QVERIFY(std::sqrt(err / norm) < 0.8);
-  QVERIFY(std::abs(betas[0] - truth[0]) < 0.2);
+  const auto model = hands::loadManoModelFor(hands::HandSide::Right, {}, root);
+  auto rest = [&](const std::vector<double>& b) {
+    std::array<double, 10> a{};
+    std::copy(b.begin(), b.end(), a.begin());
+    return hands::shapeMano(model, a).vertices;
+  };
+  const auto trueRest = rest(truth);
+  const double calibrated = (rest(betas) - trueRest).rowwise().norm().mean(), mean = (rest(std::vector<double>(10, 0.0)) - trueRest).rowwise().norm().mean();
+  qInfo("rest mesh mean vertex error: calibrated %.2f mm, mean shape %.2f mm", 1000 * calibrated, 1000 * mean);
+  QVERIFY(calibrated < 0.5 * mean);
   // The file it replaced is kept.
   bool backedUp = false;
   for (const auto& e : std::filesystem::recursive_directory_iterator(seq / "processed/backup/hand-calibrate"))

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <random>
 
 #include "geometry/se3.h"
@@ -132,6 +133,57 @@ std::vector<SceneFrame> scriptScene(const std::vector<SynthObject>& objects, con
     for (int v = 0; v < hands::kManoVertices; ++v) j0[static_cast<std::size_t>(s)] += m.jRegressor(0, v) * shaped.segment<3>(3 * v);
   }
 
+  // A grasp placed by rule sinks the fingers into objects wider than tall; each grasp is moved
+  // out of its object once, with the hand as it closes on it (curl 0.6), so that the whole carry,
+  // the hand and object moving together, stays clear of it without a frame-by-frame push.
+  std::vector<sdf::MeshDistance> distance;
+  for (const auto& o : objects) distance.emplace_back(o.mesh);
+  // A hand wrapped round an object can be inside it on both sides, where no shift helps: then it
+  // closes less (curl 0.6 down to 0.3).
+  struct Grasp {
+    Iso pose;
+    double curl;
+  };
+  std::map<std::pair<int, int>, Grasp> settled;  // (task, 0 carrier / 1 receiver) -> grasp
+  auto settle = [&](int task, int role, const Iso& grasp, int side, const Iso& object, int k) {
+    const auto key = std::make_pair(task, role);
+    if (const auto it = settled.find(key); it != settled.end()) return it->second;
+    Grasp g{grasp, 0.6};
+    if (const auto* model = models[static_cast<std::size_t>(side)])
+      for (double curl : {0.6, 0.5, 0.4, 0.3}) {
+        Iso h = grasp;
+        double deepest = 0;
+        const Iso objectFromWorld = object.inverse();
+        for (int round = 0; round < 10; ++round) {
+        Pose51 p = Pose51::Zero();
+        p.head<3>() = geometry::axisAngleFromRotation(h.linear());
+        p.segment<45>(3) = graspCoefficients(*model, curl, 0.3, 0.4 + 0.6 * curl);
+        p.tail<3>() = h.translation() - j0[static_cast<std::size_t>(side)];
+        const auto out = hands::forward(*model, p, betas);
+        deepest = 0.0005;
+        Vec3 push = Vec3::Zero();
+        for (Eigen::Index v = 0; v < out.vertices.rows(); ++v) {
+          const Vec3 q = objectFromWorld * Vec3(out.vertices.row(v).transpose());
+          if ((q.array() < distance[static_cast<std::size_t>(k)].boxMin().array()).any() ||
+              (q.array() > distance[static_cast<std::size_t>(k)].boxMax().array()).any())
+            continue;
+          const auto r = distance[static_cast<std::size_t>(k)].query(q);
+          if (-r.distance <= deepest) continue;
+          deepest = -r.distance;
+          push = object.linear() * (r.closest - q);
+        }
+        if (push.isZero()) {
+          deepest = 0;
+          break;
+        }
+        h.translation() += push.normalized() * (push.norm() + 0.0005);
+        }
+        g = {h, curl};
+        if (deepest < 0.001) break;
+      }
+    return settled[key] = g;
+  };
+
   std::vector<SceneFrame> frames(static_cast<std::size_t>(N));
   for (int f = 0; f < N; ++f) {
     SceneFrame& out = frames[static_cast<std::size_t>(f)];
@@ -153,7 +205,10 @@ std::vector<SceneFrame> scriptScene(const std::vector<SynthObject>& objects, con
       const double hh = objects[static_cast<std::size_t>(t.object)].half_height;
       const Vec3 toObject = t.from.translation() - homePose(t.carrier).translation();
       const Vec3 d = Vec3(toObject.x(), toObject.y(), 0).normalized();
-      const Iso grasp = graspPose(t.from, hh, d);
+      const int ti = static_cast<int>(&t - tasks.data());
+      const Grasp carried = settle(ti, 0, graspPose(t.from, hh, d), t.carrier, t.from, t.object);
+      const Iso grasp = carried.pose;
+      const double hold = carried.curl;
       Iso pre = grasp;
       pre.translation().z() += 0.06;
       const Iso handFromObject = grasp.inverse() * t.from;
@@ -172,7 +227,7 @@ std::vector<SceneFrame> scriptScene(const std::vector<SynthObject>& objects, con
         carrier.pose = lerpPose(homePose(t.carrier), pre, phase(tau, 0.0, 0.22));
       } else if (tau < 0.32) {
         carrier.pose = lerpPose(pre, grasp, phase(tau, 0.22, 0.32));
-        carrier.curl = 0.1 + 0.5 * minJerk(phase(tau, 0.22, 0.32));
+        carrier.curl = 0.1 + (hold - 0.1) * minJerk(phase(tau, 0.22, 0.32));
       } else if (tau < release) {
         if (!handover) {
           if (tau < 0.45) o = lerpPose(t.from, lifted, phase(tau, 0.32, 0.45));
@@ -182,18 +237,20 @@ std::vector<SceneFrame> scriptScene(const std::vector<SynthObject>& objects, con
           o = tau < 0.42 ? lerpPose(t.from, lifted, phase(tau, 0.32, 0.42)) : lerpPose(lifted, mid, phase(tau, 0.42, 0.5));
         }
         carrier.pose = o * handFromObject.inverse();
-        carrier.curl = 0.6;
+        carrier.curl = hold;
       } else {
         // From where it let go: the handover point, or the target (here `o` is not yet this
         // frame's object pose: in a handover the receiver moves it below).
         const Iso released = handover ? mid : t.to;
         carrier.pose = lerpPose(released * handFromObject.inverse(), homePose(t.carrier), phase(tau, release, std::min(1.0, release + 0.18)));
-        carrier.curl = 0.6 - 0.5 * minJerk(phase(tau, release, release + 0.1));
+        carrier.curl = hold - (hold - 0.1) * minJerk(phase(tau, release, release + 0.1));
       }
       if (handover) {
         // The receiver grasps the raised object from the other side, then carries it down.
         auto& receiver = hand[static_cast<std::size_t>(t.receiver)];
-        const Iso midGrasp = graspPose(mid, hh, Vec3(-d.x(), -d.y(), 0));
+        const Grasp taken = settle(ti, 1, graspPose(mid, hh, Vec3(-d.x(), -d.y(), 0)), t.receiver, mid, t.object);
+        const Iso midGrasp = taken.pose;
+        const double held = taken.curl;
         const Iso receiverFromObject = midGrasp.inverse() * mid;
         Iso midPre = midGrasp;
         midPre.translation() -= 0.05 * midGrasp.linear().col(0);
@@ -204,14 +261,14 @@ std::vector<SceneFrame> scriptScene(const std::vector<SynthObject>& objects, con
         } else if (tau < 0.56) {
           o = mid;
           receiver.pose = lerpPose(midPre, midGrasp, phase(tau, 0.5, 0.56));
-          receiver.curl = 0.1 + 0.5 * minJerk(phase(tau, 0.5, 0.56));
+          receiver.curl = 0.1 + (held - 0.1) * minJerk(phase(tau, 0.5, 0.56));
         } else if (tau < 0.85) {
           o = tau < 0.72 ? lerpPose(mid, above, phase(tau, 0.56, 0.72)) : lerpPose(above, t.to, phase(tau, 0.72, 0.85));
           receiver.pose = o * receiverFromObject.inverse();
-          receiver.curl = 0.6;
+          receiver.curl = held;
         } else {
           receiver.pose = lerpPose(t.to * receiverFromObject.inverse(), homePose(t.receiver), phase(tau, 0.85, 1.0));
-          receiver.curl = 0.6 - 0.5 * minJerk(phase(tau, 0.85, 0.93));
+          receiver.curl = held - (held - 0.1) * minJerk(phase(tau, 0.85, 0.93));
         }
       }
     }

@@ -257,7 +257,11 @@ JointResult JointRefiner::refine(const std::vector<ObjectInput>& objects, const 
 
   FrameState s(params_, objects, handsIn);
   const std::size_t K = objects.size();
-  for (const auto& h : s.handStates) result.penetration_before_m.push_back(penetrationDepth(h.vertices(), s.grids, s.currentObjects()));
+  std::vector<hands::RowMatrixX3<double>> inputVertices;
+  for (const auto& h : s.handStates) {
+    result.penetration_before_m.push_back(penetrationDepth(h.vertices(), s.grids, s.currentObjects()));
+    inputVertices.push_back(h.posed);
+  }
 
   for (int round = 0; round < params_.rounds; ++round) {
     ceres::Problem problem;
@@ -280,6 +284,16 @@ JointResult JointRefiner::refine(const std::vector<ObjectInput>& objects, const 
     for (auto& qk : s.q) qk.normalize();
     s.poseHands();
   }
+
+  // A hand given deep inside an object can be pushed out the wrong side: a hand that moved
+  // farther than any correction of a few mm goes back to its input, and the frame says so.
+  bool reverted = false;
+  for (std::size_t i = 0; i < s.handStates.size(); ++i) {
+    const double moved = (s.handStates[i].posed - inputVertices[i]).rowwise().norm().maxCoeff();
+    result.hand_kept_input.push_back(moved > params_.max_hand_shift_m);
+    if (moved > params_.max_hand_shift_m) s.handStates[i].pose = s.handStates[i].in->pose, reverted = true;
+  }
+  if (reverted) s.poseHands();
 
   result.objects = s.currentObjects();
   for (std::size_t k = 0; k < K; ++k) {

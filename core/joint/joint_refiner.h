@@ -39,6 +39,7 @@ struct JointParams {
   double huber_m = 0.004;            // IRLS weights beyond (both data terms)
   double surface_max_distance_m = 0.02;
   int max_points = 1500;             // per object and per hand; more are thinned evenly
+  double max_hand_shift_m = 0.02;    // a hand vertex moved farther: the hand keeps its input
   int rounds = 3;                    // re-matchings of points and candidate vertices
   int iterations = 5;                // LM iterations per round
 };
@@ -68,6 +69,7 @@ struct JointResult {
   // Per hand: the deepest of its vertices inside any object (m, 0 if none), before and after.
   std::vector<double> penetration_before_m, penetration_after_m;
   std::vector<double> object_rms_sdf_m, hand_rms_surface_m;
+  std::vector<bool> hand_kept_input;  // per hand: moved past max_hand_shift_m, input kept
   int iterations = 0;
 };
 

@@ -1,5 +1,5 @@
 // Stage `joint`: the paper's joint hand-object refinement, frame by frame in order (smoothness
-// ties each frame to the previous one's result). Inputs: object-track's poses_o.npy and
+// ties each frame's correction to the previous one's). Inputs: object-track's poses_o.npy and
 // hand-fit's poses_m.npy; each object's segmented fused points and each hand's points isolated
 // from the cloud no object mask claims, as the separate stages used. Writes
 // joint_pose_solver/poses_o.npy, poses_m.npy and joints_3d.npy; per frame the deepest hand
@@ -103,7 +103,8 @@ class JointStage : public Stage {
           prevObject[static_cast<std::size_t>(k)].reset();
           continue;
         }
-        objects.push_back({seq.objects[static_cast<std::size_t>(k)].id, &*grids[static_cast<std::size_t>(k)], *pose, prevObject[static_cast<std::size_t>(k)],
+        objects.push_back({seq.objects[static_cast<std::size_t>(k)].id, &*grids[static_cast<std::size_t>(k)], *pose,
+                           smoothReference(prevObject[static_cast<std::size_t>(k)], f > 0 ? input.objects[static_cast<std::size_t>(k)][static_cast<std::size_t>(f - 1)] : std::nullopt, *pose),
                            objectCloud(seq, images, k)});
         objectIndex.push_back(k);
       }
@@ -118,7 +119,9 @@ class JointStage : public Stage {
         }
         posed.push_back(hands::forward(*scene.mano(s), *pose, input.betas));
         growBox(near, posed.back().vertices, kHandPointRadius);
-        handInputs.push_back({s, scene.mano(s), input.betas, *pose, prevHand[static_cast<std::size_t>(s)], {}});
+        handInputs.push_back({s, scene.mano(s), input.betas, *pose,
+                              smoothReference(prevHand[static_cast<std::size_t>(s)], f > 0 ? input.hands[static_cast<std::size_t>(s)][static_cast<std::size_t>(f - 1)] : std::nullopt, *pose),
+                              {}});
       }
       if (near) {
         const auto cloud = nonObjectCloud(seq, images, kHandCloudVoxel, near);
@@ -147,6 +150,8 @@ class JointStage : public Stage {
       }
       for (std::size_t i = 0; i < handInputs.size(); ++i) {
         const int s = handInputs[i].side;
+        if (r.hand_kept_input[i])
+          report.failures.push_back({f, kHandSides[s], "the joint solve moved this hand more than 2 cm: hand-fit's pose kept"});
         storeHand(posesM, joints, scene, input.betas, s, N, f, r.hands[i]);
         prevHand[static_cast<std::size_t>(s)] = r.hands[i];
         q.set(kHandSides[s], "penetration_before", f, r.penetration_before_m[i] * 1000);
@@ -163,6 +168,23 @@ class JointStage : public Stage {
   }
 
  private:
+  // The smoothness term's reference: the previous frame's correction (refined against input)
+  // carried onto this frame's input. Tying to the previous refined pose itself would pull every
+  // moving hand and object back by its motion, the more the faster it moves; what should be
+  // smooth is the correction.
+  static std::optional<Eigen::Isometry3d> smoothReference(const std::optional<Eigen::Isometry3d>& refinedBefore,
+                                                          const std::optional<Eigen::Isometry3d>& inputBefore, const Eigen::Isometry3d& input) {
+    if (!refinedBefore) return std::nullopt;
+    if (!inputBefore) return refinedBefore;
+    return Eigen::Isometry3d(*refinedBefore * inputBefore->inverse() * input);
+  }
+  static std::optional<hands::Pose51> smoothReference(const std::optional<hands::Pose51>& refinedBefore,
+                                                      const std::optional<hands::Pose51>& inputBefore, const hands::Pose51& input) {
+    if (!refinedBefore) return std::nullopt;
+    if (!inputBefore) return refinedBefore;
+    return hands::Pose51(input + (*refinedBefore - *inputBefore));
+  }
+
   static void storeHand(std::vector<float>& poses, std::vector<float>& joints, const SceneMeshes& scene, const std::array<double, 10>& betas, int s,
                         int N, int f, const hands::Pose51& pose) {
     const std::size_t row = static_cast<std::size_t>(s) * static_cast<std::size_t>(N) + static_cast<std::size_t>(f);

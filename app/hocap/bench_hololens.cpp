@@ -44,18 +44,9 @@ struct TempTree {
   }
 };
 
-// K scaled so that pixel centres stay pixel centres, as the refiner's matching camera.
+// The refiner's matching camera, from the sequence's PV calibration.
 geometry::PinholeCamera scaled(const io::Camera& pv, double s, const Iso& worldFromCam) {
-  geometry::PinholeCamera cam;
-  cam.width = static_cast<int>(std::lround(pv.width * s));
-  cam.height = static_cast<int>(std::lround(pv.height * s));
-  cam.K = pv.K;
-  cam.K.row(0) *= s;
-  cam.K.row(1) *= s;
-  cam.K(0, 2) += 0.5 * s - 0.5;
-  cam.K(1, 2) += 0.5 * s - 0.5;
-  cam.world_from_cam = worldFromCam;
-  return cam;
+  return geometry::scaledCamera(geometry::PinholeCamera{pv.K, Iso::Identity(), pv.width, pv.height}, s, worldFromCam);
 }
 
 // IoU + Dice of the objects rendered at the camera's pose against the mask, over all object

@@ -1,5 +1,8 @@
 #include "geometry/pinhole_camera.h"
 
+#include <algorithm>
+#include <cmath>
+
 namespace hocap::geometry {
 
 Eigen::Vector3d PinholeCamera::projectCam(const Eigen::Vector3d& p) const {
@@ -36,6 +39,19 @@ Eigen::Matrix<double, 3, 4> PinholeCamera::projectionMatrix() const {
   rt.leftCols<3>() = cw.linear();
   rt.col(3) = cw.translation();
   return K * rt;
+}
+
+PinholeCamera scaledCamera(const PinholeCamera& camera, double s, const Eigen::Isometry3d& worldFromCam) {
+  PinholeCamera cam;
+  cam.width = std::max(8, static_cast<int>(std::lround(camera.width * s)));
+  cam.height = std::max(8, static_cast<int>(std::lround(camera.height * s)));
+  cam.K = camera.K;
+  cam.K.row(0) *= s;
+  cam.K.row(1) *= s;
+  cam.K(0, 2) += 0.5 * s - 0.5;
+  cam.K(1, 2) += 0.5 * s - 0.5;
+  cam.world_from_cam = worldFromCam;
+  return cam;
 }
 
 }  // namespace hocap::geometry

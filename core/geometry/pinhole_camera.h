@@ -29,4 +29,9 @@ struct PinholeCamera {
   Eigen::Matrix<double, 3, 4> projectionMatrix() const;
 };
 
+// The camera of an image resampled by `s` (at least 8 px a side), posed at `worldFromCam`: K
+// scaled so that pixel centres stay pixel centres, u' = (u + 0.5) s - 0.5.
+PinholeCamera scaledCamera(const PinholeCamera& camera, double s, const Eigen::Isometry3d& worldFromCam);
+
+
 }  // namespace hocap::geometry

@@ -174,20 +174,6 @@ double meanEdgeDistance(const std::vector<ContourPoint>& contour, const geometry
   return n > 0 ? sum / n : PvFrameResult::kNone;
 }
 
-// The matching camera: K scaled so that pixel centres stay pixel centres, u' = (u + 0.5) s - 0.5.
-geometry::PinholeCamera workingCamera(const geometry::PinholeCamera& pv, double s, const Iso& worldFromCam) {
-  geometry::PinholeCamera cam;
-  cam.width = std::max(8, static_cast<int>(std::lround(pv.width * s)));
-  cam.height = std::max(8, static_cast<int>(std::lround(pv.height * s)));
-  cam.K = pv.K;
-  cam.K.row(0) *= s;
-  cam.K.row(1) *= s;
-  cam.K(0, 2) += 0.5 * s - 0.5;
-  cam.K(1, 2) += 0.5 * s - 0.5;
-  cam.world_from_cam = worldFromCam;
-  return cam;
-}
-
 // Mask IoU and edge distance (full-resolution px) of the scene rendered at one pose.
 std::pair<double, double> measureAt(const geometry::PinholeCamera& cam, const Prepared& ev, const SceneDrawFn& draw, int frame,
                                     const PvRefineParams& p) {
@@ -211,8 +197,8 @@ PvFrameResult PvPoseRefiner::refineFrame(const Iso& raw, const Iso& prior, const
   PvFrameResult out;
   out.world_from_cam = prior;
   const double s = p.scale;
-  const geometry::PinholeCamera cam = workingCamera(pv_, s, Iso::Identity());
-  const auto at = [&](const Iso& worldFromCam) { return workingCamera(pv_, s, worldFromCam); };
+  const geometry::PinholeCamera cam = geometry::scaledCamera(pv_, s, Iso::Identity());
+  const auto at = [&](const Iso& worldFromCam) { return geometry::scaledCamera(pv_, s, worldFromCam); };
 
   const Prepared ev = prepare(evidence, {cam.width, cam.height}, p);
   bool anyMask = false;
@@ -464,7 +450,7 @@ std::vector<PvFrameResult> PvPoseRefiner::refine(const std::vector<Iso>& raw, in
       if (!validPose(r.world_from_cam)) continue;
       try {
         const int f = begin + i;
-        const auto cam = workingCamera(pv_, p.scale, r.world_from_cam);
+        const auto cam = geometry::scaledCamera(pv_, p.scale, r.world_from_cam);
         std::tie(r.iou_after, r.edge_px_after) = measureAt(cam, prepare(evidence(f), {cam.width, cam.height}, p), draw, f, p);
       } catch (const std::exception&) {
       }

@@ -221,6 +221,8 @@ std::vector<SceneFrame> scriptScene(const std::vector<SynthObject>& objects, con
       above.translation().z() += 0.12;
       auto& carrier = hand[static_cast<std::size_t>(t.carrier)];
       Iso& o = obj[static_cast<std::size_t>(t.object)];
+      // Until the carrier has it, the object stays where it rests; the phases below move it.
+      if (tau < 0.32) o = t.from;
       const bool handover = t.receiver >= 0;
       const double release = handover ? 0.55 : 0.82;  // the carrier lets go here
       if (tau < 0.22) {

@@ -295,9 +295,11 @@ JointResult JointRefiner::refine(const std::vector<ObjectInput>& objects, const 
   }
   if (reverted) s.poseHands();
 
-  result.objects = s.currentObjects();
-  for (std::size_t k = 0; k < K; ++k) {
-    const Eigen::Isometry3d objectFromWorld = result.objects[k].inverse();
+  // An object that fits its own depth points worse than it came in, by more than the noise,
+  // was pushed by a hand term (a hand given inside it) rather than pulled by its points: it
+  // keeps its input, as a hand does.
+  const auto rmsSdf = [&](std::size_t k, const Eigen::Isometry3d& worldFromObject) {
+    const Eigen::Isometry3d objectFromWorld = worldFromObject.inverse();
     double sum = 0;
     int n = 0;
     for (const auto& p : s.objectPoints[k]) {
@@ -305,7 +307,15 @@ JointResult JointRefiner::refine(const std::vector<ObjectInput>& objects, const 
       if (std::abs(d) > params_.object_band_m) continue;
       sum += d * d, ++n;
     }
-    result.object_rms_sdf_m.push_back(n ? std::sqrt(sum / n) : 0.0);
+    return n ? std::sqrt(sum / n) : 0.0;
+  };
+  result.objects = s.currentObjects();
+  for (std::size_t k = 0; k < K; ++k) {
+    const double before = rmsSdf(k, objects[k].world_from_object), after = rmsSdf(k, result.objects[k]);
+    const bool keep = after > before + params_.max_object_sdf_increase_m;
+    result.object_kept_input.push_back(keep);
+    if (keep) result.objects[k] = objects[k].world_from_object;
+    result.object_rms_sdf_m.push_back(keep ? before : after);
   }
   for (const auto& h : s.handStates) {
     double sum = 0;

@@ -40,6 +40,7 @@ struct JointParams {
   double surface_max_distance_m = 0.02;
   int max_points = 1500;             // per object and per hand; more are thinned evenly
   double max_hand_shift_m = 0.02;    // a hand vertex moved farther: the hand keeps its input
+  double max_object_sdf_increase_m = 0.001;  // an object's rms SDF residual grew more: it keeps its input
   int rounds = 3;                    // re-matchings of points and candidate vertices
   int iterations = 5;                // LM iterations per round
 };
@@ -70,6 +71,7 @@ struct JointResult {
   std::vector<double> penetration_before_m, penetration_after_m;
   std::vector<double> object_rms_sdf_m, hand_rms_surface_m;
   std::vector<bool> hand_kept_input;  // per hand: moved past max_hand_shift_m, input kept
+  std::vector<bool> object_kept_input;  // per object: its residual grew past max_object_sdf_increase_m
   int iterations = 0;
 };
 

@@ -53,6 +53,7 @@ class JointStage : public Stage {
                          {"smooth_rotation", params.smooth_rotation}, {"smooth_translation", params.smooth_translation},
                          {"penetration", params.penetration},       {"penetration_band_m", params.penetration_band_m},
                          {"rounds", params.rounds},                 {"iterations", params.iterations},
+                         {"max_hand_shift_m", params.max_hand_shift_m}, {"max_object_sdf_increase_m", params.max_object_sdf_increase_m},
                          {"hand_point_radius_m", kHandPointRadius}, {"betas", input.betas}};
 
     std::vector<std::optional<sdf::SdfGrid>> grids(static_cast<std::size_t>(K));
@@ -142,6 +143,7 @@ class JointStage : public Stage {
       for (std::size_t i = 0; i < objects.size(); ++i) {
         const int k = objectIndex[i];
         const auto& id = seq.objects[static_cast<std::size_t>(k)].id;
+        if (r.object_kept_input[i]) report.failures.push_back({f, id, "the joint solve fitted this object's points worse: object-track's pose kept"});
         io::poseToXyzwT(r.objects[i], &posesO[(static_cast<std::size_t>(k) * n + f) * 7]);
         prevObject[static_cast<std::size_t>(k)] = r.objects[i];
         q.set(id, "rms_sdf", f, r.object_rms_sdf_m[i] * 1000);

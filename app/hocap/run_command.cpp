@@ -29,12 +29,6 @@ struct RunArgs {
   bool json = false;
 };
 
-std::filesystem::path cacheDir() {
-  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return std::filesystem::path(x) / "hocap-studio";
-  if (const char* h = std::getenv("HOME"); h && *h) return std::filesystem::path(h) / ".cache" / "hocap-studio";
-  return std::filesystem::temp_directory_path() / "hocap-studio";
-}
-
 int runRun(const RunArgs& a) {
   const auto load = io::loadSequence(a.sequence);
   if (!load.sequence) {
@@ -68,7 +62,7 @@ int runRun(const RunArgs& a) {
   ctx.overwrite = a.overwrite;
   ctx.hand_window = a.handWindow;
   ctx.mano_dir = a.manoDir;
-  ctx.cache_dir = cacheDir();
+  ctx.cache_dir = pipeline::defaultCacheDir();
   nlohmann::json out{{"sequence", seq.folder.string()}, {"frames", {range.begin, range.end}}, {"stages", nlohmann::json::array()}};
   int exitCode = 0;
   for (const auto& name : stages) {

@@ -40,25 +40,26 @@ void readHands(const std::filesystem::path& path, AnnotationPoses& out, const io
 
 }  // namespace
 
-AnnotationPoses readAnnotationPoses(const StageContext& ctx, PoseSource source) {
-  const auto& seq = *ctx.sequence;
+AnnotationPoses readPosesFiles(const io::Sequence& seq, const std::filesystem::path& posesO, const std::filesystem::path& posesM) {
   AnnotationPoses out;
   out.num_frames = seq.numFrames();
   const long K = static_cast<long>(seq.objects.size());
   out.objects.assign(static_cast<std::size_t>(K), std::vector<std::optional<Eigen::Isometry3d>>(static_cast<std::size_t>(out.num_frames)));
   for (auto& h : out.hands) h.assign(static_cast<std::size_t>(out.num_frames), std::nullopt);
   if (seq.betas.size() == 10) std::copy(seq.betas.begin(), seq.betas.end(), out.betas.begin());
+  if (!posesO.empty() && std::filesystem::exists(posesO)) readObjects(posesO, out, K);
+  if (!posesM.empty() && std::filesystem::exists(posesM)) readHands(posesM, out, seq);
+  return out;
+}
 
+AnnotationPoses readAnnotationPoses(const StageContext& ctx, PoseSource source) {
   const auto pick = [&](const char* joint, const char* separate) {
     if (source == PoseSource::JointOrSeparate)
       if (const auto p = ctx.input(joint); std::filesystem::exists(p)) return p;
     return ctx.input(separate);
   };
-  if (const auto p = pick("processed/joint_pose_solver/poses_o.npy", "processed/object_pose_solver/poses_o.npy"); std::filesystem::exists(p))
-    readObjects(p, out, K);
-  if (const auto p = pick("processed/joint_pose_solver/poses_m.npy", "processed/hand_pose_solver/poses_m.npy"); std::filesystem::exists(p))
-    readHands(p, out, seq);
-  return out;
+  return readPosesFiles(*ctx.sequence, pick("processed/joint_pose_solver/poses_o.npy", "processed/object_pose_solver/poses_o.npy"),
+                        pick("processed/joint_pose_solver/poses_m.npy", "processed/hand_pose_solver/poses_m.npy"));
 }
 
 SceneMeshes::SceneMeshes(const io::Sequence& seq, const std::filesystem::path& manoDir) {

@@ -31,6 +31,9 @@ struct AnnotationPoses {
 // part empty (all frames unset). Throws io::FormatError for a file of the wrong shape.
 enum class PoseSource { JointOrSeparate, Separate };
 AnnotationPoses readAnnotationPoses(const StageContext& ctx, PoseSource source = PoseSource::JointOrSeparate);
+// The poses of two given files, poses_o-shaped and poses_m-shaped; a path that is empty or
+// missing leaves its part unset (the evaluation reads each stage's files this way).
+AnnotationPoses readPosesFiles(const io::Sequence& seq, const std::filesystem::path& posesO, const std::filesystem::path& posesM);
 
 // The meshes of the scene: each object's cleaned mesh (the optimised one) and the MANO models
 // of the sides the sequence has. Label values as in label files: objects 1..K in object_ids

@@ -1,6 +1,7 @@
 #include "pipeline/runner.h"
 
 #include <chrono>
+#include <cstdlib>
 #include <ctime>
 #include <fstream>
 #include <sstream>
@@ -157,6 +158,12 @@ std::unique_ptr<Stage> makeStage(const std::string& name) {
   if (name == "hololens") return makeHololensStage();
   if (name == "labels") return makeLabelsStage();
   return nullptr;
+}
+
+std::filesystem::path defaultCacheDir() {
+  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return std::filesystem::path(x) / "hocap-studio";
+  if (const char* h = std::getenv("HOME"); h && *h) return std::filesystem::path(h) / ".cache" / "hocap-studio";
+  return std::filesystem::temp_directory_path() / "hocap-studio";
 }
 
 }  // namespace hocap::pipeline

@@ -30,4 +30,8 @@ struct StageRun {
 // One stage: run, then (only on success) commit outputs, quality.json and run.json.
 StageRun runStage(Stage& stage, const StageContext& context);
 
+// Where baked SDF grids and the like are kept between runs: $XDG_CACHE_HOME/hocap-studio, else
+// ~/.cache/hocap-studio, else the temp folder. Every command that needs the grids shares it.
+std::filesystem::path defaultCacheDir();
+
 }  // namespace hocap::pipeline

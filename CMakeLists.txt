@@ -32,7 +32,7 @@ find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel CommonTransf
              FiltersSources FiltersCore RenderingCore RenderingOpenGL2 RenderingAnnotation
              InteractionStyle RenderingFreeType)
 # Without components, OpenCV_LIBS would hold highgui (Qt5) and viz (VTK).
-find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs calib3d video dnn surface_matching)
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs calib3d video videoio dnn surface_matching)
 find_package(Ceres 2.1 REQUIRED)
 find_package(assimp REQUIRED)
 find_package(glm REQUIRED)

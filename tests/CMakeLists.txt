@@ -52,6 +52,14 @@ hocap_add_qtest(test_run_hands SOURCES app/test_run_hands.cpp FIXTURES synth)
 hocap_add_qtest(test_run_joint SOURCES app/test_run_joint.cpp FIXTURES synth)
 target_compile_definitions(test_run_joint PRIVATE HOCAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 hocap_add_qtest(test_run_labels SOURCES app/test_run_labels.cpp FIXTURES synth LIBS opencv_imgcodecs)
+# The synthetic recording through every stage, once per run and shared (the exports and the
+# evaluation read it): synth_a copied to annotated_a, then `hocap run --stages all`.
+add_test(NAME fixture_annotated
+  COMMAND bash -c "set -e; rm -rf annotated_a; cp -r synth_a annotated_a; \
+seq=$(ls -d annotated_a/subject_*/*/ | head -n1); $<TARGET_FILE:hocap> run \"$seq\" --stages all --threads 2"
+  WORKING_DIRECTORY ${HOCAP_TEST_DATA})
+set_tests_properties(fixture_annotated PROPERTIES FIXTURES_SETUP annotated FIXTURES_REQUIRED synth TIMEOUT 1800)
+hocap_add_qtest(test_export_command SOURCES app/test_export_command.cpp FIXTURES annotated LIBS opencv_imgcodecs opencv_imgproc opencv_videoio)
 hocap_add_qtest(test_problem_table_model SOURCES views/test_problem_table_model.cpp LIBS hocap_views)
 
 add_subdirectory(core/geometry)
@@ -62,6 +70,7 @@ add_subdirectory(core/objects)
 add_subdirectory(core/pipeline)
 add_subdirectory(core/joint)
 add_subdirectory(core/hololens)
+add_subdirectory(core/export)
 
 hocap_add_qtest(test_stack_links SOURCES test_stack_links.cpp
   LIBS ${VTK_LIBRARIES} ${PCL_LIBRARIES} opencv_dnn Ceres::ceres assimp::assimp glm::glm)

@@ -59,6 +59,14 @@ add_test(NAME fixture_annotated
 seq=$(ls -d annotated_a/subject_*/*/ | head -n1); $<TARGET_FILE:hocap> run \"$seq\" --stages all --threads 2"
   WORKING_DIRECTORY ${HOCAP_TEST_DATA})
 set_tests_properties(fixture_annotated PROPERTIES FIXTURES_SETUP annotated FIXTURES_REQUIRED synth TIMEOUT 1800)
+# 60 frames whose simulated detectors fail badly in 30..37, through every stage: the
+# self-consistency check must find that stretch without ground truth.
+add_test(NAME fixture_bad_stretch
+  COMMAND bash -c "set -e; rm -rf bad_a; $<TARGET_FILE:hocap> synth --out bad_a --frames 60 --seed 5 --objects 2 --bad-stretch 30:38 --threads 2; \
+seq=$(ls -d bad_a/subject_*/*/ | head -n1); $<TARGET_FILE:hocap> run \"$seq\" --stages all --threads 2"
+  WORKING_DIRECTORY ${HOCAP_TEST_DATA})
+set_tests_properties(fixture_bad_stretch PROPERTIES FIXTURES_SETUP bad_stretch TIMEOUT 1800)
+hocap_add_qtest(test_eval_command SOURCES app/test_eval_command.cpp FIXTURES annotated bad_stretch LIBS opencv_imgcodecs)
 hocap_add_qtest(test_export_command SOURCES app/test_export_command.cpp FIXTURES annotated LIBS opencv_imgcodecs opencv_imgproc opencv_videoio)
 hocap_add_qtest(test_problem_table_model SOURCES views/test_problem_table_model.cpp LIBS hocap_views)
 
@@ -71,6 +79,7 @@ add_subdirectory(core/pipeline)
 add_subdirectory(core/joint)
 add_subdirectory(core/hololens)
 add_subdirectory(core/export)
+add_subdirectory(core/eval)
 
 hocap_add_qtest(test_stack_links SOURCES test_stack_links.cpp
   LIBS ${VTK_LIBRARIES} ${PCL_LIBRARIES} opencv_dnn Ceres::ceres assimp::assimp glm::glm)

@@ -4,6 +4,7 @@ add_executable(hocap
   info_command.cpp
   synth_command.cpp
   run_command.cpp
+  eval_command.cpp
   bench_command.cpp
   bench_hands_fit.cpp
   bench_hands_triangulate.cpp

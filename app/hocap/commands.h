@@ -12,6 +12,7 @@ CommandRunner addInfoCommand(CLI::App& app);
 CommandRunner addSynthCommand(CLI::App& app);
 CommandRunner addRunCommand(CLI::App& app);
 CommandRunner addBenchCommand(CLI::App& app);
+CommandRunner addEvalCommand(CLI::App& app);
 CommandRunner addExportCommand(CLI::App& app);
 
 }  // namespace hocap::cli

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   add(hocap::cli::addSynthCommand(app));
   add(hocap::cli::addRunCommand(app));
   add(hocap::cli::addBenchCommand(app));
+  add(hocap::cli::addEvalCommand(app));
   add(hocap::cli::addExportCommand(app));
   try {
     app.parse(argc, argv);

@@ -15,4 +15,20 @@ status=0
 /usr/bin/python3 "$here/evaluate_joint.py" "$seq" || status=1
 /usr/bin/python3 "$here/evaluate_hololens.py" "$seq" || status=1
 /usr/bin/python3 "$here/evaluate_labels.py" "$seq" || status=1
+# Issue 7's figures: the paper's table per stage against the ground truth, the 3D measures,
+# the self-consistency report and the HTML report.
+"$hocap" eval "$seq" --report "$work/pipe300-report" || status=1
+"$hocap" eval "$seq" --json > "$work/pipe300-eval.json" || status=1
+/usr/bin/python3 - "$work/pipe300-eval.json" <<'PY' || status=1
+import json, sys
+j = json.load(open(sys.argv[1]))
+paper = {'object': 3.42, 'left': 4.58, 'right': 3.82}
+ok = True
+for t in ('object', 'left', 'right'):
+    m = [j['stages'][s][t]['mean_px'] for s in ('initial', 'sdf', 'joint')]
+    good = m[0] > m[1] > m[2] and m[2] < paper[t]
+    ok &= good
+    print('%-6s initial %.2f  sdf %.2f  joint %.2f px (paper %.2f): %s' % (t, m[0], m[1], m[2], paper[t], 'ok' if good else 'FAILED'))
+sys.exit(0 if ok else 1)
+PY
 exit $status

@@ -1,0 +1,16 @@
+# core/eval: evaluation against ground truth and the report.
+target_sources(hocap_core PRIVATE
+  annotation_compare.cpp
+  annotation_sets.cpp
+  calibration_check.cpp
+  errors_2d.cpp
+  hand_metrics.cpp
+  object_keypoints.cpp
+  penetration.cpp
+  plot.cpp
+  pose_metrics.cpp
+  reference_2d.cpp
+  report.cpp
+  self_consistency.cpp
+  sequence_evaluation.cpp
+)

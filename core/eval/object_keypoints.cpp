@@ -1,0 +1,55 @@
+#include "eval/object_keypoints.h"
+
+#include <fstream>
+#include <limits>
+#include <nlohmann/json.hpp>
+
+#include "io/format_error.h"
+
+namespace hocap::eval {
+
+std::vector<Eigen::Vector3d> farthestPointSample(const std::vector<Eigen::Vector3f>& vertices, int count) {
+  std::vector<Eigen::Vector3d> out;
+  if (vertices.empty() || count <= 0) return out;
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const auto& v : vertices) centroid += v.cast<double>();
+  centroid /= static_cast<double>(vertices.size());
+  std::vector<double> nearest(vertices.size(), std::numeric_limits<double>::max());
+  std::size_t next = 0;
+  double far = -1;
+  for (std::size_t i = 0; i < vertices.size(); ++i)
+    if (const double d = (vertices[i].cast<double>() - centroid).squaredNorm(); d > far) far = d, next = i;
+  while (static_cast<int>(out.size()) < count) {
+    out.push_back(vertices[next].cast<double>());
+    double best = -1;
+    for (std::size_t i = 0; i < vertices.size(); ++i) {
+      nearest[i] = std::min(nearest[i], (vertices[i].cast<double>() - out.back()).squaredNorm());
+      if (nearest[i] > best) best = nearest[i], next = i;
+    }
+    if (best <= 0) break;  // fewer distinct vertices than asked for
+  }
+  return out;
+}
+
+std::vector<Eigen::Vector3d> objectKeypoints(const std::filesystem::path& meshFile, const io::TriangleMesh& mesh) {
+  const auto file = meshFile.parent_path() / "keypoints.json";
+  if (!std::filesystem::exists(file)) return farthestPointSample(mesh.vertices, kDefaultObjectKeypoints);
+  std::ifstream in(file);
+  nlohmann::json j;
+  try {
+    in >> j;
+  } catch (const nlohmann::json::exception& e) {
+    throw io::FormatError(file, std::string("not JSON: ") + e.what());
+  }
+  if (!j.contains("keypoints") || !j["keypoints"].is_array() || j["keypoints"].empty())
+    throw io::FormatError(file, "needs \"keypoints\": [[x, y, z], ...] (object frame, metres)");
+  std::vector<Eigen::Vector3d> out;
+  for (const auto& p : j["keypoints"]) {
+    if (!p.is_array() || p.size() != 3 || !p[0].is_number() || !p[1].is_number() || !p[2].is_number())
+      throw io::FormatError(file, "each keypoint must be [x, y, z] numbers");
+    out.emplace_back(p[0].get<double>(), p[1].get<double>(), p[2].get<double>());
+  }
+  return out;
+}
+
+}  // namespace hocap::eval

@@ -1,0 +1,22 @@
+#pragma once
+// The object keypoints the 2D error is measured on (the paper labels keypoints by hand): the
+// ones defined for the object when there are some (<model folder>/keypoints.json, object frame
+// metres), else 8 vertices of the cleaned mesh spread by farthest-point sampling.
+#include <Eigen/Core>
+#include <filesystem>
+#include <vector>
+
+#include "io/mesh_io.h"
+
+namespace hocap::eval {
+
+inline constexpr int kDefaultObjectKeypoints = 8;
+
+// Deterministic: starts from the vertex farthest from the centroid.
+std::vector<Eigen::Vector3d> farthestPointSample(const std::vector<Eigen::Vector3f>& vertices, int count);
+
+// keypoints.json beside `meshFile` ({"keypoints": [[x, y, z], ...]}) if it exists, else the
+// farthest-point sample of `mesh`. Throws io::FormatError naming the file if it is malformed.
+std::vector<Eigen::Vector3d> objectKeypoints(const std::filesystem::path& meshFile, const io::TriangleMesh& mesh);
+
+}  // namespace hocap::eval

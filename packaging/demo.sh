@@ -29,3 +29,7 @@ echo "demo: joint refinement, HoloLens poses and label files against the ground 
 for check in evaluate_joint evaluate_hololens evaluate_labels; do
   /usr/bin/python3 "$repo/tests/acceptance/$check.py" "$seq" || echo "demo: (below the issue's bar on this short sequence)"
 done
+echo
+echo "demo: hocap eval (the paper's table per stage, self-consistency, calibration check, a report)"
+"$hocap" eval "$seq" --report "$cache/report"
+echo "demo: report in $cache/report/index.html"

@@ -52,6 +52,8 @@ hocap_add_qtest(test_run_hands SOURCES app/test_run_hands.cpp FIXTURES synth)
 hocap_add_qtest(test_run_joint SOURCES app/test_run_joint.cpp FIXTURES synth)
 target_compile_definitions(test_run_joint PRIVATE HOCAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 hocap_add_qtest(test_run_labels SOURCES app/test_run_labels.cpp FIXTURES synth LIBS opencv_imgcodecs)
+hocap_add_qtest(test_run_segment SOURCES app/test_run_segment.cpp FIXTURES synth)
+target_compile_definitions(test_run_segment PRIVATE HOCAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 # The synthetic recording through every stage, once per run and shared (the exports and the
 # evaluation read it): synth_a copied to annotated_a, then `hocap run --stages all`.
 add_test(NAME fixture_annotated
@@ -80,6 +82,7 @@ add_subdirectory(core/joint)
 add_subdirectory(core/hololens)
 add_subdirectory(core/export)
 add_subdirectory(core/eval)
+add_subdirectory(core/detect)
 
 hocap_add_qtest(test_stack_links SOURCES test_stack_links.cpp
   LIBS ${VTK_LIBRARIES} ${PCL_LIBRARIES} opencv_dnn Ceres::ceres assimp::assimp glm::glm)

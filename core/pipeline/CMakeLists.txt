@@ -17,6 +17,7 @@ target_sources(hocap_core PRIVATE
   quality.cpp
   result_arrays.cpp
   runner.cpp
+  segment_builtin.cpp
   segment_import_stage.cpp
   stage_outputs.cpp
 )

@@ -13,6 +13,7 @@
 #include "pipeline/hand_joints.h"
 #include "pipeline/object_cloud.h"
 #include "pipeline/stages.h"
+#include "pipeline/segmentation_source.h"
 
 namespace hocap::pipeline {
 namespace {
@@ -52,7 +53,7 @@ class HandCalibrateStage : public Stage {
     const auto model = hands::loadManoModelFor(side, ctx.mano_dir, seq.dataset_root);
     StageReport report;
     report.inputs = {jointsPath, hands::findManoModel(side, ctx.mano_dir, seq.dataset_root)};
-    const auto masks = ctx.input("processed/segmentation/sam2");
+    const auto masks = segmentationDir(ctx);
     hands::ShapeParams params;
     // From triangulated joints (4-5 mm noise) and depth, only the leading betas (overall size,
     // finger proportions) are observable: a firmer prior than on clean points keeps the rest

@@ -19,6 +19,7 @@
 #include "pipeline/object_cloud.h"
 #include "pipeline/result_arrays.h"
 #include "pipeline/stages.h"
+#include "pipeline/segmentation_source.h"
 
 namespace hocap::pipeline {
 namespace {
@@ -48,7 +49,7 @@ class HandFitStage : public Stage {
       marks = readHandLandmarks(mp, seq);
       report.inputs.push_back(mp);
     }
-    const auto masks = ctx.input("processed/segmentation/sam2");
+    const auto masks = segmentationDir(ctx);
     report.inputs.push_back(masks);
 
     std::array<double, 10> betas{};

@@ -13,6 +13,7 @@
 #include "io/npy.h"
 #include "pipeline/annotation_scene.h"
 #include "pipeline/stages.h"
+#include "pipeline/segmentation_source.h"
 
 namespace hocap::pipeline {
 namespace {
@@ -57,7 +58,7 @@ class HololensStage : public Stage {
     for (const auto& p : meshes.inputs()) report.inputs.push_back(p);
 
     const auto colorDir = seq.cameraDir(pv.serial);
-    auto maskRoot = ctx.input("processed/segmentation/sam2");
+    auto maskRoot = segmentationDir(ctx);
     if (!std::filesystem::is_directory(maskRoot / pv.serial)) {
       const auto studio = ctx.input("processed/segmentation/studio");
       if (std::filesystem::is_directory(studio / pv.serial)) maskRoot = studio;

@@ -17,6 +17,7 @@
 #include "pipeline/object_cloud.h"
 #include "pipeline/result_arrays.h"
 #include "pipeline/stages.h"
+#include "pipeline/segmentation_source.h"
 #include "sdf/sdf_bake.h"
 
 namespace hocap::pipeline {
@@ -42,7 +43,7 @@ class JointStage : public Stage {
     StageReport report;
     report.inputs = input.sources;
     for (const auto& p : scene.inputs()) report.inputs.push_back(p);
-    const auto masks = ctx.input("processed/segmentation/sam2");
+    const auto masks = segmentationDir(ctx);
     report.inputs.push_back(masks);
 
     const joint::JointParams params;

@@ -14,6 +14,7 @@
 #include "objects/sdf_tracker.h"
 #include "pipeline/object_cloud.h"
 #include "pipeline/stages.h"
+#include "pipeline/segmentation_source.h"
 #include "sdf/sdf_bake.h"
 
 namespace hocap::pipeline {
@@ -32,7 +33,7 @@ void builtinInitialisation(const StageContext& ctx, int k, std::vector<float>& m
     for (int f = ctx.frames.begin; f < ctx.frames.end; ++f) report.failures.push_back({f, obj.id, e.what()});
     return;
   }
-  const auto masks = ctx.input("processed/segmentation/sam2");
+  const auto masks = segmentationDir(ctx);
   report.inputs.push_back(masks);
   objects::TrackerParams params;
   params.prior_weight = 0;  // nothing to tie to: the previous frame is the only reference

@@ -12,6 +12,7 @@
 #include "objects/sdf_tracker.h"
 #include "pipeline/object_cloud.h"
 #include "pipeline/stages.h"
+#include "pipeline/segmentation_source.h"
 #include "sdf/sdf_bake.h"
 
 namespace hocap::pipeline {
@@ -40,7 +41,7 @@ class ObjectTrackStage : public Stage {
         report.failures.push_back({-1, "", std::string("earlier result unreadable, replaced: ") + e.what()});
       }
     }
-    const auto masks = ctx.input("processed/segmentation/sam2");
+    const auto masks = segmentationDir(ctx);
     report.inputs = {initPath, masks};
     objects::TrackerParams params;
     report.parameters = {{"bands_m", params.bands_m}, {"iterations_per_band", params.iterations_per_band},

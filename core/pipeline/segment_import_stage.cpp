@@ -1,11 +1,12 @@
 // Stage `segment`, importing: SAM2 masks made elsewhere (the reference scripts, or `hocap
 // synth`) in processed/segmentation/sam2/<serial>/mask/mask_XXXXXX.png, value = object index + 1.
-// It checks every mask and measures per object and frame how many views see it; the
-// built-in segmenter comes in a later issue.
+// It checks every mask and measures per object and frame how many views see it. Without SAM2
+// masks, or with --redetect, the built-in segmenter runs from the prompts instead.
 #include <opencv2/core.hpp>
 
 #include "io/format_error.h"
 #include "io/image_io.h"
+#include "pipeline/segmentation_source.h"
 #include "pipeline/stages.h"
 
 namespace hocap::pipeline {
@@ -19,8 +20,7 @@ class SegmentImportStage : public Stage {
   StageReport run(const StageContext& ctx) override {
     const auto& seq = *ctx.sequence;
     const auto sam2 = ctx.input("processed/segmentation/sam2");
-    if (!std::filesystem::is_directory(sam2))
-      throw io::FormatError(sam2, "no SAM2 masks to import (run SAM2 elsewhere, or make a synthetic sequence with hocap synth)");
+    if (!std::filesystem::is_directory(sam2) || ctx.redetect) return runBuiltinSegmentation(ctx);
     StageReport report;
     report.inputs.push_back(sam2);
     report.parameters = {{"source", "sam2"}, {"mode", "import"}};

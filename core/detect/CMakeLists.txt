@@ -1,0 +1,9 @@
+# core/detect: the learned-model seams (segmenter, hand landmarker, pose estimator), their
+# built-in methods and the external-worker protocol.
+target_sources(hocap_core PRIVATE
+  external_worker.cpp
+  prompt_segmenter.cpp
+  worker_protocol.cpp
+)
+# The prompt segmenter's propagation uses OpenCV's optical flow.
+target_link_libraries(hocap_core PRIVATE opencv_video)

@@ -1,0 +1,59 @@
+// The small bash workers of test_external_worker.cpp, kept out of moc's way.
+// Answers every task; the image's file name picks a misbehaviour: hang, garbage, wrongid, nokeys,
+// shape, fail, chatty (3 MB on stderr first), nomask, badmask, crash. $2 is a mask PNG to copy for "segment", $3 a wrong-size one.
+extern const char* const kAnswering;
+const char* const kAnswering = R"(read -r hello || exit 2
+echo "starting" >&2
+echo '{"ready": {"name": "test-worker", "version": "0.1", "kind": "'"$1"'"}}'
+lm=$(for i in $(seq 0 20); do printf '[%d.5,%d],' $((10+i)) $((20+2*i)); done); lm="[${lm%,}]"
+while read -r line; do
+  [[ $line =~ \"id\":([0-9]+) ]] && id=${BASH_REMATCH[1]}
+  [[ $line =~ \"image\":\"([^\"]*)\" ]] && image=${BASH_REMATCH[1]}
+  echo "request $id for $image" >&2
+  case "${image##*/}" in
+    *hang*) sleep 30 ;;
+    *crash*) echo "out of GPU memory" >&2; exit 1 ;;
+    *garbage*) echo "Traceback (most recent call last): oops"; continue ;;
+    *wrongid*) echo "{\"id\": $((id+5)), \"ok\": true, \"hands\": []}"; continue ;;
+    *nokeys*) echo "{\"id\": $id, \"ok\": true}"; continue ;;
+    *shape*) echo "{\"id\": $id, \"ok\": true, \"hands\": [{\"side\": \"right\", \"score\": 0.9, \"landmarks\": [[1,2],[3,4]]}], \"pose\": [[1,0,0],[0,1,0]], \"mask\": 7}"; continue ;;
+    *chatty*) head -c 3000000 /dev/zero | tr '\0' 'x' >&2; echo >&2 ;;
+    *fail*) echo "{\"id\": $id, \"ok\": false, \"error\": \"no object in view\"}"; continue ;;
+  esac
+  if [[ $line =~ \"task\":\"segment\" ]]; then
+    [[ $line =~ \"out_mask\":\"([^\"]*)\" ]] && out=${BASH_REMATCH[1]}
+    case "${image##*/}" in
+      *nomask*) out="$out.not-there" ;;
+      *badmask*) cp "$3" "$out" ;;
+      *) cp "$2" "$out" ;;
+    esac
+    echo "{\"id\": $id, \"ok\": true, \"mask\": \"$out\"}"
+  elif [[ $line =~ \"task\":\"estimate_pose\" ]]; then
+    echo "{\"id\": $id, \"ok\": true, \"pose\": [[0,-1,0,0.1],[1,0,0,0.2],[0,0,1,0.7],[0,0,0,1]]}"
+  else
+    echo ""
+    echo "{\"id\": $id, \"ok\": true, \"hands\": [{\"side\": \"right\", \"score\": 0.93, \"landmarks\": $lm}]}"
+  fi
+done
+)";
+
+// Answers the first request and crashes on the second (every process it is restarted as).
+extern const char* const kCrashing;
+const char* const kCrashing = R"(read -r hello || exit 2
+echo '{"ready": {"name": "crasher", "version": "1", "kind": "hand_landmarker"}}'
+n=0
+while read -r line; do
+  [[ $line =~ \"id\":([0-9]+) ]] && id=${BASH_REMATCH[1]}
+  n=$((n+1))
+  if [ $n -eq 2 ]; then echo "segmentation fault in model" >&2; exit 1; fi
+  echo "{\"id\": $id, \"ok\": true, \"hands\": []}"
+done
+)";
+
+// Never answers the handshake.
+extern const char* const kMute;
+const char* const kMute = "read -r hello\nsleep 30\n";
+// Dies at once.
+extern const char* const kDead;
+const char* const kDead = "echo 'cannot load weights' >&2\nexit 3\n";
+

@@ -40,6 +40,24 @@ else
   echo "setup: all ${#packages[@]} packages already installed"
 fi
 
+# MediaPipe Hands' model files (Apache-2.0) for core/detect's HandLandmarker, from npm, never
+# committed: into the folder HandLandmarker looks in after $HOCAP_MEDIAPIPE_DIR.
+mediapipe_prefix=${XDG_CACHE_HOME:-$HOME/.cache}/hocap-studio/mediapipe
+mediapipe_version=0.4.1675469240
+if [ ! -f "$mediapipe_prefix/node_modules/@mediapipe/hands/hand_landmark_full.tflite" ] ||
+   ! grep -q "\"version\": \"$mediapipe_version\"" "$mediapipe_prefix/node_modules/@mediapipe/hands/package.json"; then
+  if ! command -v npm >/dev/null; then
+    sudo=""
+    [ "$(id -u)" -eq 0 ] || sudo=sudo
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends nodejs npm
+  fi
+  echo "setup: installing npm @mediapipe/hands@$mediapipe_version into $mediapipe_prefix"
+  mkdir -p "$mediapipe_prefix"
+  npm install --prefix "$mediapipe_prefix" --no-audit --no-fund "@mediapipe/hands@$mediapipe_version"
+else
+  echo "setup: MediaPipe hand models present in $mediapipe_prefix"
+fi
+
 cd "$repo"
 export CCACHE_DIR=${CCACHE_DIR:-$HOME/.cache/ccache}
 if [ ! -f build/CMakeCache.txt ]; then

@@ -15,4 +15,7 @@ add_executable(hocap
 target_link_libraries(hocap PRIVATE hocap_core hocap_warnings CLI11::CLI11 nlohmann_json::nlohmann_json)
 # The hand-triangulation bench's baseline is OpenCV's DLT.
 target_link_libraries(hocap PRIVATE opencv_calib3d)
+# `hocap hands IMAGE`: MediaPipe Hands on one image (core/detect).
+target_sources(hocap PRIVATE hands_command.cpp)
+target_link_libraries(hocap PRIVATE opencv_imgcodecs)
 install(TARGETS hocap RUNTIME DESTINATION bin)

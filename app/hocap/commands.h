@@ -14,5 +14,6 @@ CommandRunner addRunCommand(CLI::App& app);
 CommandRunner addBenchCommand(CLI::App& app);
 CommandRunner addEvalCommand(CLI::App& app);
 CommandRunner addExportCommand(CLI::App& app);
+CommandRunner addHandsCommand(CLI::App& app);
 
 }  // namespace hocap::cli

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   add(hocap::cli::addBenchCommand(app));
   add(hocap::cli::addEvalCommand(app));
   add(hocap::cli::addExportCommand(app));
+  add(hocap::cli::addHandsCommand(app));
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {

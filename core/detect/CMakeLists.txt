@@ -7,3 +7,12 @@ target_sources(hocap_core PRIVATE
 )
 # The prompt segmenter's propagation uses OpenCV's optical flow.
 target_link_libraries(hocap_core PRIVATE opencv_video)
+# The MediaPipe hand pipeline from npm @mediapipe/hands' TFLite files, run through OpenCV dnn.
+target_sources(hocap_core PRIVATE
+  tflite_model.cpp
+  tflite_net_builder.cpp
+  palm_detector.cpp
+  hand_landmark_model.cpp
+  hand_landmarker.cpp
+)
+target_link_libraries(hocap_core PRIVATE opencv_dnn)

@@ -53,6 +53,7 @@ hocap_add_qtest(test_run_joint SOURCES app/test_run_joint.cpp FIXTURES synth)
 target_compile_definitions(test_run_joint PRIVATE HOCAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 hocap_add_qtest(test_run_labels SOURCES app/test_run_labels.cpp FIXTURES synth LIBS opencv_imgcodecs)
 hocap_add_qtest(test_run_segment SOURCES app/test_run_segment.cpp FIXTURES synth)
+hocap_add_qtest(test_run_hand_detect SOURCES app/test_run_hand_detect.cpp FIXTURES synth)
 target_compile_definitions(test_run_segment PRIVATE HOCAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 # The synthetic recording through every stage, once per run and shared (the exports and the
 # evaluation read it): synth_a copied to annotated_a, then `hocap run --stages all`.

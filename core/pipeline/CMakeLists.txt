@@ -4,6 +4,7 @@ target_sources(hocap_core PRIVATE
   frame_range.cpp
   hand_calibrate_stage.cpp
   hand_detect_import_stage.cpp
+  hand_detect_live.cpp
   hand_fit_stage.cpp
   hand_joints.cpp
   hand_landmarks.cpp

@@ -1,7 +1,7 @@
 // Stage `hand-detect` as an import: MediaPipe's landmarks already in
 // processed/hand_detection/mp_handmarks_results.npz (from `hocap synth` or the reference
-// scripts) are checked and summarised per frame; nothing is rewritten. The live detector
-// (issue 8) replaces this when --redetect is given.
+// scripts) are checked and summarised per frame; nothing is rewritten. Without that file, or
+// with --redetect, the live MediaPipe detector runs instead (hand_detect_live.cpp).
 #include "io/format_error.h"
 #include "pipeline/hand_joints.h"
 #include "pipeline/hand_landmarks.h"
@@ -18,7 +18,7 @@ class HandDetectImportStage : public Stage {
   StageReport run(const StageContext& ctx) override {
     const auto& seq = *ctx.sequence;
     const auto path = ctx.input(kHandmarksFile);
-    if (ctx.redetect) throw std::runtime_error("--redetect needs the live MediaPipe hand detector, which this version does not have yet");
+    if (ctx.redetect || !std::filesystem::exists(path)) return runLiveHandDetection(ctx);
     const auto marks = readHandLandmarks(path, seq);
     StageReport report;
     report.inputs = {path};

@@ -17,4 +17,7 @@ std::unique_ptr<Stage> makeJointStage();
 std::unique_ptr<Stage> makeHololensStage();
 std::unique_ptr<Stage> makeLabelsStage();
 
+// hand-detect's live path (MediaPipe on every RealSense image), when it does not import.
+StageReport runLiveHandDetection(const StageContext& ctx);
+
 }  // namespace hocap::pipeline

@@ -1,0 +1,111 @@
+// `hand-detect` live: MediaPipe Hands (detect::HandLandmarker) on every RealSense image, each
+// view on its own thread with its own networks (a view's frames are independent; nets are not
+// shared across threads). Writes processed/hand_detection/mp_handmarks_results.npz in HO-Cap's
+// layout: one key per serial, (2, N, 21, 2) int64 pixels, row 0 right, -1 missing; a range run
+// keeps the other frames of an existing file, and the old file goes to backup.
+#include <atomic>
+#include <cmath>
+#include <mutex>
+#include <thread>
+
+#include "detect/hand_landmarker.h"
+#include "io/format_error.h"
+#include "io/image_io.h"
+#include "io/npz.h"
+#include "pipeline/hand_joints.h"
+#include "pipeline/hand_landmarks.h"
+#include "pipeline/stages.h"
+
+namespace hocap::pipeline {
+namespace fs = std::filesystem;
+
+StageReport runLiveHandDetection(const StageContext& ctx) {
+  const auto& seq = *ctx.sequence;
+  const int N = seq.numFrames();
+  const int V = static_cast<int>(seq.realsense.size());
+  const fs::path file = ctx.root / kHandmarksFile;  // the name starts with processed/
+  const fs::path modelDir = detect::findMediapipeDir();  // fails the stage, naming where it looked
+  StageReport report;
+  report.inputs.push_back(modelDir);
+  const detect::HandLandmarkerOptions options;
+  report.parameters = {{"source", "mediapipe"}, {"model_dir", modelDir.string()}, {"max_hands", options.maxHands},
+                       {"min_palm_score", options.minPalmScore}, {"min_presence", options.minPresence}};
+  // Start from the existing file's values (a range run changes only its frames).
+  const std::size_t perView = 2 * static_cast<std::size_t>(N) * 21 * 2;
+  std::vector<std::vector<std::int64_t>> marks(static_cast<std::size_t>(V), std::vector<std::int64_t>(perView, -1));
+  if (const fs::path old = ctx.input(kHandmarksFile); fs::exists(old)) {
+    try {
+      const auto previous = readHandLandmarks(old, seq);
+      for (int v = 0; v < V; ++v)
+        if (previous.hasView(v))
+          for (int s = 0; s < 2; ++s)
+            for (int f = 0; f < N && f < previous.frames; ++f)
+              for (int j = 0; j < 21; ++j)
+                if (const auto& p = previous.at(v, s, f, j))
+                  for (int k = 0; k < 2; ++k)
+                    marks[static_cast<std::size_t>(v)][(((static_cast<std::size_t>(s) * N + f) * 21 + j) * 2) + k] = std::llround((*p)[k]);
+    } catch (const io::FormatError& e) {
+      report.failures.push_back({-1, "", std::string("earlier detections unreadable, replaced: ") + e.what()});
+    }
+  }
+  QualityTable q("hand-detect", N);
+  q.setUnit("views", "count");
+  q.setUnit("presence", "ratio");
+  std::vector<std::array<std::vector<int>, 2>> seen(static_cast<std::size_t>(N));
+  std::mutex mutex;
+  std::atomic<int> nextView{0}, done{0};
+  const int total = V * ctx.frames.size();
+  auto work = [&] {
+    detect::HandLandmarker landmarker(options);
+    for (int v = nextView++; v < V; v = nextView++) {
+      const auto& cam = seq.realsense[static_cast<std::size_t>(v)];
+      for (int f = ctx.frames.begin; f < ctx.frames.end; ++f) {
+        if (ctx.cancelled()) return;
+        auto* out = marks[static_cast<std::size_t>(v)].data();
+        for (int s = 0; s < 2; ++s)
+          for (int j = 0; j < 42; ++j) out[((static_cast<std::size_t>(s) * N + f) * 21) * 2 + static_cast<std::size_t>(j)] = -1;
+        try {
+          const auto hands = landmarker.detect(io::readColorImage(seq.colorPath(cam.serial, f)));
+          // One hand per side: the most certain one (hands come sorted by palm score).
+          std::array<bool, 2> taken{false, false};
+          for (const auto& h : hands) {
+            const int s = h.handedness == "right" ? 0 : 1;
+            if (taken[static_cast<std::size_t>(s)]) continue;
+            taken[static_cast<std::size_t>(s)] = true;
+            for (int j = 0; j < 21; ++j) {
+              const auto& p = h.landmarks[static_cast<std::size_t>(j)];
+              if (p.x < 0 || p.y < 0 || p.x >= static_cast<float>(cam.width) || p.y >= static_cast<float>(cam.height)) continue;  // -1 is missing: nothing outside
+              const std::size_t at = ((static_cast<std::size_t>(s) * N + f) * 21 + j) * 2;
+              out[at] = std::lround(p.x), out[at + 1] = std::lround(p.y);
+            }
+            std::lock_guard lock(mutex);
+            seen[static_cast<std::size_t>(f)][static_cast<std::size_t>(s)].push_back(v);
+            q.set(kHandSides[s], "presence", f, std::max(q.get(kHandSides[s], "presence", f).value_or(0.0), static_cast<double>(h.presence)));
+          }
+        } catch (const std::exception& e) {
+          std::lock_guard lock(mutex);
+          report.failures.push_back({f, "", cam.serial + ": " + e.what()});
+        }
+        const int d = ++done;
+        if (ctx.progress) {
+          std::lock_guard lock(mutex);
+          ctx.progress(d, total, "detecting hands (MediaPipe)");
+        }
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 0; t < std::max(1, std::min(ctx.threads, V)); ++t) pool.emplace_back(work);
+  for (auto& t : pool) t.join();
+  for (int f = ctx.frames.begin; f < ctx.frames.end; ++f)
+    for (int s = 0; s < 2; ++s) q.set(kHandSides[s], "views", f, static_cast<double>(seen[static_cast<std::size_t>(f)][static_cast<std::size_t>(s)].size()));
+  io::NpzArchive archive;
+  for (int v = 0; v < V; ++v)
+    archive.set(seq.realsense[static_cast<std::size_t>(v)].serial,
+                io::NpyArray::from<std::int64_t>({2, static_cast<std::size_t>(N), 21, 2}, marks[static_cast<std::size_t>(v)]));
+  report.outputs.add(file, io::serializeNpz(archive, io::NpzCompression::Deflated));
+  report.quality = std::move(q);
+  return report;
+}
+
+}  // namespace hocap::pipeline

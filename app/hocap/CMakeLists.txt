@@ -10,6 +10,7 @@ add_executable(hocap
   bench_hands_triangulate.cpp
   bench_hololens.cpp
   bench_joint.cpp
+  bench_landmarks.cpp
   export_command.cpp
 )
 target_link_libraries(hocap PRIVATE hocap_core hocap_warnings CLI11::CLI11 nlohmann_json::nlohmann_json)

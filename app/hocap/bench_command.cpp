@@ -10,6 +10,7 @@
 #include "bench_hands_triangulate.h"
 #include "bench_hololens.h"
 #include "bench_joint.h"
+#include "bench_landmarks.h"
 #include "commands.h"
 #include "geometry/se3.h"
 #include "io/format_error.h"
@@ -151,7 +152,7 @@ std::vector<nlohmann::json> benchTracker(const io::TriangleMesh& mesh, const sdf
           entry("sdf-tracker-translation-error", "mm", mean(oursE, false), "PCL point-to-plane ICP", mean(icpE, false), notes)};
 }
 
-constexpr const char* kBenchNames = "sdf-bake, sdf-sample, sdf-tracker, hand-triangulation, mano-fit-keypoints, mano-fit-surface, mano-load, joint-refine, pv-refine";
+constexpr const char* kBenchNames = "sdf-bake, sdf-sample, sdf-tracker, hand-triangulation, mano-fit-keypoints, mano-fit-surface, mano-load, joint-refine, pv-refine, hand-landmarks";
 
 struct BenchArgs {
   std::string only;
@@ -185,6 +186,8 @@ int runBench(const BenchArgs& a) {
     for (auto& e : benchJointRefine()) out["benchmarks"].push_back(e);
   if (want("pv-refine"))
     for (auto& e : benchPvRefine()) out["benchmarks"].push_back(e);
+  if (want("hand-landmarks"))
+    for (auto& e : benchLandmarks()) out["benchmarks"].push_back(e);
   if (out["benchmarks"].empty()) {
     std::cerr << "hocap bench: no benchmark named '" << a.only << "' (" << kBenchNames << ")\n";
     return 2;

@@ -17,7 +17,6 @@
 #include "io/image_io.h"
 #include "io/sequence.h"
 #include "pipeline/runner.h"
-#include "sdf/sdf_bake.h"
 
 namespace hocap::cli {
 namespace {
@@ -123,11 +122,8 @@ int runEval(const EvalArgs& a) {
         if (st.present && st.set.name == final->name) penetration = st.penetration;
     }
     if (penetration[0].empty()) {
-      std::vector<sdf::SdfGrid> grids;
-      std::vector<const sdf::SdfGrid*> ptrs;
-      for (int k = 0; k < scene.numObjects(); ++k) grids.push_back(sdf::loadOrBakeSdf(scene.object(k), sdf::BakeOptions{}, pipeline::defaultCacheDir() / "sdf"));
-      for (const auto& g : grids) ptrs.push_back(&g);
-      penetration = eval::penetrationOf(*final, scene, ptrs);
+      const eval::ObjectFields fields(scene, pipeline::defaultCacheDir());
+      penetration = eval::penetrationOf(*final, scene, fields.grids());
     }
     const auto consistency = eval::selfConsistency(seq, root, *final, penetration);
     out["self_consistency"] = consistency.toJson();

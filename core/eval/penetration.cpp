@@ -1,8 +1,15 @@
 #include "eval/penetration.h"
 
 #include "joint/joint_refiner.h"
+#include "sdf/sdf_bake.h"
 
 namespace hocap::eval {
+
+ObjectFields::ObjectFields(const pipeline::SceneMeshes& scene, const std::filesystem::path& cacheDir) {
+  grids_.reserve(static_cast<std::size_t>(scene.numObjects()));
+  for (int k = 0; k < scene.numObjects(); ++k) grids_.push_back(sdf::loadOrBakeSdf(scene.object(k), sdf::BakeOptions{}, cacheDir / "sdf"));
+  for (const auto& g : grids_) pointers_.push_back(&g);
+}
 
 PenetrationSeries penetrationOf(const AnnotationSet& set, const pipeline::SceneMeshes& scene, const std::vector<const sdf::SdfGrid*>& grids) {
   PenetrationSeries out;

@@ -74,6 +74,7 @@ cv::Mat thumbnail(const ReportInputs& in, int view, int frame, int* labelledPixe
     try {
       bgr = io::readColorImage(file);
     } catch (const std::exception&) {
+      // An unreadable frame still shows its annotation, on the grey tile below.
     }
   }
   if (bgr.empty()) bgr = cv::Mat(c.height, c.width, CV_8UC3, cv::Scalar(40, 40, 40));

@@ -6,7 +6,6 @@
 #include "eval/object_keypoints.h"
 #include "eval/pose_metrics.h"
 #include "io/format_error.h"
-#include "sdf/sdf_bake.h"
 
 namespace hocap::eval {
 namespace fs = std::filesystem;
@@ -100,11 +99,8 @@ SequenceEvaluation evaluateSequence(const io::Sequence& seq, const EvalOptions& 
                                                        "`hocap eval` reports self-consistency)");
   out.reference = reference.source;
 
-  std::vector<sdf::SdfGrid> grids;
-  grids.reserve(static_cast<std::size_t>(K));
-  for (int k = 0; k < K; ++k) grids.push_back(sdf::loadOrBakeSdf(scene.object(k), sdf::BakeOptions{}, options.cache_dir / "sdf"));
-  std::vector<const sdf::SdfGrid*> gridPtrs;
-  for (const auto& g : grids) gridPtrs.push_back(&g);
+  const ObjectFields fields(scene, options.cache_dir);
+  const auto& gridPtrs = fields.grids();
 
   nlohmann::json j{{"sequence", seq.folder.string()},
                    {"reference", reference.source},

@@ -172,7 +172,9 @@ int runBench(const BenchArgs& a) {
   }
   synth::computeNormals(mesh);
   nlohmann::json out{{"benchmarks", nlohmann::json::array()}};
-  auto want = [&](const std::string& name) { return a.only.empty() || name.rfind(a.only, 0) == 0; };
+  // A group runs when its name and --only share a prefix either way ("mano" for
+  // "mano-fit-keypoints"); the entries not named by --only are dropped afterwards.
+  auto want = [&](const std::string& name) { return a.only.empty() || name.rfind(a.only, 0) == 0 || a.only.rfind(name, 0) == 0; };
   if (want("sdf-bake")) out["benchmarks"].push_back(benchSdfBake(mesh, meshName));
   const auto grid = sdf::bakeSdf(mesh, sdf::BakeOptions{});
   if (want("sdf-sample")) out["benchmarks"].push_back(benchSdfSample(grid));
@@ -188,6 +190,10 @@ int runBench(const BenchArgs& a) {
     for (auto& e : benchPvRefine()) out["benchmarks"].push_back(e);
   if (want("hand-landmarks"))
     for (auto& e : benchLandmarks()) out["benchmarks"].push_back(e);
+  nlohmann::json named = nlohmann::json::array();
+  for (const auto& b : out["benchmarks"])
+    if (b["name"].get<std::string>().rfind(a.only, 0) == 0) named.push_back(b);
+  out["benchmarks"] = named;
   if (out["benchmarks"].empty()) {
     std::cerr << "hocap bench: no benchmark named '" << a.only << "' (" << kBenchNames << ")\n";
     return 2;

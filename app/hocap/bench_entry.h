@@ -1,10 +1,18 @@
 #pragma once
 // One entry of `hocap bench`, in the shape architecture.md fixes for its JSON; shared so that
 // every bench file writes the same fields.
+#include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
 
 namespace hocap::cli {
+
+// A number with `digits` decimals, for the figures in a bench entry's notes.
+inline std::string fixed(double x, int digits = 2) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, x);
+  return buf;
+}
 
 // ratio > 1 means ours is better: base / ours for times and errors, ours / base for rates.
 inline nlohmann::json benchEntry(const std::string& name, const std::string& unit, double ours, const std::string& baseline,

@@ -18,6 +18,7 @@
 #include <string>
 #include <unistd.h>
 
+#include "bench_entry.h"
 #include "hands/mano_fitter.h"
 #include "hands/mano_joints.h"
 #include "hands/mano_surface.h"
@@ -37,11 +38,6 @@ nlohmann::json entry(const std::string& name, const std::string& unit, double ou
   return {{"name", name}, {"unit", unit}, {"ours", ours}, {"baseline", {{"name", baseline}, {"value", base}}}, {"ratio", ratio}, {"notes", notes}};
 }
 
-std::string fixed(double x, int digits = 2) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, x);
-  return buf;
-}
 
 struct Frame {
   Pose51 truth, start;

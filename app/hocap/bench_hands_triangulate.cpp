@@ -185,11 +185,6 @@ Accuracy accuracy(const Run& run, const std::vector<Frame>& frames) {
   return {mm[mm.size() / 2], mm[mm.size() * 95 / 100], static_cast<double>(mm.size()) / static_cast<double>(run.ok.size())};
 }
 
-std::string fixed(double x, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, x);
-  return buf;
-}
 
 }  // namespace
 

@@ -83,11 +83,6 @@ Errors medianErrors(const std::vector<Iso>& poses, const std::vector<Iso>& truth
   return {median(rot), median(trans)};
 }
 
-std::string fixed(double x, int digits) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.*f", digits, x);
-  return b;
-}
 
 }  // namespace
 

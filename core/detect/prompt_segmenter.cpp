@@ -9,26 +9,35 @@
 namespace hocap::detect {
 namespace {
 
-constexpr int kBins = 16;  // per Lab channel
-constexpr int kHist = kBins * kBins * kBins;
+// Lab bins: coarse in lightness (shading moves it), fine in the two colour axes, which tell a
+// greyish object from skin and wood.
+constexpr int kLBins = 8, kABins = 32;
+constexpr int kHist = kLBins * kABins * kABins;
 
-int binOf(const cv::Vec3b& lab) { return (lab[0] / 16) * kBins * kBins + (lab[1] / 16) * kBins + lab[2] / 16; }
+int binOf(const cv::Vec3b& lab) { return (lab[0] / 32) * kABins * kABins + (lab[1] / 8) * kABins + lab[2] / 8; }
 
-std::vector<float> histogram(const cv::Mat& lab, const cv::Mat& mask) {
+// Colour counts of the masked pixels.
+std::vector<float> counts(const cv::Mat& lab, const cv::Mat& mask) {
   std::vector<float> h(kHist, 0.f);
-  double n = 0;
   for (int y = 0; y < lab.rows; ++y)
     for (int x = 0; x < lab.cols; ++x)
-      if (mask.at<std::uint8_t>(y, x)) ++h[static_cast<std::size_t>(binOf(lab.at<cv::Vec3b>(y, x)))], ++n;
-  // Laplace smoothing: an unseen colour is unlikely, not impossible.
-  for (auto& v : h) v = static_cast<float>((v + 0.5) / (n + 0.5 * kHist));
+      if (mask.at<std::uint8_t>(y, x)) ++h[static_cast<std::size_t>(binOf(lab.at<cv::Vec3b>(y, x)))];
   return h;
 }
 
-void blend(std::vector<float>& into, const std::vector<float>& fresh, float rate) {
-  if (into.empty()) into = fresh;
-  else
-    for (std::size_t i = 0; i < into.size(); ++i) into[i] = (1 - rate) * into[i] + rate * fresh[i];
+// Memory with a half-life: counts of earlier frames fade by `keep` a frame.
+void accumulate(std::vector<float>& into, const std::vector<float>& fresh, float keep) {
+  if (into.empty()) into.assign(fresh.size(), 0.f);
+  for (std::size_t i = 0; i < into.size(); ++i) into[i] = keep * into[i] + fresh[i];
+}
+
+// Probabilities with Laplace smoothing: an unseen colour is unlikely, not impossible.
+std::vector<float> probabilities(const std::vector<float>& c) {
+  double n = 0;
+  for (float v : c) n += v;
+  std::vector<float> p(c.size());
+  for (std::size_t i = 0; i < c.size(); ++i) p[i] = static_cast<float>((c[i] + 0.5) / (n + 0.5 * kHist));
+  return p;
 }
 
 }  // namespace
@@ -36,6 +45,7 @@ void blend(std::vector<float>& into, const std::vector<float>& fresh, float rate
 struct PromptSegmenter::Frame {
   cv::Mat gray, lab, depth;  // depth CV_16U mm
   cv::Mat z;                 // CV_32F camera-frame depth in m (0 invalid)
+  cv::Mat world;             // CV_32FC3 world point of each valid pixel
   cv::Mat above;             // CV_8U: a valid point standing on the table top
 };
 
@@ -62,8 +72,16 @@ std::vector<Eigen::Vector2d> carryClicks(const std::vector<Eigen::Vector2d>& cli
   return out;
 }
 
-PromptSegmenter::PromptSegmenter(geometry::PinholeCamera camera, int numObjects, SegmenterParams params)
-    : camera_(std::move(camera)), K_(numObjects), params_(params), objectColour_(static_cast<std::size_t>(numObjects)) {}
+PromptSegmenter::PromptSegmenter(geometry::PinholeCamera camera, int numObjects, SegmenterParams params,
+                                 std::vector<double> objectRadiiM)
+    : camera_(std::move(camera)),
+      K_(numObjects),
+      params_(params),
+      radii_(std::move(objectRadiiM)),
+      centres_(static_cast<std::size_t>(numObjects)),
+      objectAnchor_(static_cast<std::size_t>(numObjects)),
+      objectRecent_(static_cast<std::size_t>(numObjects)),
+      objectP_(static_cast<std::size_t>(numObjects)) {}
 
 PromptSegmenter::Frame PromptSegmenter::makeFrame(const cv::Mat& bgr, const cv::Mat& depthMm) const {
   Frame fr;
@@ -72,6 +90,7 @@ PromptSegmenter::Frame PromptSegmenter::makeFrame(const cv::Mat& bgr, const cv::
   fr.depth = depthMm;
   fr.z = cv::Mat::zeros(depthMm.size(), CV_32F);
   fr.above = cv::Mat::zeros(depthMm.size(), CV_8U);
+  fr.world = cv::Mat::zeros(depthMm.size(), CV_32FC3);
   const Eigen::Matrix3d Kinv = camera_.K.inverse();
   for (int y = 0; y < depthMm.rows; ++y)
     for (int x = 0; x < depthMm.cols; ++x) {
@@ -79,6 +98,7 @@ PromptSegmenter::Frame PromptSegmenter::makeFrame(const cv::Mat& bgr, const cv::
       if (z <= 0) continue;
       fr.z.at<float>(y, x) = static_cast<float>(z);
       const Eigen::Vector3d w = camera_.world_from_cam * (z * (Kinv * Eigen::Vector3d(x, y, 1)));
+      fr.world.at<cv::Vec3f>(y, x) = cv::Vec3f(static_cast<float>(w.x()), static_cast<float>(w.y()), static_cast<float>(w.z()));
       if (w.z() > *tableZ_ + params_.table_clearance_m) fr.above.at<std::uint8_t>(y, x) = 1;
     }
   return fr;
@@ -100,7 +120,8 @@ cv::Mat PromptSegmenter::start(const cv::Mat& bgr, const cv::Mat& depthMm, const
     const auto peak = std::max_element(bins.begin(), bins.end()) - bins.begin();
     tableZ_ = (static_cast<double>(peak) + 0.5) * 0.002 - 0.1;
   }
-  const Frame fr = makeFrame(bgr, depthMm);
+  last_ = std::make_shared<const Frame>(makeFrame(bgr, depthMm));
+  const Frame& fr = *last_;
   std::vector<cv::Mat> seedMasks;
   std::vector<cv::Rect> rois;
   for (int k = 0; k < K_; ++k) {
@@ -110,15 +131,28 @@ cv::Mat PromptSegmenter::start(const cv::Mat& bgr, const cv::Mat& depthMm, const
     seedMasks.push_back(m & fr.above);
     rois.emplace_back(0, 0, depthMm.cols, depthMm.rows);
   }
+  updateCentres(fr, [&] {  // the clicks' centre bounds the first mask
+    cv::Mat l = cv::Mat::zeros(depthMm.size(), CV_8U);
+    for (int k = 0; k < K_; ++k) l.setTo(k + 1, seedMasks[static_cast<std::size_t>(k)]);
+    return l;
+  }());
   cv::Mat labels = segment(fr, seedMasks, rois);
-  learnColours(fr, labels);
+  updateCentres(fr, labels);
+  learnColours(fr, labels, lastScore_);
+  // Again with the colours just learnt: thin parts that depth alone cut off (a leg lower
+  // than the body) join where they are coloured like the object.
+  for (int k = 0; k < K_; ++k) seedMasks[static_cast<std::size_t>(k)] = labels == k + 1;
+  labels = segment(fr, seedMasks, rois);
+  updateCentres(fr, labels);
+  learnColours(fr, labels, lastScore_);
   lastGray_ = fr.gray;
   lastLabels_ = labels;
   return labels;
 }
 
 cv::Mat PromptSegmenter::next(const cv::Mat& bgr, const cv::Mat& depthMm) {
-  const Frame fr = makeFrame(bgr, depthMm);
+  last_ = std::make_shared<const Frame>(makeFrame(bgr, depthMm));
+  const Frame& fr = *last_;
   // The last masks moved by the optical flow (backward: where each pixel came from), computed
   // only around them.
   const cv::Rect image(0, 0, depthMm.cols, depthMm.rows);
@@ -163,7 +197,8 @@ cv::Mat PromptSegmenter::next(const cv::Mat& bgr, const cv::Mat& depthMm) {
     rois.push_back(b.area() ? (cv::Rect(b.x - mg, b.y - mg, b.width + 2 * mg, b.height + 2 * mg) & image) : cv::Rect());
   }
   cv::Mat labels = segment(fr, seedMasks, rois);
-  learnColours(fr, labels);
+  updateCentres(fr, labels);
+  learnColours(fr, labels, lastScore_);
   lastGray_ = fr.gray;
   lastLabels_ = labels;
   return labels;
@@ -172,23 +207,32 @@ cv::Mat PromptSegmenter::next(const cv::Mat& bgr, const cv::Mat& depthMm) {
 cv::Mat PromptSegmenter::segment(const Frame& fr, const std::vector<cv::Mat>& seedMasks, const std::vector<cv::Rect>& rois) {
   const int W = fr.depth.cols, H = fr.depth.rows;
   cv::Mat labels = cv::Mat::zeros(H, W, CV_8U);
-  cv::Mat score = cv::Mat::zeros(H, W, CV_32F);  // the colour ratio of the label a pixel got
-  const bool haveColours = !otherColour_.empty();
+  cv::Mat& score = lastScore_;  // the colour ratio of the label a pixel got
+  score = cv::Mat::zeros(H, W, CV_32F);
+  const bool haveColours = !otherP_.empty();
   const auto ratio = [&](int k, int x, int y) {
-    if (!haveColours || objectColour_[static_cast<std::size_t>(k)].empty()) return 1.0f;
+    if (!haveColours || objectP_[static_cast<std::size_t>(k)].empty()) return 1.0f;
     const auto b = static_cast<std::size_t>(binOf(fr.lab.at<cv::Vec3b>(y, x)));
-    const float po = objectColour_[static_cast<std::size_t>(k)][b], pn = otherColour_[b];
+    const float po = objectP_[static_cast<std::size_t>(k)][b], pn = otherP_[b];
     return po / (po + pn);
   };
   const auto thr = static_cast<float>(params_.min_object_likelihood_ratio);
   for (int k = 0; k < K_; ++k) {
     const cv::Rect roi = rois[static_cast<std::size_t>(k)];
     if (roi.area() == 0) continue;
+    const auto& centre = centres_[static_cast<std::size_t>(k)];
+    const bool bounded = centre && static_cast<std::size_t>(k) < radii_.size();
+    const float reach = bounded ? static_cast<float>(params_.radius_slack * radii_[static_cast<std::size_t>(k)] + params_.motion_per_frame_m) : 0.f;
+    const auto within = [&](cv::Point q) {
+      if (!bounded) return true;
+      const cv::Vec3f w = fr.world.at<cv::Vec3f>(q);
+      return (Eigen::Vector3f(w[0], w[1], w[2]) - *centre).norm() <= reach;
+    };
     cv::Mat grown = cv::Mat::zeros(H, W, CV_8U);
     std::deque<cv::Point> queue;
     for (int y = roi.y; y < roi.y + roi.height; ++y)
       for (int x = roi.x; x < roi.x + roi.width; ++x)
-        if (seedMasks[static_cast<std::size_t>(k)].at<std::uint8_t>(y, x)) grown.at<std::uint8_t>(y, x) = 1, queue.emplace_back(x, y);
+        if (seedMasks[static_cast<std::size_t>(k)].at<std::uint8_t>(y, x) && within({x, y})) grown.at<std::uint8_t>(y, x) = 1, queue.emplace_back(x, y);
     // Growth over the table-top points, through neighbours continuous in depth and coloured
     // more like this object than like the rest (hands, arms).
     while (!queue.empty()) {
@@ -199,8 +243,11 @@ cv::Mat PromptSegmenter::segment(const Frame& fr, const std::vector<cv::Mat>& se
         const cv::Point q = p + d;
         if (!roi.contains(q) || grown.at<std::uint8_t>(q) || !fr.above.at<std::uint8_t>(q)) continue;
         const float zq = fr.z.at<float>(q);
-        if (std::abs(zq - zp) > params_.depth_step_m + 0.01 * zp) continue;
-        if (ratio(k, q.x, q.y) < thr) continue;
+        // A confident colour bridges a larger depth step (a limb meeting the body).
+        const float r = ratio(k, q.x, q.y);
+        if (r < thr || !within(q)) continue;
+        const double step = (params_.depth_step_m + 0.01 * zp) * (haveColours && r >= params_.confident_likelihood_ratio ? params_.confident_step_factor : 1.0);
+        if (std::abs(zq - zp) > step) continue;
         grown.at<std::uint8_t>(q) = 1;
         queue.push_back(q);
       }
@@ -220,22 +267,115 @@ cv::Mat PromptSegmenter::segment(const Frame& fr, const std::vector<cv::Mat>& se
   return labels;
 }
 
-void PromptSegmenter::learnColours(const Frame& fr, const cv::Mat& labels) {
-  // Slowly: a few wrong pixels of one frame must not teach the object the hand's colour.
-  constexpr float kRate = 0.1f;
-  for (int k = 0; k < K_; ++k) {
-    const cv::Mat m = labels == k + 1;
-    if (cv::countNonZero(m) < 30) continue;
-    cv::Mat core;
-    cv::erode(m, core, cv::Mat());
-    blend(objectColour_[static_cast<std::size_t>(k)], histogram(fr.lab, core), objectColour_[static_cast<std::size_t>(k)].empty() ? 1.f : kRate);
+std::vector<Eigen::Vector3f> PromptSegmenter::objectPoints(int k, int step) const {
+  std::vector<Eigen::Vector3f> out;
+  if (!last_) return out;
+  for (int y = 0; y < lastLabels_.rows; y += step)
+    for (int x = 0; x < lastLabels_.cols; x += step)
+      if (lastLabels_.at<std::uint8_t>(y, x) == k + 1 && last_->z.at<float>(y, x) > 0) {
+        const cv::Vec3f w = last_->world.at<cv::Vec3f>(y, x);
+        out.emplace_back(w[0], w[1], w[2]);
+      }
+  return out;
+}
+
+bool PromptSegmenter::lost(int k) const { return cv::countNonZero(lastLabels_ == k + 1) < params_.lost_below_px; }
+
+bool PromptSegmenter::reacquire(int k, const std::vector<Eigen::Vector3f>& seenElsewhere) {
+  if (!last_) return false;
+  const Frame& fr = *last_;
+  cv::Mat seeds = cv::Mat::zeros(fr.depth.size(), CV_8U);
+  int n = 0;
+  for (const auto& p : seenElsewhere) {
+    const auto q = camera_.projectWorld(p.cast<double>());
+    if (!q) continue;
+    const int u = static_cast<int>(q->x()), v = static_cast<int>(q->y());
+    if (u < 0 || v < 0 || u >= fr.depth.cols || v >= fr.depth.rows || !fr.above.at<std::uint8_t>(v, u)) continue;
+    // Seen here too: this view's surface is where the other view's point is (not a hand in front).
+    if (std::abs(fr.z.at<float>(v, u) - static_cast<float>(q->z())) > params_.depth_step_m + 0.005f) continue;
+    if (lastLabels_.at<std::uint8_t>(v, u) != 0) continue;  // another object's
+    n += seeds.at<std::uint8_t>(v, u) == 0;
+    seeds.at<std::uint8_t>(v, u) = 1;
   }
-  // Everything else on the table top, away from the objects' rims: a rim pixel lost once must
-  // not become "other" and lose the object more of its rim in the next frame.
+  if (n < params_.reacquire_min_seeds) return false;
+  // The centre the other views agree on bounds the new mask.
+  std::array<std::vector<float>, 3> axes;
+  for (const auto& p : seenElsewhere)
+    for (int a = 0; a < 3; ++a) axes[static_cast<std::size_t>(a)].push_back(p[a]);
+  Eigen::Vector3f c;
+  for (int a = 0; a < 3; ++a) {
+    auto& v = axes[static_cast<std::size_t>(a)];
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    c[a] = v[v.size() / 2];
+  }
+  centres_[static_cast<std::size_t>(k)] = c;
+  std::vector<cv::Mat> seedMasks(static_cast<std::size_t>(K_), cv::Mat::zeros(fr.depth.size(), CV_8U));
+  std::vector<cv::Rect> rois(static_cast<std::size_t>(K_));
+  seedMasks[static_cast<std::size_t>(k)] = seeds;
+  rois[static_cast<std::size_t>(k)] = cv::Rect(0, 0, fr.depth.cols, fr.depth.rows);
+  const cv::Mat keptScore = lastScore_.clone();
+  const cv::Mat found = segment(fr, seedMasks, rois);
+  lastScore_ = keptScore;
+  const cv::Mat fresh = (found == k + 1) & (lastLabels_ == 0);
+  lastLabels_.setTo(k + 1, fresh);
+  return cv::countNonZero(fresh) >= params_.lost_below_px;
+}
+
+void PromptSegmenter::updateCentres(const Frame& fr, const cv::Mat& labels) {
+  // The median point of each mask: a few stray pixels do not move it. An object with no mask
+  // keeps its last centre.
+  for (int k = 0; k < K_; ++k) {
+    std::array<std::vector<float>, 3> axes;
+    for (int y = 0; y < labels.rows; ++y)
+      for (int x = 0; x < labels.cols; ++x)
+        if (labels.at<std::uint8_t>(y, x) == k + 1 && fr.z.at<float>(y, x) > 0) {
+          const cv::Vec3f w = fr.world.at<cv::Vec3f>(y, x);
+          for (int a = 0; a < 3; ++a) axes[static_cast<std::size_t>(a)].push_back(w[a]);
+        }
+    if (axes[0].empty()) continue;
+    Eigen::Vector3f c;
+    for (int a = 0; a < 3; ++a) {
+      auto& v = axes[static_cast<std::size_t>(a)];
+      std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+      c[a] = v[v.size() / 2];
+    }
+    centres_[static_cast<std::size_t>(k)] = c;
+  }
+}
+
+void PromptSegmenter::learnColours(const Frame& fr, const cv::Mat& labels, const cv::Mat& score) {
+  // An object's colours: those of the first frame, which the prompts vouch for and which no
+  // hand touches yet, never fade; later frames add only their confident pixels and fade, so a
+  // few wrong pixels of one frame cannot teach the object the hand's colour.
+  constexpr float kObjectKeep = 0.95f;
+  for (int k = 0; k < K_; ++k) {
+    const auto ku = static_cast<std::size_t>(k);
+    cv::Mat core;
+    cv::erode(labels == k + 1, core, cv::Mat());
+    if (objectAnchor_[ku].empty()) {
+      if (cv::countNonZero(core) < 30) continue;
+      objectAnchor_[ku] = counts(fr.lab, core);
+      for (auto& v : objectAnchor_[ku]) v /= 1 - kObjectKeep;  // as heavy as the recent frames together
+    } else {
+      core &= score >= params_.confident_likelihood_ratio;
+      accumulate(objectRecent_[ku], counts(fr.lab, core), kObjectKeep);
+    }
+    std::vector<float> c = objectAnchor_[ku];
+    if (!objectRecent_[ku].empty())
+      for (std::size_t i = 0; i < c.size(); ++i) c[i] += objectRecent_[ku][i];
+    objectP_[ku] = probabilities(c);
+  }
+  // Everything else on the table top, away from the objects' rims (a rim pixel lost once must
+  // not become "other"), with a long memory: the hand seen before it grasps stays "other"
+  // while it holds the object and is excluded here.
+  constexpr float kOtherKeep = 0.995f;
   cv::Mat nearObjects;
   cv::dilate(labels > 0, nearObjects, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(15, 15)));
   const cv::Mat other = (nearObjects == 0) & (fr.above * 255);
-  if (cv::countNonZero(other) >= 30) blend(otherColour_, histogram(fr.lab, other), otherColour_.empty() ? 1.f : kRate);
+  if (cv::countNonZero(other) >= 30) {
+    accumulate(otherCounts_, counts(fr.lab, other), kOtherKeep);
+    otherP_ = probabilities(otherCounts_);
+  }
 }
 
 }  // namespace hocap::detect

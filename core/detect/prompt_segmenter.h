@@ -6,6 +6,7 @@
 // than like the hands; each next frame starts from the last mask moved by the optical flow.
 #include <Eigen/Geometry>
 #include <array>
+#include <memory>
 #include <optional>
 #include <opencv2/core.hpp>
 #include <vector>
@@ -20,6 +21,12 @@ struct SegmenterParams {
   int roi_margin_px = 40;            // growth stays within the last mask's box plus this
   int seed_erosion_px = 0;           // the moved mask shrunk by this gives the seeds (depth holes already split it)
   double min_object_likelihood_ratio = 0.5;  // colour: P(object) / (P(object) + P(other)) above this is kept
+  double confident_likelihood_ratio = 0.8;   // only pixels this sure of their object teach it colours
+  double confident_step_factor = 3.0;        // and may bridge this many depth steps
+  double radius_slack = 1.2;                 // times the object's radius ...
+  double motion_per_frame_m = 0.02;          // ... plus how far it may move in a frame
+  int lost_below_px = 20;                    // a mask smaller than this has lost its object
+  int reacquire_min_seeds = 8;               // fewer agreeing points from other views are not trusted
 };
 
 struct Prompt {
@@ -37,7 +44,11 @@ std::vector<Eigen::Vector2d> carryClicks(const std::vector<Eigen::Vector2d>& cli
 // Segments the objects of one view through a video, frame by frame.
 class PromptSegmenter {
  public:
-  PromptSegmenter(geometry::PinholeCamera camera, int numObjects, SegmenterParams params = {});
+  // `objectRadiiM[k]`: the largest distance of object k's surface from its centre (from its
+  // mesh); a mask never reaches further than that (plus the motion of a frame) from the
+  // object's last centre, so it cannot creep up an arm or jump to the other hand. Empty: no bound.
+  PromptSegmenter(geometry::PinholeCamera camera, int numObjects, SegmenterParams params = {},
+                  std::vector<double> objectRadiiM = {});
 
   // The first frame: `seeds[k]` are object k's (carried) positive clicks in this view; objects
   // without any are looked for again in later frames only through their seeds (none: empty).
@@ -46,20 +57,34 @@ class PromptSegmenter {
   // The next frame, from the last masks.
   cv::Mat next(const cv::Mat& bgr, const cv::Mat& depthMm);
 
+  // Object k's last mask lifted to world points (every `step`-th pixel each way).
+  std::vector<Eigen::Vector3f> objectPoints(int k, int step = 3) const;
+  // Object k lost here (hidden for a while, or never seen), or only partly found from carried
+  // clicks, but seen by other views: their points that this view sees too (its depth agrees)
+  // seed it in the last frame, adding to its mask. Returns whether it gained a mask's worth.
+  bool reacquire(int k, const std::vector<Eigen::Vector3f>& seenElsewhere);
+  bool lost(int k) const;
+  const cv::Mat& labels() const { return lastLabels_; }
+
  private:
   struct Frame;
   Frame makeFrame(const cv::Mat& bgr, const cv::Mat& depthMm) const;
   cv::Mat segment(const Frame& frame, const std::vector<cv::Mat>& seedMasks, const std::vector<cv::Rect>& rois);
-  void learnColours(const Frame& frame, const cv::Mat& labels);
+  void updateCentres(const Frame& frame, const cv::Mat& labels);
+  void learnColours(const Frame& frame, const cv::Mat& labels, const cv::Mat& score);
 
   geometry::PinholeCamera camera_;
   int K_;
   SegmenterParams params_;
+  std::vector<double> radii_;
+  std::vector<std::optional<Eigen::Vector3f>> centres_;  // world, of each object's last mask
   std::optional<double> tableZ_;  // world z of the table top, from the first frame
-  cv::Mat lastGray_, lastLabels_;
-  // Colour histograms (16 bins a channel, Lab): each object's and everything else above the table.
-  std::vector<std::vector<float>> objectColour_;
-  std::vector<float> otherColour_;
+  std::shared_ptr<const Frame> last_;
+  cv::Mat lastGray_, lastLabels_, lastScore_;
+  // Colour counts (Lab bins) of each object (its first frame and its recent
+  // ones) and of everything else above the table, and the probabilities made from them.
+  std::vector<std::vector<float>> objectAnchor_, objectRecent_, objectP_;
+  std::vector<float> otherCounts_, otherP_;
 };
 
 }  // namespace hocap::detect

@@ -1,8 +1,10 @@
 // `segment` without SAM2 masks (or with --redetect): the built-in PromptSegmenter. The prompts'
-// clicks are carried from their view into every RealSense view at the prompt frame, then each
-// view is segmented frame by frame on its own thread (a view's frames depend on each other,
-// views do not).
+// clicks are carried from their view into every RealSense view at the prompt frame, then the
+// views are segmented frame by frame, and an object a view has lost is found again from the
+// others.
+#include <algorithm>
 #include <atomic>
+#include <optional>
 #include <fstream>
 #include <mutex>
 #include <opencv2/imgcodecs.hpp>
@@ -11,6 +13,7 @@
 #include "detect/prompt_segmenter.h"
 #include "io/format_error.h"
 #include "io/image_io.h"
+#include "io/mesh_io.h"
 #include "pipeline/segmentation_source.h"
 
 namespace hocap::pipeline {
@@ -85,6 +88,18 @@ StageReport runBuiltinSegmentation(const StageContext& ctx) {
                        {"min_object_likelihood_ratio", params.min_object_likelihood_ratio}};
   // Segmentation starts at the earliest prompt and runs to the range's end; frames before the
   // range are computed (each frame needs the last) but only the range is written.
+  // Each object's reach from its centre, from its mesh: the masks are bounded by it.
+  std::vector<double> radii;
+  for (const auto& obj : seq.objects) {
+    const auto mesh = io::loadMesh(obj.cleaned_mesh);
+    Eigen::Vector3f lo = mesh.vertices.front(), hi = lo;
+    for (const auto& v : mesh.vertices) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+    double r = 0;
+    for (const auto& v : mesh.vertices) r = std::max(r, static_cast<double>((v - 0.5f * (lo + hi)).norm()));
+    radii.push_back(r);
+  }
+  report.parameters["radius_slack"] = params.radius_slack;
+  report.parameters["motion_per_frame_m"] = params.motion_per_frame_m;
   int first = ctx.frames.begin;
   for (const auto& p : prompts) first = std::min(first, p.frame);
   const fs::path out = ctx.processed() / "segmentation/studio";
@@ -93,63 +108,94 @@ StageReport runBuiltinSegmentation(const StageContext& ctx) {
   q.setUnit("pixels", "px");
   std::vector<std::vector<int>> pixels(static_cast<std::size_t>(V), std::vector<int>(static_cast<std::size_t>(K * seq.numFrames()), 0));
   std::mutex mutex;
-  std::atomic<int> nextView{0}, done{0};
-  const int total = V * (ctx.frames.end - first);
-  auto work = [&] {
-    for (int v = nextView++; v < V; v = nextView++) {
-      const auto& cam = seq.realsense[static_cast<std::size_t>(v)];
-      if (!cam.world_from_cam) continue;
-      detect::PromptSegmenter segmenter(pinhole(cam), K, params);
-      bool started = false;
-      for (int f = first; f < ctx.frames.end; ++f) {
-        if (ctx.cancelled()) return;
-        cv::Mat labels;
-        try {
-          const cv::Mat bgr = io::readColorImage(seq.colorPath(cam.serial, f));
-          const cv::Mat depth = io::readDepthImage(seq.depthPath(cam.serial, f));
-          if (!started) {
-            std::vector<std::vector<Eigen::Vector2d>> seeds(static_cast<std::size_t>(K));
-            for (const auto& p : prompts) {
-              if (p.frame != f) continue;
-              const auto& clicked = seq.realsense[static_cast<std::size_t>(p.view)];
-              auto& s = seeds[static_cast<std::size_t>(p.object)];
-              if (p.view == v) s.insert(s.end(), p.clicks.begin(), p.clicks.end());
-              else {
-                const cv::Mat clickedDepth = io::readDepthImage(seq.depthPath(clicked.serial, f));
-                const auto carried = detect::carryClicks(p.clicks, clickedDepth, pinhole(clicked), depth, pinhole(cam));
-                s.insert(s.end(), carried.begin(), carried.end());
-              }
-            }
-            labels = segmenter.start(bgr, depth, seeds);
-            started = true;
-          } else {
-            labels = segmenter.next(bgr, depth);
+  std::vector<std::optional<detect::PromptSegmenter>> segmenters(static_cast<std::size_t>(V));
+  for (int v = 0; v < V; ++v)
+    if (seq.realsense[static_cast<std::size_t>(v)].world_from_cam)
+      segmenters[static_cast<std::size_t>(v)].emplace(pinhole(seq.realsense[static_cast<std::size_t>(v)]), K, params, radii);
+  std::vector<char> started(static_cast<std::size_t>(V), 0), ok(static_cast<std::size_t>(V), 0);
+  // One view's frame: its first (from the carried clicks) or the next (from its last masks).
+  const auto segmentView = [&](int v, int f) {
+    const auto& cam = seq.realsense[static_cast<std::size_t>(v)];
+    auto& segmenter = *segmenters[static_cast<std::size_t>(v)];
+    ok[static_cast<std::size_t>(v)] = 0;
+    try {
+      const cv::Mat bgr = io::readColorImage(seq.colorPath(cam.serial, f));
+      const cv::Mat depth = io::readDepthImage(seq.depthPath(cam.serial, f));
+      if (!started[static_cast<std::size_t>(v)]) {
+        std::vector<std::vector<Eigen::Vector2d>> seeds(static_cast<std::size_t>(K));
+        for (const auto& p : prompts) {
+          if (p.frame != f) continue;
+          const auto& clicked = seq.realsense[static_cast<std::size_t>(p.view)];
+          auto& s = seeds[static_cast<std::size_t>(p.object)];
+          if (p.view == v) s.insert(s.end(), p.clicks.begin(), p.clicks.end());
+          else {
+            const cv::Mat clickedDepth = io::readDepthImage(seq.depthPath(clicked.serial, f));
+            const auto carried = detect::carryClicks(p.clicks, clickedDepth, pinhole(clicked), depth, pinhole(cam));
+            s.insert(s.end(), carried.begin(), carried.end());
           }
-        } catch (const io::FormatError& e) {
-          std::lock_guard lock(mutex);
-          report.failures.push_back({f, "", cam.serial + ": " + e.what()});
-          continue;
         }
-        if (f >= ctx.frames.begin) {
-          std::vector<uchar> png;
-          cv::imencode(".png", labels, png);
-          std::vector<std::byte> bytes(png.size());
-          std::memcpy(bytes.data(), png.data(), png.size());
-          for (int k = 0; k < K; ++k) pixels[static_cast<std::size_t>(v)][static_cast<std::size_t>(k * seq.numFrames() + f)] = cv::countNonZero(labels == k + 1);
-          std::lock_guard lock(mutex);
-          report.outputs.add(out / cam.serial / "mask" / ("mask_" + io::frameId(f) + ".png"), std::move(bytes));
-        }
-        const int d = ++done;
-        if (ctx.progress) {
-          std::lock_guard lock(mutex);
-          ctx.progress(d, total, "segmenting from the prompts");
-        }
+        segmenter.start(bgr, depth, seeds);
+        started[static_cast<std::size_t>(v)] = 1;
+      } else {
+        segmenter.next(bgr, depth);
       }
+      ok[static_cast<std::size_t>(v)] = 1;
+    } catch (const io::FormatError& e) {
+      std::lock_guard lock(mutex);
+      report.failures.push_back({f, "", cam.serial + ": " + e.what()});
     }
   };
-  std::vector<std::thread> pool;
-  for (int t = 0; t < std::max(1, ctx.threads); ++t) pool.emplace_back(work);
-  for (auto& t : pool) t.join();
+  // Frame by frame over all views (a view's frames depend on each other, views only through
+  // the re-acquisition), the views of a frame in parallel.
+  const int total = V * (ctx.frames.end - first);
+  int done = 0;
+  for (int f = first; f < ctx.frames.end; ++f) {
+    if (ctx.cancelled()) break;
+    std::atomic<int> nextView{0};
+    std::vector<std::thread> pool;
+    for (int t = 0; t < std::max(1, std::min(ctx.threads, V)); ++t)
+      pool.emplace_back([&] {
+        for (int v = nextView++; v < V; v = nextView++)
+          if (segmenters[static_cast<std::size_t>(v)]) segmentView(v, f);
+      });
+    for (auto& t : pool) t.join();
+    // At a prompt's frame the clicked view's whole mask is carried into the other views (two
+    // carried clicks may land on one part of the object); later, an object lost in a view
+    // (hidden behind a hand for a while) is looked for again where the other views see it.
+    for (int k = 0; k < K; ++k) {
+      std::vector<char> clickedHere(static_cast<std::size_t>(V), 0);
+      for (const auto& p : prompts)
+        if (p.object == k && p.frame == f) clickedHere[static_cast<std::size_t>(p.view)] = 1;
+      const bool promptFrame = std::find(clickedHere.begin(), clickedHere.end(), 1) != clickedHere.end();
+      std::vector<Eigen::Vector3f> seen;
+      std::vector<int> extend;
+      for (int v = 0; v < V; ++v) {
+        if (!ok[static_cast<std::size_t>(v)]) continue;
+        auto& sg = *segmenters[static_cast<std::size_t>(v)];
+        const bool source = promptFrame ? clickedHere[static_cast<std::size_t>(v)] != 0 : !sg.lost(k);
+        if (!source) extend.push_back(v);
+        else {
+          const auto pts = sg.objectPoints(k);
+          seen.insert(seen.end(), pts.begin(), pts.end());
+        }
+      }
+      if (seen.empty()) continue;
+      for (int v : extend) segmenters[static_cast<std::size_t>(v)]->reacquire(k, seen);
+    }
+    for (int v = 0; v < V; ++v) {
+      if (!ok[static_cast<std::size_t>(v)]) continue;
+      done += 1;
+      if (f < ctx.frames.begin) continue;
+      const cv::Mat& labels = segmenters[static_cast<std::size_t>(v)]->labels();
+      std::vector<uchar> png;
+      cv::imencode(".png", labels, png);
+      std::vector<std::byte> bytes(png.size());
+      std::memcpy(bytes.data(), png.data(), png.size());
+      for (int k = 0; k < K; ++k) pixels[static_cast<std::size_t>(v)][static_cast<std::size_t>(k * seq.numFrames() + f)] = cv::countNonZero(labels == k + 1);
+      report.outputs.add(out / seq.realsense[static_cast<std::size_t>(v)].serial / "mask" / ("mask_" + io::frameId(f) + ".png"), std::move(bytes));
+    }
+    if (ctx.progress) ctx.progress(done, total, "segmenting from the prompts");
+  }
   for (int f = ctx.frames.begin; f < ctx.frames.end; ++f)
     for (int k = 0; k < K; ++k) {
       int views = 0, px = 0;

@@ -349,13 +349,15 @@ std::string ExternalWorker::spawn() {
 std::string ExternalWorker::start() {
   if (pid_ > 0) return {};
   if (starts_ > 0) {
-    if (restarts_ >= config_.max_restarts) {
+    if (restartsInRow_ >= config_.max_restarts) {
       if (disabledError_.empty())
-        disabledError_ = "worker disabled after " + std::to_string(restarts_) + " restart" +
-                         (restarts_ == 1 ? "" : "s") + (lastError_.empty() ? "" : " (last: " + lastError_ + ")");
+        disabledError_ = "worker disabled after " + std::to_string(restartsInRow_) + " restart" +
+                         (restartsInRow_ == 1 ? "" : "s") + " in a row without an answer" +
+                         (lastError_.empty() ? "" : " (last: " + lastError_ + ")");
       return disabledError_;
     }
     ++restarts_;
+    ++restartsInRow_;
   }
   ++starts_;
   std::string error = spawn();
@@ -417,6 +419,7 @@ WorkerResult ExternalWorker::request(json request) {
     if (std::string error = validateAnswer(request, answer); !error.empty()) return fail(error);
     result.ok = true;
     result.answer = std::move(answer);
+    restartsInRow_ = 0;  // it works: a crash on one odd frame later is not a broken worker
     return result;
   }
 }

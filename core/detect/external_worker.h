@@ -31,7 +31,7 @@ struct WorkerConfig {
   std::chrono::milliseconds request_timeout{60000};
   std::chrono::milliseconds handshake_timeout{30000};
   std::chrono::milliseconds kill_grace{500};  // SIGTERM, this long, then SIGKILL
-  int max_restarts = 3;                        // starts after the first one
+  int max_restarts = 3;                        // restarts in a row without an answer between them
   std::filesystem::path stderr_log;            // the worker's stderr is appended here; empty: drained
   std::filesystem::path working_dir;           // empty: the tool's
 };
@@ -61,7 +61,7 @@ class ExternalWorker {
 
   bool running() const { return pid_ > 0; }
   const WorkerInfo& info() const { return info_; }  // from the handshake
-  int restarts() const { return restarts_; }
+  int restarts() const { return restarts_; }  // all restarts so far
   const std::string& executable() const { return executable_; }
   std::string stderrTail() const { return stderrTail_; }  // the last ~2 KB the worker wrote to stderr
 
@@ -83,7 +83,8 @@ class ExternalWorker {
   WorkerInfo info_;
   long long nextId_ = 1;
   int starts_ = 0;
-  int restarts_ = 0;
+  int restarts_ = 0;       // all of them
+  int restartsInRow_ = 0;  // since the last good answer
   std::string lastError_;
   std::string disabledError_;
 };

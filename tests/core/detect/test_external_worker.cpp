@@ -18,6 +18,7 @@ namespace fs = std::filesystem;
 // The bash workers (a file of their own: moc cannot read raw strings holding shell code).
 extern const char* const kAnswering;
 extern const char* const kCrashing;
+extern const char* const kAlwaysCrashing;
 extern const char* const kMute;
 extern const char* const kDead;
 
@@ -212,19 +213,32 @@ void TestExternalWorker::handshakeFailures() {
 void TestExternalWorker::restartLimit() {
   test::TempDir dir("external-worker-limit");
   const fs::path d = dir.path();
-  auto c = config(writeScript(d, "crash.sh", kCrashing), detect::WorkerKind::HandLandmarker);
-  c.max_restarts = 2;
-  detect::ExternalWorker worker(c);
-  int ok = 0;
-  std::vector<std::string> errors;
-  for (int i = 0; i < 8; ++i) {
-    const auto r = worker.request(hands(d, "x"));
-    if (r.ok) ++ok;
-    else errors.push_back(r.error);
+  {
+    // Crashes on every other request: restarted each time, as every restart gives an answer.
+    auto c = config(writeScript(d, "crash.sh", kCrashing), detect::WorkerKind::HandLandmarker);
+    c.max_restarts = 2;
+    detect::ExternalWorker worker(c);
+    int ok = 0;
+    for (int i = 0; i < 8; ++i) ok += worker.request(hands(d, "x")).ok;
+    QCOMPARE(ok, 4);
+    QCOMPARE(worker.restarts(), 3);
   }
-  QCOMPARE(ok, 3);  // one answer per process: the first start and two restarts
-  QCOMPARE(worker.restarts(), 2);
-  QVERIFY2(errors.back().starts_with("worker disabled after 2 restarts (last: worker crashed (exit 1)"), errors.back().c_str());
+  {
+    // Crashes on every request: after two restarts in a row without an answer it is given up.
+    auto c = config(writeScript(d, "always.sh", kAlwaysCrashing), detect::WorkerKind::HandLandmarker);
+    c.max_restarts = 2;
+    detect::ExternalWorker worker(c);
+    std::vector<std::string> errors;
+    for (int i = 0; i < 6; ++i) {
+      const auto r = worker.request(hands(d, "x"));
+      QVERIFY(!r.ok);
+      errors.push_back(r.error);
+    }
+    QCOMPARE(worker.restarts(), 2);
+    QVERIFY2(errors[0].starts_with("worker crashed (exit 1)"), errors[0].c_str());
+    QVERIFY2(errors.back().starts_with("worker disabled after 2 restarts in a row without an answer (last: worker crashed (exit 1)"),
+             errors.back().c_str());
+  }
 }
 
 void TestExternalWorker::badConfigurationThrows() {

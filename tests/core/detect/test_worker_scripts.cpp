@@ -50,6 +50,15 @@ while read -r line; do
 done
 )";
 
+// Shakes hands, then crashes on every request.
+extern const char* const kAlwaysCrashing;
+const char* const kAlwaysCrashing = R"(read -r hello || exit 2
+echo '{"ready": {"name": "crasher", "version": "1", "kind": "hand_landmarker"}}'
+read -r line
+echo "cannot allocate tensor" >&2
+exit 1
+)";
+
 // Never answers the handshake.
 extern const char* const kMute;
 const char* const kMute = "read -r hello\nsleep 30\n";

@@ -1,9 +1,11 @@
 // Stage `object-init`: one initial pose per object and frame from the per-view estimates
-// (FoundationPose ob_in_cam files of a real run, or of `hocap synth`), fused across views with
+// (detect::PoseEstimator: FoundationPose ob_in_cam files of a real run or of `hocap synth`, or
+// a lab's pose worker), fused across views with
 // the paper's RANSAC consensus (PoseFusion). Writes fd_poses_merged_raw.npy (num_objects,N,7)
 // and ob_in_world/<frame>.txt (8 values, the last a valid flag) as the reference scripts do.
 #include <cmath>
 
+#include "detect/pose_estimator.h"
 #include "io/annotation_files.h"
 #include "io/format_error.h"
 #include "io/npy.h"
@@ -91,7 +93,9 @@ class ObjectInitStage : public Stage {
                          {"rotation_threshold_deg", params.rotation_threshold_deg},
                          {"translation_threshold_m", params.translation_threshold_m},
                          {"noisy_fraction", params.noisy_fraction},
-                         {"source", "ob_in_cam where present, else the built-in global search"}};
+                         {"source", ctx.worker(detect::WorkerKind::PoseEstimator)
+                                        ? "the pose_estimator worker where there is no ob_in_cam (or with --redetect)"
+                                        : "ob_in_cam where present, else the built-in global search"}};
     // A range run changes only its frames: start from the existing file when there is one.
     std::vector<float> merged(static_cast<std::size_t>(K) * N * 7, -1.f);
     if (std::filesystem::exists(mergedPath)) {
@@ -102,6 +106,7 @@ class ObjectInitStage : public Stage {
         report.failures.push_back({-1, "", std::string("earlier result unreadable, replaced: ") + e.what()});
       }
     }
+    std::unique_ptr<detect::WorkerPoseEstimator> worker;  // one process for all objects
     QualityTable q(name(), N);
     q.setUnit("valid_views", "count");
     q.setUnit("inliers", "count");
@@ -109,12 +114,25 @@ class ObjectInitStage : public Stage {
     q.setUnit("rms_sdf", "mm");
     for (int k = 0; k < K; ++k) {
       const auto& obj = seq.objects[static_cast<std::size_t>(k)];
+      // The per-view estimates: a pose worker's (with --worker pose_estimator=..., where there
+      // are no estimates yet or with --redetect), else FoundationPose's files, else the
+      // built-in search on the fused cloud.
       const auto inCam = ctx.input("processed/fd_pose_solver/" + obj.id + "/ob_in_cam");
-      report.inputs.push_back(inCam);
-      if (!std::filesystem::is_directory(inCam)) {
+      const bool haveFiles = std::filesystem::is_directory(inCam);
+      const auto* workerConfig = ctx.worker(detect::WorkerKind::PoseEstimator);
+      std::unique_ptr<detect::PoseEstimator> estimator;
+      if (workerConfig && (!haveFiles || ctx.redetect)) {
+        if (!worker) worker = std::make_unique<detect::WorkerPoseEstimator>(*workerConfig, solver / ".worker-scratch");
+      } else if (haveFiles) {
+        estimator = std::make_unique<detect::ObInCamImporter>(inCam);
+        report.inputs.push_back(inCam);
+      } else {
         builtinInitialisation(ctx, k, merged, q, report);
         continue;
       }
+      detect::PoseEstimator& source = estimator ? *estimator : *worker;
+      const auto masks = segmentationDir(ctx);
+      if (!estimator) report.inputs.push_back(masks);
       std::optional<Eigen::Isometry3d> previous;
       if (ctx.frames.begin > 0) {
         const float* p = merged.data() + (static_cast<std::size_t>(k) * N + ctx.frames.begin - 1) * 7;
@@ -124,18 +142,18 @@ class ObjectInitStage : public Stage {
         if (ctx.cancelled()) return report;
         std::vector<std::optional<Eigen::Isometry3d>> views;
         for (const auto& cam : seq.realsense) {
-          const auto file = inCam / cam.serial / (io::frameId(f) + ".txt");
-          if (!cam.world_from_cam || !std::filesystem::exists(file)) {
+          if (!cam.world_from_cam) {
             views.emplace_back();
             continue;
           }
-          try {
-            const auto t = io::readPoseText(file);
-            views.push_back(t.pose ? std::optional(*cam.world_from_cam * *t.pose) : std::nullopt);
-          } catch (const io::FormatError& e) {
-            report.failures.push_back({f, obj.id, e.what()});
-            views.emplace_back();
-          }
+          detect::PoseQuery query{obj.id, cam.serial, f, seq.colorPath(cam.serial, f), seq.depthPath(cam.serial, f),
+                                  masks / cam.serial / "mask" / ("mask_" + io::frameId(f) + ".png"), k + 1, cam.K, obj.cleaned_mesh};
+          const auto e = source.estimate(query);
+          if (!e.error.empty()) report.failures.push_back({f, obj.id, cam.serial + ": " + e.error});
+          views.push_back(e.cam_from_object ? std::optional(*cam.world_from_cam * *e.cam_from_object) : std::nullopt);
+          // The worker's answers are kept as FoundationPose's would be: a later run imports them.
+          if (!estimator && e.cam_from_object)
+            report.outputs.add(solver / obj.id / "ob_in_cam" / cam.serial / (io::frameId(f) + ".txt"), io::formatPoseText(e.cam_from_object));
         }
         const auto r = objects::fusePoses(views, previous, params);
         q.set(obj.id, "valid_views", f, r.valid_views);

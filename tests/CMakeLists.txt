@@ -21,6 +21,7 @@ function(hocap_add_qtest name)
     HOCAP_TEST_PYTHON="${HOCAP_TEST_PYTHON}"
     HOCAP_TEST_DATA="${HOCAP_TEST_DATA}"
     HOCAP_FIXTURES="${HOCAP_FIXTURES}"
+    HOCAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     HOCAP_CLI="$<TARGET_FILE:hocap>")
   add_dependencies(${name} hocap)
   add_test(NAME ${name} COMMAND ${name})
@@ -50,11 +51,10 @@ hocap_add_qtest(test_info_command SOURCES app/test_info_command.cpp FIXTURES hoc
 hocap_add_qtest(test_run_command SOURCES app/test_run_command.cpp FIXTURES synth LIBS opencv_imgcodecs)
 hocap_add_qtest(test_run_hands SOURCES app/test_run_hands.cpp FIXTURES synth)
 hocap_add_qtest(test_run_joint SOURCES app/test_run_joint.cpp FIXTURES synth)
-target_compile_definitions(test_run_joint PRIVATE HOCAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 hocap_add_qtest(test_run_labels SOURCES app/test_run_labels.cpp FIXTURES synth LIBS opencv_imgcodecs)
 hocap_add_qtest(test_run_segment SOURCES app/test_run_segment.cpp FIXTURES synth)
 hocap_add_qtest(test_run_hand_detect SOURCES app/test_run_hand_detect.cpp FIXTURES synth)
-target_compile_definitions(test_run_segment PRIVATE HOCAP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+hocap_add_qtest(test_run_workers SOURCES app/test_run_workers.cpp FIXTURES synth)
 # The synthetic recording through every stage, once per run and shared (the exports and the
 # evaluation read it): synth_a copied to annotated_a, then `hocap run --stages all`.
 add_test(NAME fixture_annotated

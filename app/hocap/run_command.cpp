@@ -6,6 +6,8 @@
 #include <cstdlib>
 #include <iostream>
 #include <mutex>
+#include <optional>
+#include <sstream>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -26,8 +28,31 @@ struct RunArgs {
   std::string workspace;
   bool overwrite = false;
   int handWindow = 0;
+  std::vector<std::string> workers;  // KIND=COMMAND
+  double workerTimeout = 60;
   bool json = false;
 };
+
+// `segmenter=/opt/sam2/worker --checkpoint large`: the kind, then the command split at spaces
+// (no shell: a command needing quoting goes in a small wrapper script).
+std::optional<detect::WorkerConfig> parseWorker(const std::string& text, double timeoutS, std::string& error) {
+  const auto eq = text.find('=');
+  const auto kind = eq == std::string::npos ? std::nullopt : detect::parseKind(text.substr(0, eq));
+  if (!kind) {
+    error = "--worker " + text + ": expected KIND=COMMAND with KIND segmenter, pose_estimator or hand_landmarker";
+    return std::nullopt;
+  }
+  detect::WorkerConfig c;
+  c.kind = *kind;
+  std::istringstream words(text.substr(eq + 1));
+  for (std::string w; words >> w;) c.command.push_back(w);
+  if (c.command.empty()) {
+    error = "--worker " + text + ": no command";
+    return std::nullopt;
+  }
+  c.request_timeout = std::chrono::milliseconds(static_cast<long long>(timeoutS * 1000));
+  return c;
+}
 
 int runRun(const RunArgs& a) {
   const auto load = io::loadSequence(a.sequence);
@@ -63,6 +88,23 @@ int runRun(const RunArgs& a) {
   ctx.hand_window = a.handWindow;
   ctx.mano_dir = a.manoDir;
   ctx.cache_dir = pipeline::defaultCacheDir();
+  for (const auto& w : a.workers) {
+    std::string error;
+    const auto c = parseWorker(w, a.workerTimeout, error);
+    if (!c) {
+      std::cerr << "hocap run: " << error << "\n";
+      return 2;
+    }
+    try {
+      detect::ExternalWorker check(*c);  // the command exists and is executable
+    } catch (const std::invalid_argument& e) {
+      std::cerr << "hocap run: --worker: " << e.what() << "\n";
+      return 2;
+    }
+    ctx.workers.push_back(*c);
+    ctx.workers.back().stderr_log = ctx.processed() / "workers" / (detect::kindName(c->kind) + ".log");
+    std::filesystem::create_directories(ctx.workers.back().stderr_log.parent_path());
+  }
   nlohmann::json out{{"sequence", seq.folder.string()}, {"frames", {range.begin, range.end}}, {"stages", nlohmann::json::array()}};
   int exitCode = 0;
   for (const auto& name : stages) {
@@ -126,6 +168,11 @@ CommandRunner addRunCommand(CLI::App& app) {
                   "hand-fit: after the keypoint pass, fit each frame again tied to the mean pose of +-N frames (off by default: "
                   "the triangulated joints are already spline-smoothed)")
       ->check(CLI::Range(0, 30));
+  cmd->add_option("--worker", a->workers,
+                  "KIND=COMMAND: a lab's own segmenter, pose_estimator or hand_landmarker speaking the external-worker "
+                  "protocol (README.md) does that stage's job; repeatable");
+  cmd->add_option("--worker-timeout", a->workerTimeout, "seconds a worker may take per request before it is killed and restarted")
+      ->check(CLI::PositiveNumber);
   cmd->add_flag("--json", a->json, "print one JSON document on stdout");
   return [a] { return runRun(*a); };
 }

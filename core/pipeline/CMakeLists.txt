@@ -20,5 +20,6 @@ target_sources(hocap_core PRIVATE
   runner.cpp
   segment_builtin.cpp
   segment_import_stage.cpp
+  segment_worker.cpp
   stage_outputs.cpp
 )

@@ -2,10 +2,14 @@
 // view on its own thread with its own networks (a view's frames are independent; nets are not
 // shared across threads). Writes processed/hand_detection/mp_handmarks_results.npz in HO-Cap's
 // layout: one key per serial, (2, N, 21, 2) int64 pixels, row 0 right, -1 missing; a range run
-// keeps the other frames of an existing file, and the old file goes to backup.
+// keeps the other frames of an existing file, and the old file goes to backup. With a
+// hand_landmarker worker configured (`--worker hand_landmarker=COMMAND`) the worker answers
+// instead, one process per thread; its failures are reported per frame and view.
 #include <atomic>
 #include <cmath>
+#include <algorithm>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "detect/hand_landmarker.h"
@@ -24,12 +28,19 @@ StageReport runLiveHandDetection(const StageContext& ctx) {
   const int N = seq.numFrames();
   const int V = static_cast<int>(seq.realsense.size());
   const fs::path file = ctx.root / kHandmarksFile;  // the name starts with processed/
-  const fs::path modelDir = detect::findMediapipeDir();  // fails the stage, naming where it looked
+  const auto* workerConfig = ctx.worker(detect::WorkerKind::HandLandmarker);
   StageReport report;
-  report.inputs.push_back(modelDir);
   const detect::HandLandmarkerOptions options;
-  report.parameters = {{"source", "mediapipe"}, {"model_dir", modelDir.string()}, {"max_hands", options.maxHands},
-                       {"min_palm_score", options.minPalmScore}, {"min_presence", options.minPresence}};
+  if (workerConfig) {
+    std::string command;
+    for (const auto& w : workerConfig->command) command += (command.empty() ? "" : " ") + w;
+    report.parameters = {{"source", "worker"}, {"worker", command}};
+  } else {
+    const fs::path modelDir = detect::findMediapipeDir();  // fails the stage, naming where it looked
+    report.inputs.push_back(modelDir);
+    report.parameters = {{"source", "mediapipe"}, {"model_dir", modelDir.string()}, {"max_hands", options.maxHands},
+                         {"min_palm_score", options.minPalmScore}, {"min_presence", options.minPresence}};
+  }
   // Start from the existing file's values (a range run changes only its frames).
   const std::size_t perView = 2 * static_cast<std::size_t>(N) * 21 * 2;
   std::vector<std::vector<std::int64_t>> marks(static_cast<std::size_t>(V), std::vector<std::int64_t>(perView, -1));
@@ -55,8 +66,42 @@ StageReport runLiveHandDetection(const StageContext& ctx) {
   std::mutex mutex;
   std::atomic<int> nextView{0}, done{0};
   const int total = V * ctx.frames.size();
+  // The hands of one image, most certain first, from MediaPipe here or from the worker.
+  struct Found {
+    int side = 0;  // 0 right, 1 left
+    float score = 0;
+    std::array<cv::Point2f, 21> landmarks;
+  };
   auto work = [&] {
-    detect::HandLandmarker landmarker(options);
+    std::optional<detect::HandLandmarker> landmarker;
+    std::optional<detect::ExternalWorker> worker;
+    if (workerConfig) worker.emplace(*workerConfig);
+    else landmarker.emplace(options);
+    const auto findHands = [&](const fs::path& image, std::string& error) {
+      std::vector<Found> found;
+      if (landmarker) {
+        for (const auto& h : landmarker->detect(io::readColorImage(image))) {
+          Found x{h.handedness == "right" ? 0 : 1, h.presence, {}};
+          for (int j = 0; j < 21; ++j) x.landmarks[static_cast<std::size_t>(j)] = {h.landmarks[static_cast<std::size_t>(j)].x, h.landmarks[static_cast<std::size_t>(j)].y};
+          found.push_back(x);
+        }
+        return found;
+      }
+      const auto r = worker->request(detect::handLandmarksRequest(image));
+      if (!r.ok) {
+        error = r.error;
+        return found;
+      }
+      for (const auto& h : detect::answerHands(r.answer)) {
+        Found x{h.side == "right" ? 0 : 1, static_cast<float>(h.score), {}};
+        for (int j = 0; j < 21; ++j)
+          x.landmarks[static_cast<std::size_t>(j)] = {static_cast<float>(h.landmarks[static_cast<std::size_t>(j)].x()),
+                                                      static_cast<float>(h.landmarks[static_cast<std::size_t>(j)].y())};
+        found.push_back(x);
+      }
+      std::stable_sort(found.begin(), found.end(), [](const Found& a, const Found& b) { return a.score > b.score; });
+      return found;
+    };
     for (int v = nextView++; v < V; v = nextView++) {
       const auto& cam = seq.realsense[static_cast<std::size_t>(v)];
       for (int f = ctx.frames.begin; f < ctx.frames.end; ++f) {
@@ -65,11 +110,16 @@ StageReport runLiveHandDetection(const StageContext& ctx) {
         for (int s = 0; s < 2; ++s)
           for (int j = 0; j < 42; ++j) out[((static_cast<std::size_t>(s) * N + f) * 21) * 2 + static_cast<std::size_t>(j)] = -1;
         try {
-          const auto hands = landmarker.detect(io::readColorImage(seq.colorPath(cam.serial, f)));
-          // One hand per side: the most certain one (hands come sorted by palm score).
+          std::string error;
+          const auto hands = findHands(seq.colorPath(cam.serial, f), error);
+          if (!error.empty()) {
+            std::lock_guard lock(mutex);
+            report.failures.push_back({f, "", cam.serial + ": " + error});
+          }
+          // One hand per side: the most certain one.
           std::array<bool, 2> taken{false, false};
           for (const auto& h : hands) {
-            const int s = h.handedness == "right" ? 0 : 1;
+            const int s = h.side;
             if (taken[static_cast<std::size_t>(s)]) continue;
             taken[static_cast<std::size_t>(s)] = true;
             for (int j = 0; j < 21; ++j) {
@@ -80,7 +130,7 @@ StageReport runLiveHandDetection(const StageContext& ctx) {
             }
             std::lock_guard lock(mutex);
             seen[static_cast<std::size_t>(f)][static_cast<std::size_t>(s)].push_back(v);
-            q.set(kHandSides[s], "presence", f, std::max(q.get(kHandSides[s], "presence", f).value_or(0.0), static_cast<double>(h.presence)));
+            q.set(kHandSides[s], "presence", f, std::max(q.get(kHandSides[s], "presence", f).value_or(0.0), static_cast<double>(h.score)));
           }
         } catch (const std::exception& e) {
           std::lock_guard lock(mutex);

@@ -27,16 +27,7 @@ fs::path segmentationDir(const StageContext& ctx) {
   return ctx.input("processed/segmentation/studio");
 }
 
-namespace {
-
 geometry::PinholeCamera pinhole(const io::Camera& c) { return {c.K, *c.world_from_cam, c.width, c.height}; }
-
-struct ObjectPrompt {
-  int object = 0;
-  int view = 0;  // the clicked view
-  int frame = 0;
-  std::vector<Eigen::Vector2d> clicks;  // positive ones
-};
 
 std::vector<ObjectPrompt> readPrompts(const fs::path& file, const io::Sequence& seq) {
   std::ifstream in(file);
@@ -69,12 +60,29 @@ std::vector<ObjectPrompt> readPrompts(const fs::path& file, const io::Sequence& 
   return out;
 }
 
-}  // namespace
+std::vector<std::vector<Eigen::Vector2d>> promptSeeds(const io::Sequence& seq, const std::vector<ObjectPrompt>& prompts, int v, int f,
+                                                      const cv::Mat& depth) {
+  const auto& cam = seq.realsense[static_cast<std::size_t>(v)];
+  std::vector<std::vector<Eigen::Vector2d>> seeds(seq.objects.size());
+  for (const auto& p : prompts) {
+    if (p.frame != f) continue;
+    const auto& clicked = seq.realsense[static_cast<std::size_t>(p.view)];
+    auto& s = seeds[static_cast<std::size_t>(p.object)];
+    if (p.view == v) s.insert(s.end(), p.clicks.begin(), p.clicks.end());
+    else {
+      const cv::Mat clickedDepth = io::readDepthImage(seq.depthPath(clicked.serial, f));
+      const auto carried = detect::carryClicks(p.clicks, clickedDepth, pinhole(clicked), depth, pinhole(cam));
+      s.insert(s.end(), carried.begin(), carried.end());
+    }
+  }
+  return seeds;
+}
 
 StageReport runBuiltinSegmentation(const StageContext& ctx) {
   const auto& seq = *ctx.sequence;
   const fs::path promptsFile = ctx.input("processed/studio/prompts.json");
   const auto prompts = readPrompts(promptsFile, seq);
+  if (ctx.worker(detect::WorkerKind::Segmenter)) return runWorkerSegmentation(ctx, prompts);
   const int K = static_cast<int>(seq.objects.size());
   const int V = static_cast<int>(seq.realsense.size());
   StageReport report;
@@ -122,18 +130,7 @@ StageReport runBuiltinSegmentation(const StageContext& ctx) {
       const cv::Mat bgr = io::readColorImage(seq.colorPath(cam.serial, f));
       const cv::Mat depth = io::readDepthImage(seq.depthPath(cam.serial, f));
       if (!started[static_cast<std::size_t>(v)]) {
-        std::vector<std::vector<Eigen::Vector2d>> seeds(static_cast<std::size_t>(K));
-        for (const auto& p : prompts) {
-          if (p.frame != f) continue;
-          const auto& clicked = seq.realsense[static_cast<std::size_t>(p.view)];
-          auto& s = seeds[static_cast<std::size_t>(p.object)];
-          if (p.view == v) s.insert(s.end(), p.clicks.begin(), p.clicks.end());
-          else {
-            const cv::Mat clickedDepth = io::readDepthImage(seq.depthPath(clicked.serial, f));
-            const auto carried = detect::carryClicks(p.clicks, clickedDepth, pinhole(clicked), depth, pinhole(cam));
-            s.insert(s.end(), carried.begin(), carried.end());
-          }
-        }
+        const auto seeds = promptSeeds(seq, prompts, v, f, depth);
         segmenter.start(bgr, depth, seeds);
         started[static_cast<std::size_t>(v)] = 1;
       } else {

@@ -2,16 +2,37 @@
 // Where the stages read object masks from (the contracts): processed/segmentation/sam2/ when
 // it exists (imported, or a SAM2 worker's), else processed/segmentation/studio/ (the built-in
 // segmenter's); both hold <serial>/mask/mask_XXXXXX.png with value = object index + 1.
+#include <Eigen/Core>
 #include <filesystem>
+#include <opencv2/core.hpp>
+#include <vector>
 
+#include "geometry/pinhole_camera.h"
 #include "pipeline/stage.h"
 
 namespace hocap::pipeline {
 
 std::filesystem::path segmentationDir(const StageContext& ctx);
 
-// The built-in segmentation of `segment` (detect::PromptSegmenter from the prompts in
-// processed/studio/prompts.json), written to processed/segmentation/studio/.
+// The clicks of processed/studio/prompts.json (positive ones), per object.
+struct ObjectPrompt {
+  int object = 0;
+  int view = 0;  // the clicked view
+  int frame = 0;
+  std::vector<Eigen::Vector2d> clicks;
+};
+// Throws io::FormatError naming the file.
+std::vector<ObjectPrompt> readPrompts(const std::filesystem::path& file, const io::Sequence& seq);
+// Each object's prompt points in view v at frame f: its own clicks there, and the clicks of
+// other views carried with their depth (detect::carryClicks); `depth` is view v's at f.
+std::vector<std::vector<Eigen::Vector2d>> promptSeeds(const io::Sequence& seq, const std::vector<ObjectPrompt>& prompts, int v, int f,
+                                                      const cv::Mat& depth);
+geometry::PinholeCamera pinhole(const io::Camera& c);
+
+// The prompt segmentation of `segment` without SAM2 masks (or with --redetect), written to
+// processed/segmentation/studio/ by the built-in detect::PromptSegmenter, or, with a segmenter
+// worker configured, to processed/segmentation/sam2/ by that worker.
 StageReport runBuiltinSegmentation(const StageContext& ctx);
+StageReport runWorkerSegmentation(const StageContext& ctx, const std::vector<ObjectPrompt>& prompts);
 
 }  // namespace hocap::pipeline

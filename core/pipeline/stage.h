@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "detect/external_worker.h"
 #include "io/sequence.h"
 #include "pipeline/frame_range.h"
 #include "pipeline/quality.h"
@@ -30,6 +31,14 @@ struct StageContext {
   int hand_window = 0;  // hand-fit's window pass of (a): frames each side, 0 = off
   std::filesystem::path mano_dir;
   std::filesystem::path cache_dir;  // baked SDF grids and the like
+  // A lab's own models behind the external-worker protocol (`--worker KIND=COMMAND`); the
+  // stages whose job a configured worker does use it instead of their built-in method.
+  std::vector<detect::WorkerConfig> workers;
+  const detect::WorkerConfig* worker(detect::WorkerKind kind) const {
+    for (const auto& w : workers)
+      if (w.kind == kind) return &w;
+    return nullptr;
+  }
   ProgressFn progress;
   const std::atomic<bool>* cancel = nullptr;
 

@@ -2,7 +2,8 @@
 """Built-in segmentation against the ground truth: IoU per object, view and frame of
 processed/segmentation/studio masks with ground_truth/masks (object values 1..K), over every
 case where either shows the object. Prints the median (the issue's bar: >= 0.85), mean and
-quartiles, per object too. Usage: evaluate_segmentation.py SEQ [--min-px N] [--frames A:B] [--bar X]"""
+quartiles, per object too. Usage: evaluate_segmentation.py SEQ [--min-px N] [--frames A:B] [--bar X]
+[--source studio|sam2] (sam2: a segmenter worker's masks)"""
 import json, os, sys
 
 import numpy as np
@@ -13,7 +14,8 @@ min_px = int(sys.argv[sys.argv.index('--min-px') + 1]) if '--min-px' in sys.argv
 frames = [int(x) for x in sys.argv[sys.argv.index('--frames') + 1].split(':')] if '--frames' in sys.argv else [0, 10 ** 9]
 bar = float(sys.argv[sys.argv.index('--bar') + 1]) if '--bar' in sys.argv else 0.85
 meta_objects = json.load(open(os.path.join(seq, 'processed/studio/prompts.json')))['objects']
-studio = os.path.join(seq, 'processed/segmentation/studio')
+source = sys.argv[sys.argv.index('--source') + 1] if '--source' in sys.argv else 'studio'
+studio = os.path.join(seq, 'processed/segmentation', source)
 serials = sorted(d for d in os.listdir(studio) if os.path.isdir(os.path.join(studio, d)))
 K = len(meta_objects)
 ious = {k: [] for k in range(1, K + 1)}

@@ -11,6 +11,7 @@ add_executable(hocap
   bench_hololens.cpp
   bench_joint.cpp
   bench_landmarks.cpp
+  bench_segmentation.cpp
   export_command.cpp
 )
 target_link_libraries(hocap PRIVATE hocap_core hocap_warnings CLI11::CLI11 nlohmann_json::nlohmann_json)

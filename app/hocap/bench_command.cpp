@@ -11,6 +11,7 @@
 #include "bench_hololens.h"
 #include "bench_joint.h"
 #include "bench_landmarks.h"
+#include "bench_segmentation.h"
 #include "commands.h"
 #include "geometry/se3.h"
 #include "io/format_error.h"
@@ -152,7 +153,7 @@ std::vector<nlohmann::json> benchTracker(const io::TriangleMesh& mesh, const sdf
           entry("sdf-tracker-translation-error", "mm", mean(oursE, false), "PCL point-to-plane ICP", mean(icpE, false), notes)};
 }
 
-constexpr const char* kBenchNames = "sdf-bake, sdf-sample, sdf-tracker, hand-triangulation, mano-fit-keypoints, mano-fit-surface, mano-load, joint-refine, pv-refine, hand-landmarks";
+constexpr const char* kBenchNames = "sdf-bake, sdf-sample, sdf-tracker, hand-triangulation, mano-fit-keypoints, mano-fit-surface, mano-load, joint-refine, pv-refine, hand-landmarks, segmentation";
 
 struct BenchArgs {
   std::string only;
@@ -190,6 +191,8 @@ int runBench(const BenchArgs& a) {
     for (auto& e : benchPvRefine()) out["benchmarks"].push_back(e);
   if (want("hand-landmarks"))
     for (auto& e : benchLandmarks()) out["benchmarks"].push_back(e);
+  if (want("segmentation"))
+    for (auto& e : benchSegmentation()) out["benchmarks"].push_back(e);
   nlohmann::json named = nlohmann::json::array();
   for (const auto& b : out["benchmarks"])
     if (b["name"].get<std::string>().rfind(a.only, 0) == 0) named.push_back(b);

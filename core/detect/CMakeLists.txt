@@ -2,6 +2,7 @@
 # built-in methods and the external-worker protocol.
 target_sources(hocap_core PRIVATE
   external_worker.cpp
+  multi_view_segmenter.cpp
   pose_estimator.cpp
   prompt_segmenter.cpp
   worker_protocol.cpp

@@ -1,16 +1,14 @@
 // `segment` without SAM2 masks (or with --redetect): the built-in PromptSegmenter. The prompts'
 // clicks are carried from their view into every RealSense view at the prompt frame, then the
-// views are segmented frame by frame, and an object a view has lost is found again from the
-// others.
+// views are segmented together frame by frame (detect::MultiViewSegmenter).
 #include <algorithm>
 #include <atomic>
-#include <optional>
 #include <fstream>
 #include <mutex>
 #include <opencv2/imgcodecs.hpp>
 #include <thread>
 
-#include "detect/prompt_segmenter.h"
+#include "detect/multi_view_segmenter.h"
 #include "io/format_error.h"
 #include "io/image_io.h"
 #include "io/mesh_io.h"
@@ -60,6 +58,19 @@ std::vector<ObjectPrompt> readPrompts(const fs::path& file, const io::Sequence& 
   return out;
 }
 
+std::vector<double> objectRadii(const io::Sequence& seq) {
+  std::vector<double> radii;
+  for (const auto& obj : seq.objects) {
+    const auto mesh = io::loadMesh(obj.cleaned_mesh);
+    Eigen::Vector3f lo = mesh.vertices.front(), hi = lo;
+    for (const auto& v : mesh.vertices) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+    double r = 0;
+    for (const auto& v : mesh.vertices) r = std::max(r, static_cast<double>((v - 0.5f * (lo + hi)).norm()));
+    radii.push_back(r);
+  }
+  return radii;
+}
+
 std::vector<std::vector<Eigen::Vector2d>> promptSeeds(const io::Sequence& seq, const std::vector<ObjectPrompt>& prompts, int v, int f,
                                                       const cv::Mat& depth) {
   const auto& cam = seq.realsense[static_cast<std::size_t>(v)];
@@ -96,16 +107,7 @@ StageReport runBuiltinSegmentation(const StageContext& ctx) {
                        {"min_object_likelihood_ratio", params.min_object_likelihood_ratio}};
   // Segmentation starts at the earliest prompt and runs to the range's end; frames before the
   // range are computed (each frame needs the last) but only the range is written.
-  // Each object's reach from its centre, from its mesh: the masks are bounded by it.
-  std::vector<double> radii;
-  for (const auto& obj : seq.objects) {
-    const auto mesh = io::loadMesh(obj.cleaned_mesh);
-    Eigen::Vector3f lo = mesh.vertices.front(), hi = lo;
-    for (const auto& v : mesh.vertices) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
-    double r = 0;
-    for (const auto& v : mesh.vertices) r = std::max(r, static_cast<double>((v - 0.5f * (lo + hi)).norm()));
-    radii.push_back(r);
-  }
+  const auto radii = objectRadii(seq);
   report.parameters["radius_slack"] = params.radius_slack;
   report.parameters["motion_per_frame_m"] = params.motion_per_frame_m;
   int first = ctx.frames.begin;
@@ -115,75 +117,55 @@ StageReport runBuiltinSegmentation(const StageContext& ctx) {
   q.setUnit("views", "count");
   q.setUnit("pixels", "px");
   std::vector<std::vector<int>> pixels(static_cast<std::size_t>(V), std::vector<int>(static_cast<std::size_t>(K * seq.numFrames()), 0));
-  std::mutex mutex;
-  std::vector<std::optional<detect::PromptSegmenter>> segmenters(static_cast<std::size_t>(V));
+  // Views without extrinsics cannot carry or take prompts: left out.
+  std::vector<int> used;
+  std::vector<geometry::PinholeCamera> cameras;
   for (int v = 0; v < V; ++v)
-    if (seq.realsense[static_cast<std::size_t>(v)].world_from_cam)
-      segmenters[static_cast<std::size_t>(v)].emplace(pinhole(seq.realsense[static_cast<std::size_t>(v)]), K, params, radii);
-  std::vector<char> started(static_cast<std::size_t>(V), 0), ok(static_cast<std::size_t>(V), 0);
-  // One view's frame: its first (from the carried clicks) or the next (from its last masks).
-  const auto segmentView = [&](int v, int f) {
-    const auto& cam = seq.realsense[static_cast<std::size_t>(v)];
-    auto& segmenter = *segmenters[static_cast<std::size_t>(v)];
-    ok[static_cast<std::size_t>(v)] = 0;
-    try {
-      const cv::Mat bgr = io::readColorImage(seq.colorPath(cam.serial, f));
-      const cv::Mat depth = io::readDepthImage(seq.depthPath(cam.serial, f));
-      if (!started[static_cast<std::size_t>(v)]) {
-        const auto seeds = promptSeeds(seq, prompts, v, f, depth);
-        segmenter.start(bgr, depth, seeds);
-        started[static_cast<std::size_t>(v)] = 1;
-      } else {
-        segmenter.next(bgr, depth);
-      }
-      ok[static_cast<std::size_t>(v)] = 1;
-    } catch (const io::FormatError& e) {
-      std::lock_guard lock(mutex);
-      report.failures.push_back({f, "", cam.serial + ": " + e.what()});
-    }
-  };
-  // Frame by frame over all views (a view's frames depend on each other, views only through
-  // the re-acquisition), the views of a frame in parallel.
-  const int total = V * (ctx.frames.end - first);
+    if (seq.realsense[static_cast<std::size_t>(v)].world_from_cam) used.push_back(v), cameras.push_back(pinhole(seq.realsense[static_cast<std::size_t>(v)]));
+  const int U = static_cast<int>(used.size());
+  detect::MultiViewSegmenter segmenter(cameras, K, params, radii);
+  const int total = U * (ctx.frames.end - first);
   int done = 0;
   for (int f = first; f < ctx.frames.end; ++f) {
     if (ctx.cancelled()) break;
+    // The frame's images, decoded in parallel; an unreadable view is reported and sits this
+    // frame out.
+    detect::MultiViewSegmenter::Frame frame;
+    frame.bgr.resize(static_cast<std::size_t>(U));
+    frame.depth.resize(static_cast<std::size_t>(U));
+    frame.seeds.resize(static_cast<std::size_t>(U));
+    frame.clicked.resize(static_cast<std::size_t>(K));
+    for (const auto& p : prompts)
+      if (p.frame == f)
+        if (const auto it = std::find(used.begin(), used.end(), p.view); it != used.end())
+          frame.clicked[static_cast<std::size_t>(p.object)].push_back(static_cast<int>(it - used.begin()));
+    std::mutex mutex;
     std::atomic<int> nextView{0};
     std::vector<std::thread> pool;
-    for (int t = 0; t < std::max(1, std::min(ctx.threads, V)); ++t)
+    for (int t = 0; t < std::max(1, std::min(ctx.threads, U)); ++t)
       pool.emplace_back([&] {
-        for (int v = nextView++; v < V; v = nextView++)
-          if (segmenters[static_cast<std::size_t>(v)]) segmentView(v, f);
+        for (int i = nextView++; i < U; i = nextView++) {
+          const auto u = static_cast<std::size_t>(i);
+          const auto& cam = seq.realsense[static_cast<std::size_t>(used[u])];
+          try {
+            frame.bgr[u] = io::readColorImage(seq.colorPath(cam.serial, f));
+            frame.depth[u] = io::readDepthImage(seq.depthPath(cam.serial, f));
+            frame.seeds[u] = promptSeeds(seq, prompts, used[u], f, frame.depth[u]);
+          } catch (const io::FormatError& e) {
+            frame.bgr[u] = cv::Mat(), frame.depth[u] = cv::Mat();
+            std::lock_guard lock(mutex);
+            report.failures.push_back({f, "", cam.serial + ": " + e.what()});
+          }
+        }
       });
     for (auto& t : pool) t.join();
-    // At a prompt's frame the clicked view's whole mask is carried into the other views (two
-    // carried clicks may land on one part of the object); later, an object lost in a view
-    // (hidden behind a hand for a while) is looked for again where the other views see it.
-    for (int k = 0; k < K; ++k) {
-      std::vector<char> clickedHere(static_cast<std::size_t>(V), 0);
-      for (const auto& p : prompts)
-        if (p.object == k && p.frame == f) clickedHere[static_cast<std::size_t>(p.view)] = 1;
-      const bool promptFrame = std::find(clickedHere.begin(), clickedHere.end(), 1) != clickedHere.end();
-      std::vector<Eigen::Vector3f> seen;
-      std::vector<int> extend;
-      for (int v = 0; v < V; ++v) {
-        if (!ok[static_cast<std::size_t>(v)]) continue;
-        auto& sg = *segmenters[static_cast<std::size_t>(v)];
-        const bool source = promptFrame ? clickedHere[static_cast<std::size_t>(v)] != 0 : !sg.lost(k);
-        if (!source) extend.push_back(v);
-        else {
-          const auto pts = sg.objectPoints(k);
-          seen.insert(seen.end(), pts.begin(), pts.end());
-        }
-      }
-      if (seen.empty()) continue;
-      for (int v : extend) segmenters[static_cast<std::size_t>(v)]->reacquire(k, seen);
-    }
-    for (int v = 0; v < V; ++v) {
-      if (!ok[static_cast<std::size_t>(v)]) continue;
+    segmenter.step(frame, ctx.threads);
+    for (int i = 0; i < U; ++i) {
+      if (!segmenter.segmented(i)) continue;
       done += 1;
       if (f < ctx.frames.begin) continue;
-      const cv::Mat& labels = segmenters[static_cast<std::size_t>(v)]->labels();
+      const int v = used[static_cast<std::size_t>(i)];
+      const cv::Mat& labels = segmenter.labels(i);
       std::vector<uchar> png;
       cv::imencode(".png", labels, png);
       std::vector<std::byte> bytes(png.size());

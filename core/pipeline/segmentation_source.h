@@ -28,6 +28,9 @@ std::vector<ObjectPrompt> readPrompts(const std::filesystem::path& file, const i
 std::vector<std::vector<Eigen::Vector2d>> promptSeeds(const io::Sequence& seq, const std::vector<ObjectPrompt>& prompts, int v, int f,
                                                       const cv::Mat& depth);
 geometry::PinholeCamera pinhole(const io::Camera& c);
+// Each object's reach from its mesh's box centre (the segmenter bounds its masks by it); throws
+// io::FormatError naming an unreadable mesh.
+std::vector<double> objectRadii(const io::Sequence& seq);
 
 // The prompt segmentation of `segment` without SAM2 masks (or with --redetect), written to
 // processed/segmentation/studio/ by the built-in detect::PromptSegmenter, or, with a segmenter

@@ -79,6 +79,7 @@ PromptSegmenter::PromptSegmenter(geometry::PinholeCamera camera, int numObjects,
       params_(params),
       radii_(std::move(objectRadiiM)),
       centres_(static_cast<std::size_t>(numObjects)),
+      velocities_(static_cast<std::size_t>(numObjects), Eigen::Vector3f::Zero()),
       objectAnchor_(static_cast<std::size_t>(numObjects)),
       objectRecent_(static_cast<std::size_t>(numObjects)),
       objectP_(static_cast<std::size_t>(numObjects)) {}
@@ -197,7 +198,7 @@ cv::Mat PromptSegmenter::next(const cv::Mat& bgr, const cv::Mat& depthMm) {
     rois.push_back(b.area() ? (cv::Rect(b.x - mg, b.y - mg, b.width + 2 * mg, b.height + 2 * mg) & image) : cv::Rect());
   }
   cv::Mat labels = segment(fr, seedMasks, rois);
-  updateCentres(fr, labels);
+  updateCentres(fr, labels, true);
   learnColours(fr, labels, lastScore_);
   lastGray_ = fr.gray;
   lastLabels_ = labels;
@@ -226,7 +227,7 @@ cv::Mat PromptSegmenter::segment(const Frame& fr, const std::vector<cv::Mat>& se
     const auto within = [&](cv::Point q) {
       if (!bounded) return true;
       const cv::Vec3f w = fr.world.at<cv::Vec3f>(q);
-      return (Eigen::Vector3f(w[0], w[1], w[2]) - *centre).norm() <= reach;
+      return (Eigen::Vector3f(w[0], w[1], w[2]) - (*centre + velocities_[static_cast<std::size_t>(k)])).norm() <= reach;
     };
     cv::Mat grown = cv::Mat::zeros(H, W, CV_8U);
     std::deque<cv::Point> queue;
@@ -309,6 +310,7 @@ bool PromptSegmenter::reacquire(int k, const std::vector<Eigen::Vector3f>& seenE
     c[a] = v[v.size() / 2];
   }
   centres_[static_cast<std::size_t>(k)] = c;
+  velocities_[static_cast<std::size_t>(k)].setZero();
   std::vector<cv::Mat> seedMasks(static_cast<std::size_t>(K_), cv::Mat::zeros(fr.depth.size(), CV_8U));
   std::vector<cv::Rect> rois(static_cast<std::size_t>(K_));
   seedMasks[static_cast<std::size_t>(k)] = seeds;
@@ -321,7 +323,7 @@ bool PromptSegmenter::reacquire(int k, const std::vector<Eigen::Vector3f>& seenE
   return cv::countNonZero(fresh) >= params_.lost_below_px;
 }
 
-void PromptSegmenter::updateCentres(const Frame& fr, const cv::Mat& labels) {
+void PromptSegmenter::updateCentres(const Frame& fr, const cv::Mat& labels, bool moving) {
   // The median point of each mask: a few stray pixels do not move it. An object with no mask
   // keeps its last centre.
   for (int k = 0; k < K_; ++k) {
@@ -339,6 +341,12 @@ void PromptSegmenter::updateCentres(const Frame& fr, const cv::Mat& labels) {
       std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
       c[a] = v[v.size() / 2];
     }
+    // Where it is heading: the last frame's motion, once it has a frame to compare with (a
+    // carried object moves further than the bound's slack in a frame).
+    auto& velocity = velocities_[static_cast<std::size_t>(k)];
+    const auto& previous = centres_[static_cast<std::size_t>(k)];
+    velocity = moving && previous ? Eigen::Vector3f(c - *previous) : Eigen::Vector3f::Zero();
+    if (velocity.norm() > params_.max_motion_per_frame_m) velocity *= static_cast<float>(params_.max_motion_per_frame_m / velocity.norm());
     centres_[static_cast<std::size_t>(k)] = c;
   }
 }

@@ -24,7 +24,8 @@ struct SegmenterParams {
   double confident_likelihood_ratio = 0.8;   // only pixels this sure of their object teach it colours
   double confident_step_factor = 3.0;        // and may bridge this many depth steps
   double radius_slack = 1.2;                 // times the object's radius ...
-  double motion_per_frame_m = 0.02;          // ... plus how far it may move in a frame
+  double motion_per_frame_m = 0.02;          // ... plus how far it may move in a frame beyond its last motion
+  double max_motion_per_frame_m = 0.1;       // a faster last motion is taken as a bad mask, not a throw
   int lost_below_px = 20;                    // a mask smaller than this has lost its object
   int reacquire_min_seeds = 8;               // fewer agreeing points from other views are not trusted
 };
@@ -70,7 +71,7 @@ class PromptSegmenter {
   struct Frame;
   Frame makeFrame(const cv::Mat& bgr, const cv::Mat& depthMm) const;
   cv::Mat segment(const Frame& frame, const std::vector<cv::Mat>& seedMasks, const std::vector<cv::Rect>& rois);
-  void updateCentres(const Frame& frame, const cv::Mat& labels);
+  void updateCentres(const Frame& frame, const cv::Mat& labels, bool moving = false);
   void learnColours(const Frame& frame, const cv::Mat& labels, const cv::Mat& score);
 
   geometry::PinholeCamera camera_;
@@ -78,6 +79,7 @@ class PromptSegmenter {
   SegmenterParams params_;
   std::vector<double> radii_;
   std::vector<std::optional<Eigen::Vector3f>> centres_;  // world, of each object's last mask
+  std::vector<Eigen::Vector3f> velocities_;              // its motion over the last frame
   std::optional<double> tableZ_;  // world z of the table top, from the first frame
   std::shared_ptr<const Frame> last_;
   cv::Mat lastGray_, lastLabels_, lastScore_;

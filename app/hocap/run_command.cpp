@@ -30,6 +30,7 @@ struct RunArgs {
   int handWindow = 0;
   std::vector<std::string> workers;  // KIND=COMMAND
   double workerTimeout = 60;
+  std::string masks = "auto";
   bool json = false;
 };
 
@@ -88,6 +89,7 @@ int runRun(const RunArgs& a) {
   ctx.hand_window = a.handWindow;
   ctx.mano_dir = a.manoDir;
   ctx.cache_dir = pipeline::defaultCacheDir();
+  ctx.mask_source = a.masks == "auto" ? "" : a.masks;
   for (const auto& w : a.workers) {
     std::string error;
     const auto c = parseWorker(w, a.workerTimeout, error);
@@ -168,6 +170,8 @@ CommandRunner addRunCommand(CLI::App& app) {
                   "hand-fit: after the keypoint pass, fit each frame again tied to the mean pose of +-N frames (off by default: "
                   "the triangulated joints are already spline-smoothed)")
       ->check(CLI::Range(0, 30));
+  cmd->add_option("--masks", a->masks, "masks the stages after segment read: auto (sam2/ if it exists, else studio/), sam2 or studio")
+      ->check(CLI::IsMember({"auto", "sam2", "studio"}));
   cmd->add_option("--worker", a->workers,
                   "KIND=COMMAND: a lab's own segmenter, pose_estimator or hand_landmarker speaking the external-worker "
                   "protocol (README.md) does that stage's job; repeatable");

@@ -346,6 +346,12 @@ std::string ExternalWorker::spawn() {
   }
 }
 
+std::string commandLine(const WorkerConfig& config) {
+  std::string line;
+  for (const auto& w : config.command) line += (line.empty() ? "" : " ") + w;
+  return line;
+}
+
 std::string ExternalWorker::start() {
   if (pid_ > 0) return {};
   if (starts_ > 0) {

@@ -36,6 +36,9 @@ struct WorkerConfig {
   std::filesystem::path working_dir;           // empty: the tool's
 };
 
+// The command as one line, for logs and run.json.
+std::string commandLine(const WorkerConfig& config);
+
 struct WorkerResult {
   bool ok = false;
   nlohmann::json answer;  // the worker's answer when ok (validated by validateAnswer())

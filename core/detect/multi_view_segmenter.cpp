@@ -15,24 +15,37 @@ MultiViewSegmenter::MultiViewSegmenter(const std::vector<geometry::PinholeCamera
 void MultiViewSegmenter::step(const Frame& frame, int threads) {
   const int V = static_cast<int>(views_.size());
   std::atomic<int> next{0};
+  errors_.assign(views_.size(), std::string());
   const auto work = [&] {
     for (int v = next++; v < V; v = next++) {
-      const auto u = static_cast<std::size_t>(v);
-      ok_[u] = !frame.bgr[u].empty() && !frame.depth[u].empty();
-      if (!ok_[u]) continue;
-      if (started_[u]) {
-        views_[u].next(frame.bgr[u], frame.depth[u]);
-        continue;
+      try {
+        run(v, frame);
+      } catch (const std::exception& e) {  // an OpenCV error on odd input costs this view's frame
+        ok_[static_cast<std::size_t>(v)] = 0;
+        errors_[static_cast<std::size_t>(v)] = e.what();
       }
-      const auto none = std::vector<std::vector<Eigen::Vector2d>>(static_cast<std::size_t>(K_));
-      views_[u].start(frame.bgr[u], frame.depth[u], u < frame.seeds.size() ? frame.seeds[u] : none);
-      started_[u] = 1;
     }
   };
   std::vector<std::thread> pool;
   for (int t = 0; t < std::max(1, std::min(threads, V)); ++t) pool.emplace_back(work);
   for (auto& t : pool) t.join();
   share(frame);
+}
+
+void MultiViewSegmenter::run(int v, const Frame& frame) {
+  const auto u = static_cast<std::size_t>(v);
+  ok_[u] = !frame.bgr[u].empty() && !frame.depth[u].empty();
+  if (!ok_[u]) return;
+  if (!started_[u]) {
+    const auto none = std::vector<std::vector<Eigen::Vector2d>>(static_cast<std::size_t>(K_));
+    views_[u].start(frame.bgr[u], frame.depth[u], u < frame.seeds.size() ? frame.seeds[u] : none);
+    started_[u] = 1;
+    return;
+  }
+  views_[u].next(frame.bgr[u], frame.depth[u]);
+  if (u < frame.seeds.size())  // a later prompt: its objects start afresh here
+    for (int k = 0; k < K_ && k < static_cast<int>(frame.seeds[u].size()); ++k)
+      if (!frame.seeds[u][static_cast<std::size_t>(k)].empty()) views_[u].prompt(k, frame.seeds[u][static_cast<std::size_t>(k)]);
 }
 
 void MultiViewSegmenter::share(const Frame& frame) {

@@ -6,6 +6,7 @@
 // that lost an object (a hand hid it for a while) takes it back from the views that still see it.
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
+#include <string>
 #include <vector>
 
 #include "detect/prompt_segmenter.h"
@@ -28,13 +29,16 @@ class MultiViewSegmenter {
   void step(const Frame& frame, int threads);
 
   bool segmented(int view) const { return ok_[static_cast<std::size_t>(view)] != 0; }  // this frame
+  const std::string& error(int view) const { return errors_[static_cast<std::size_t>(view)]; }  // why not, if it threw
   const cv::Mat& labels(int view) const { return views_[static_cast<std::size_t>(view)].labels(); }
 
  private:
+  void run(int view, const Frame& frame);
   void share(const Frame& frame);
 
   std::vector<PromptSegmenter> views_;
   std::vector<char> started_, ok_;
+  std::vector<std::string> errors_;
   int K_;
 };
 

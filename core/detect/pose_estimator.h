@@ -3,7 +3,8 @@
 // the paper). The per-view estimates are fused across views by objects::fusePoses in the
 // object-init stage. Two sources plug in here:
 //   - ObInCamImporter: the files a FoundationPose run left, <object>/ob_in_cam/<serial>/<frame>.txt
-//     (4x4 object-to-camera, the reference scripts' layout, also written by `hocap synth`);
+//     (object to camera as 7 values qx qy qz qw tx ty tz, io/pose_text.h; the reference scripts'
+//     layout, also written by `hocap synth`);
 //   - WorkerPoseEstimator: a lab's own estimator behind the external-worker protocol.
 // Without either, object-init uses its built-in global search and SDF tracking instead (it works
 // on the fused cloud of all views, not per view, so it is not a PoseEstimator).

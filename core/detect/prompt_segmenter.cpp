@@ -40,6 +40,17 @@ std::vector<float> probabilities(const std::vector<float>& c) {
   return p;
 }
 
+// The per-axis median: a few stray points do not move it.
+Eigen::Vector3f medianPoint(std::array<std::vector<float>, 3>& axes) {
+  Eigen::Vector3f c;
+  for (int a = 0; a < 3; ++a) {
+    auto& v = axes[static_cast<std::size_t>(a)];
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    c[a] = v[v.size() / 2];
+  }
+  return c;
+}
+
 }  // namespace
 
 struct PromptSegmenter::Frame {
@@ -132,12 +143,17 @@ cv::Mat PromptSegmenter::start(const cv::Mat& bgr, const cv::Mat& depthMm, const
     seedMasks.push_back(m & fr.above);
     rois.emplace_back(0, 0, depthMm.cols, depthMm.rows);
   }
-  updateCentres(fr, [&] {  // the clicks' centre bounds the first mask
+  // The clicks' centre bounds the first mask, by the object's whole diameter (two clicks at one
+  // end of a long object are not its centre); the second pass is bounded by the mask's centre.
+  reachScale_ = 2.0;
+  updateCentres(fr, [&] {
     cv::Mat l = cv::Mat::zeros(depthMm.size(), CV_8U);
     for (int k = 0; k < K_; ++k) l.setTo(k + 1, seedMasks[static_cast<std::size_t>(k)]);
     return l;
   }());
   cv::Mat labels = segment(fr, seedMasks, rois);
+  reachScale_ = 1.0;
+  centres_.assign(static_cast<std::size_t>(K_), std::nullopt);
   updateCentres(fr, labels);
   learnColours(fr, labels, lastScore_);
   // Again with the colours just learnt: thin parts that depth alone cut off (a leg lower
@@ -148,7 +164,7 @@ cv::Mat PromptSegmenter::start(const cv::Mat& bgr, const cv::Mat& depthMm, const
   learnColours(fr, labels, lastScore_);
   lastGray_ = fr.gray;
   lastLabels_ = labels;
-  return labels;
+  return labels.clone();  // reacquire() later adds to lastLabels_, not to what the caller holds
 }
 
 cv::Mat PromptSegmenter::next(const cv::Mat& bgr, const cv::Mat& depthMm) {
@@ -202,7 +218,7 @@ cv::Mat PromptSegmenter::next(const cv::Mat& bgr, const cv::Mat& depthMm) {
   learnColours(fr, labels, lastScore_);
   lastGray_ = fr.gray;
   lastLabels_ = labels;
-  return labels;
+  return labels.clone();  // reacquire() later adds to lastLabels_, not to what the caller holds
 }
 
 cv::Mat PromptSegmenter::segment(const Frame& fr, const std::vector<cv::Mat>& seedMasks, const std::vector<cv::Rect>& rois) {
@@ -223,7 +239,7 @@ cv::Mat PromptSegmenter::segment(const Frame& fr, const std::vector<cv::Mat>& se
     if (roi.area() == 0) continue;
     const auto& centre = centres_[static_cast<std::size_t>(k)];
     const bool bounded = centre && static_cast<std::size_t>(k) < radii_.size();
-    const float reach = bounded ? static_cast<float>(params_.radius_slack * radii_[static_cast<std::size_t>(k)] + params_.motion_per_frame_m) : 0.f;
+    const float reach = bounded ? static_cast<float>(reachScale_ * params_.radius_slack * radii_[static_cast<std::size_t>(k)] + params_.motion_per_frame_m) : 0.f;
     const auto within = [&](cv::Point q) {
       if (!bounded) return true;
       const cv::Vec3f w = fr.world.at<cv::Vec3f>(q);
@@ -303,14 +319,31 @@ bool PromptSegmenter::reacquire(int k, const std::vector<Eigen::Vector3f>& seenE
   std::array<std::vector<float>, 3> axes;
   for (const auto& p : seenElsewhere)
     for (int a = 0; a < 3; ++a) axes[static_cast<std::size_t>(a)].push_back(p[a]);
-  Eigen::Vector3f c;
-  for (int a = 0; a < 3; ++a) {
-    auto& v = axes[static_cast<std::size_t>(a)];
-    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-    c[a] = v[v.size() / 2];
-  }
-  centres_[static_cast<std::size_t>(k)] = c;
-  velocities_[static_cast<std::size_t>(k)].setZero();
+  centres_[static_cast<std::size_t>(k)] = medianPoint(axes);
+  return grow(k, seeds);
+}
+
+bool PromptSegmenter::prompt(int k, const std::vector<Eigen::Vector2d>& clicks) {
+  if (!last_ || clicks.empty()) return false;
+  const Frame& fr = *last_;
+  // New clicks replace what this view had of the object.
+  lastLabels_.setTo(0, lastLabels_ == k + 1);
+  cv::Mat seeds = cv::Mat::zeros(fr.depth.size(), CV_8U);
+  for (const auto& c : clicks) cv::circle(seeds, cv::Point(static_cast<int>(c.x()), static_cast<int>(c.y())), 3, 1, -1);
+  seeds &= fr.above;
+  if (cv::countNonZero(seeds) == 0) return false;
+  cv::Mat seedLabels = cv::Mat::zeros(fr.depth.size(), CV_8U);
+  seedLabels.setTo(k + 1, seeds);
+  centres_[static_cast<std::size_t>(k)].reset();
+  updateCentres(fr, seedLabels, false, k);
+  reachScale_ = 2.0;  // clicks are not the centre: as in start()
+  const bool found = grow(k, seeds);
+  reachScale_ = 1.0;
+  return found;
+}
+
+bool PromptSegmenter::grow(int k, const cv::Mat& seeds) {
+  const Frame& fr = *last_;
   std::vector<cv::Mat> seedMasks(static_cast<std::size_t>(K_), cv::Mat::zeros(fr.depth.size(), CV_8U));
   std::vector<cv::Rect> rois(static_cast<std::size_t>(K_));
   seedMasks[static_cast<std::size_t>(k)] = seeds;
@@ -320,13 +353,21 @@ bool PromptSegmenter::reacquire(int k, const std::vector<Eigen::Vector3f>& seenE
   lastScore_ = keptScore;
   const cv::Mat fresh = (found == k + 1) & (lastLabels_ == 0);
   lastLabels_.setTo(k + 1, fresh);
+  // Its centre as this view now sees it, with no motion: another view's median differs from
+  // this view's by the viewpoint, which is no motion.
+  const auto before = centres_[static_cast<std::size_t>(k)];
+  centres_[static_cast<std::size_t>(k)].reset();
+  updateCentres(fr, lastLabels_, false, k);
+  if (!centres_[static_cast<std::size_t>(k)]) centres_[static_cast<std::size_t>(k)] = before;
+  velocities_[static_cast<std::size_t>(k)].setZero();
   return cv::countNonZero(fresh) >= params_.lost_below_px;
 }
 
-void PromptSegmenter::updateCentres(const Frame& fr, const cv::Mat& labels, bool moving) {
+void PromptSegmenter::updateCentres(const Frame& fr, const cv::Mat& labels, bool moving, int only) {
   // The median point of each mask: a few stray pixels do not move it. An object with no mask
   // keeps its last centre.
   for (int k = 0; k < K_; ++k) {
+    if (only >= 0 && k != only) continue;
     std::array<std::vector<float>, 3> axes;
     for (int y = 0; y < labels.rows; ++y)
       for (int x = 0; x < labels.cols; ++x)
@@ -335,12 +376,7 @@ void PromptSegmenter::updateCentres(const Frame& fr, const cv::Mat& labels, bool
           for (int a = 0; a < 3; ++a) axes[static_cast<std::size_t>(a)].push_back(w[a]);
         }
     if (axes[0].empty()) continue;
-    Eigen::Vector3f c;
-    for (int a = 0; a < 3; ++a) {
-      auto& v = axes[static_cast<std::size_t>(a)];
-      std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-      c[a] = v[v.size() / 2];
-    }
+    const Eigen::Vector3f c = medianPoint(axes);
     // Where it is heading: the last frame's motion, once it has a frame to compare with (a
     // carried object moves further than the bound's slack in a frame).
     auto& velocity = velocities_[static_cast<std::size_t>(k)];

@@ -64,6 +64,9 @@ class PromptSegmenter {
   // clicks, but seen by other views: their points that this view sees too (its depth agrees)
   // seed it in the last frame, adding to its mask. Returns whether it gained a mask's worth.
   bool reacquire(int k, const std::vector<Eigen::Vector3f>& seenElsewhere);
+  // Object k prompted again in the last frame (clicked later, or an object that appears late):
+  // its mask here is grown afresh from these points. Returns whether it was found.
+  bool prompt(int k, const std::vector<Eigen::Vector2d>& clicks);
   bool lost(int k) const;
   const cv::Mat& labels() const { return lastLabels_; }
 
@@ -71,7 +74,8 @@ class PromptSegmenter {
   struct Frame;
   Frame makeFrame(const cv::Mat& bgr, const cv::Mat& depthMm) const;
   cv::Mat segment(const Frame& frame, const std::vector<cv::Mat>& seedMasks, const std::vector<cv::Rect>& rois);
-  void updateCentres(const Frame& frame, const cv::Mat& labels, bool moving = false);
+  bool grow(int k, const cv::Mat& seeds);  // adds to the last labels from seeds, in the last frame
+  void updateCentres(const Frame& frame, const cv::Mat& labels, bool moving = false, int only = -1);
   void learnColours(const Frame& frame, const cv::Mat& labels, const cv::Mat& score);
 
   geometry::PinholeCamera camera_;
@@ -80,6 +84,7 @@ class PromptSegmenter {
   std::vector<double> radii_;
   std::vector<std::optional<Eigen::Vector3f>> centres_;  // world, of each object's last mask
   std::vector<Eigen::Vector3f> velocities_;              // its motion over the last frame
+  double reachScale_ = 1.0;                              // 2 while the first mask grows from the clicks
   std::optional<double> tableZ_;  // world z of the table top, from the first frame
   std::shared_ptr<const Frame> last_;
   cv::Mat lastGray_, lastLabels_, lastScore_;

@@ -158,4 +158,12 @@ void writeMaskPng(const std::filesystem::path& path, const cv::Mat& mask) {
   writeEncoded(path, mask, ".png", {cv::IMWRITE_PNG_COMPRESSION, 3});
 }
 
+std::vector<std::byte> encodePng(const cv::Mat& image) {
+  std::vector<unsigned char> png;
+  cv::imencode(".png", image, png);
+  std::vector<std::byte> bytes(png.size());
+  std::memcpy(bytes.data(), png.data(), png.size());
+  return bytes;
+}
+
 }  // namespace hocap::io

@@ -2,7 +2,9 @@
 // Frame images of a recording: colour JPEG, depth as uint16 PNG in millimetres (0 = invalid),
 // masks as uint8 PNG. probeImage() checks a file's structure and size without decoding it, so
 // that `hocap info` can check every frame of a long recording quickly.
+#include <cstddef>
 #include <filesystem>
+#include <vector>
 #include <opencv2/core.hpp>
 
 namespace hocap::io {
@@ -23,6 +25,8 @@ ImageProbe probeImage(const std::filesystem::path& path);
 cv::Mat readColorImage(const std::filesystem::path& path);  // CV_8UC3, BGR
 cv::Mat readDepthImage(const std::filesystem::path& path);  // CV_16UC1, mm
 cv::Mat readMaskImage(const std::filesystem::path& path);   // CV_8UC1
+// PNG bytes of an image, for a stage's outputs (written atomically when the stage succeeds).
+std::vector<std::byte> encodePng(const cv::Mat& image);
 
 void writeColorJpeg(const std::filesystem::path& path, const cv::Mat& bgr, int quality = 95);
 void writeDepthPng(const std::filesystem::path& path, const cv::Mat& depthMm);

@@ -18,7 +18,8 @@ class HandDetectImportStage : public Stage {
   StageReport run(const StageContext& ctx) override {
     const auto& seq = *ctx.sequence;
     const auto path = ctx.input(kHandmarksFile);
-    if (ctx.redetect || !std::filesystem::exists(path)) return runLiveHandDetection(ctx);
+    // A configured hand_landmarker worker is asked for: it runs even where a file exists.
+    if (ctx.redetect || !std::filesystem::exists(path) || ctx.worker(detect::WorkerKind::HandLandmarker)) return runLiveHandDetection(ctx);
     const auto marks = readHandLandmarks(path, seq);
     StageReport report;
     report.inputs = {path};

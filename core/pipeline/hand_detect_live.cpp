@@ -32,9 +32,7 @@ StageReport runLiveHandDetection(const StageContext& ctx) {
   StageReport report;
   const detect::HandLandmarkerOptions options;
   if (workerConfig) {
-    std::string command;
-    for (const auto& w : workerConfig->command) command += (command.empty() ? "" : " ") + w;
-    report.parameters = {{"source", "worker"}, {"worker", command}};
+    report.parameters = {{"source", "worker"}, {"worker", detect::commandLine(*workerConfig)}};
   } else {
     const fs::path modelDir = detect::findMediapipeDir();  // fails the stage, naming where it looked
     report.inputs.push_back(modelDir);
@@ -107,15 +105,18 @@ StageReport runLiveHandDetection(const StageContext& ctx) {
       for (int f = ctx.frames.begin; f < ctx.frames.end; ++f) {
         if (ctx.cancelled()) return;
         auto* out = marks[static_cast<std::size_t>(v)].data();
-        for (int s = 0; s < 2; ++s)
-          for (int j = 0; j < 42; ++j) out[((static_cast<std::size_t>(s) * N + f) * 21) * 2 + static_cast<std::size_t>(j)] = -1;
         try {
           std::string error;
           const auto hands = findHands(seq.colorPath(cam.serial, f), error);
-          if (!error.empty()) {
+          if (!error.empty()) {  // the worker failed here: the earlier values stay
+            const int d = ++done;
             std::lock_guard lock(mutex);
             report.failures.push_back({f, "", cam.serial + ": " + error});
+            if (ctx.progress) ctx.progress(d, total, "detecting hands");
+            continue;
           }
+          for (int s = 0; s < 2; ++s)
+            for (int j = 0; j < 42; ++j) out[((static_cast<std::size_t>(s) * N + f) * 21) * 2 + static_cast<std::size_t>(j)] = -1;
           // One hand per side: the most certain one.
           std::array<bool, 2> taken{false, false};
           for (const auto& h : hands) {

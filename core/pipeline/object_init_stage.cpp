@@ -94,7 +94,7 @@ class ObjectInitStage : public Stage {
                          {"translation_threshold_m", params.translation_threshold_m},
                          {"noisy_fraction", params.noisy_fraction},
                          {"source", ctx.worker(detect::WorkerKind::PoseEstimator)
-                                        ? "the pose_estimator worker where there is no ob_in_cam (or with --redetect)"
+                                        ? "the pose_estimator worker"
                                         : "ob_in_cam where present, else the built-in global search"}};
     // A range run changes only its frames: start from the existing file when there is one.
     std::vector<float> merged(static_cast<std::size_t>(K) * N * 7, -1.f);
@@ -114,14 +114,14 @@ class ObjectInitStage : public Stage {
     q.setUnit("rms_sdf", "mm");
     for (int k = 0; k < K; ++k) {
       const auto& obj = seq.objects[static_cast<std::size_t>(k)];
-      // The per-view estimates: a pose worker's (with --worker pose_estimator=..., where there
-      // are no estimates yet or with --redetect), else FoundationPose's files, else the
-      // built-in search on the fused cloud.
+      // The per-view estimates: a pose worker's (with --worker pose_estimator=...; its answers
+      // replace earlier files), else FoundationPose's files, else the built-in search on the
+      // fused cloud.
       const auto inCam = ctx.input("processed/fd_pose_solver/" + obj.id + "/ob_in_cam");
       const bool haveFiles = std::filesystem::is_directory(inCam);
       const auto* workerConfig = ctx.worker(detect::WorkerKind::PoseEstimator);
       std::unique_ptr<detect::PoseEstimator> estimator;
-      if (workerConfig && (!haveFiles || ctx.redetect)) {
+      if (workerConfig) {
         if (!worker) worker = std::make_unique<detect::WorkerPoseEstimator>(*workerConfig, solver / ".worker-scratch");
       } else if (haveFiles) {
         estimator = std::make_unique<detect::ObInCamImporter>(inCam);
@@ -151,8 +151,9 @@ class ObjectInitStage : public Stage {
           const auto e = source.estimate(query);
           if (!e.error.empty()) report.failures.push_back({f, obj.id, cam.serial + ": " + e.error});
           views.push_back(e.cam_from_object ? std::optional(*cam.world_from_cam * *e.cam_from_object) : std::nullopt);
-          // The worker's answers are kept as FoundationPose's would be: a later run imports them.
-          if (!estimator && e.cam_from_object)
+          // The worker's answers are kept as FoundationPose's would be, a later run imports them;
+          // a view without one gets all -1, so no older run's file stays to be mixed in.
+          if (!estimator)
             report.outputs.add(solver / obj.id / "ob_in_cam" / cam.serial / (io::frameId(f) + ".txt"), io::formatPoseText(e.cam_from_object));
         }
         const auto r = objects::fusePoses(views, previous, params);
@@ -185,6 +186,10 @@ class ObjectInitStage : public Stage {
           float* p = merged.data() + (static_cast<std::size_t>(k) * N + f) * 7;
           if (io::isUnsetPose(p)) std::copy(firstValid, firstValid + 7, p);
         }
+    }
+    if (worker) {
+      std::error_code ec;
+      std::filesystem::remove_all(solver / ".worker-scratch", ec);  // the masks sent to it
     }
     report.outputs.add(mergedPath, io::serializeNpy(io::NpyArray::from<float>({static_cast<std::size_t>(K), static_cast<std::size_t>(N), 7}, merged)));
     report.quality = std::move(q);

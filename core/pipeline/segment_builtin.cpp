@@ -19,8 +19,9 @@ namespace fs = std::filesystem;
 
 fs::path segmentationDir(const StageContext& ctx) {
   const auto sam2 = ctx.input("processed/segmentation/sam2");
-  if (fs::is_directory(sam2)) return sam2;
+  if (ctx.mask_source == "sam2") return sam2;
   const auto studio = ctx.root / "processed/segmentation/studio";
+  if (ctx.mask_source != "studio" && fs::is_directory(sam2)) return sam2;
   if (fs::is_directory(studio)) return studio;
   return ctx.input("processed/segmentation/studio");
 }
@@ -72,18 +73,25 @@ std::vector<double> objectRadii(const io::Sequence& seq) {
 }
 
 std::vector<std::vector<Eigen::Vector2d>> promptSeeds(const io::Sequence& seq, const std::vector<ObjectPrompt>& prompts, int v, int f,
-                                                      const cv::Mat& depth) {
+                                                      const cv::Mat& depth, std::vector<std::string>* problems) {
   const auto& cam = seq.realsense[static_cast<std::size_t>(v)];
   std::vector<std::vector<Eigen::Vector2d>> seeds(seq.objects.size());
   for (const auto& p : prompts) {
     if (p.frame != f) continue;
     const auto& clicked = seq.realsense[static_cast<std::size_t>(p.view)];
     auto& s = seeds[static_cast<std::size_t>(p.object)];
-    if (p.view == v) s.insert(s.end(), p.clicks.begin(), p.clicks.end());
-    else {
+    if (p.view == v) {
+      s.insert(s.end(), p.clicks.begin(), p.clicks.end());
+      continue;
+    }
+    if (!clicked.world_from_cam || !cam.world_from_cam) continue;  // no extrinsics: nothing to carry with
+    try {
       const cv::Mat clickedDepth = io::readDepthImage(seq.depthPath(clicked.serial, f));
       const auto carried = detect::carryClicks(p.clicks, clickedDepth, pinhole(clicked), depth, pinhole(cam));
       s.insert(s.end(), carried.begin(), carried.end());
+    } catch (const io::FormatError& e) {
+      // The clicked view's depth is unreadable: this view goes without that prompt, not without its frame.
+      if (problems) problems->push_back(std::string("prompts not carried from ") + clicked.serial + ": " + e.what());
     }
   }
   return seeds;
@@ -105,12 +113,12 @@ StageReport runBuiltinSegmentation(const StageContext& ctx) {
                        {"depth_step_m", params.depth_step_m},
                        {"roi_margin_px", params.roi_margin_px},
                        {"min_object_likelihood_ratio", params.min_object_likelihood_ratio}};
-  // Segmentation starts at the earliest prompt and runs to the range's end; frames before the
-  // range are computed (each frame needs the last) but only the range is written.
   const auto radii = objectRadii(seq);
   report.parameters["radius_slack"] = params.radius_slack;
   report.parameters["motion_per_frame_m"] = params.motion_per_frame_m;
-  int first = ctx.frames.begin;
+  // Segmentation starts at the earliest prompt (each frame needs the last; frames of the range
+  // before it show no object yet and get empty masks).
+  int first = prompts.front().frame;
   for (const auto& p : prompts) first = std::min(first, p.frame);
   const fs::path out = ctx.processed() / "segmentation/studio";
   QualityTable q("segment", seq.numFrames());
@@ -124,7 +132,12 @@ StageReport runBuiltinSegmentation(const StageContext& ctx) {
     if (seq.realsense[static_cast<std::size_t>(v)].world_from_cam) used.push_back(v), cameras.push_back(pinhole(seq.realsense[static_cast<std::size_t>(v)]));
   const int U = static_cast<int>(used.size());
   detect::MultiViewSegmenter segmenter(cameras, K, params, radii);
-  const int total = U * (ctx.frames.end - first);
+  for (int f = ctx.frames.begin; f < std::min(first, ctx.frames.end); ++f)
+    for (int v : used) {
+      const auto& cam = seq.realsense[static_cast<std::size_t>(v)];
+      report.outputs.add(out / cam.serial / "mask" / ("mask_" + io::frameId(f) + ".png"), io::encodePng(cv::Mat::zeros(cam.height, cam.width, CV_8U)));
+    }
+  const int total = U * std::max(0, ctx.frames.end - first);
   int done = 0;
   for (int f = first; f < ctx.frames.end; ++f) {
     if (ctx.cancelled()) break;
@@ -150,7 +163,12 @@ StageReport runBuiltinSegmentation(const StageContext& ctx) {
           try {
             frame.bgr[u] = io::readColorImage(seq.colorPath(cam.serial, f));
             frame.depth[u] = io::readDepthImage(seq.depthPath(cam.serial, f));
-            frame.seeds[u] = promptSeeds(seq, prompts, used[u], f, frame.depth[u]);
+            if (frame.bgr[u].size() != frame.depth[u].size() || frame.bgr[u].cols != cam.width || frame.bgr[u].rows != cam.height)
+              throw io::FormatError(seq.colorPath(cam.serial, f), "colour and depth sizes differ from each other or from the camera's");
+            std::vector<std::string> problems;
+            frame.seeds[u] = promptSeeds(seq, prompts, used[u], f, frame.depth[u], &problems);
+            std::lock_guard lock(mutex);
+            for (const auto& pr : problems) report.failures.push_back({f, "", cam.serial + ": " + pr});
           } catch (const io::FormatError& e) {
             frame.bgr[u] = cv::Mat(), frame.depth[u] = cv::Mat();
             std::lock_guard lock(mutex);
@@ -161,17 +179,15 @@ StageReport runBuiltinSegmentation(const StageContext& ctx) {
     for (auto& t : pool) t.join();
     segmenter.step(frame, ctx.threads);
     for (int i = 0; i < U; ++i) {
+      if (!segmenter.error(i).empty())
+        report.failures.push_back({f, "", seq.realsense[static_cast<std::size_t>(used[static_cast<std::size_t>(i)])].serial + ": " + segmenter.error(i)});
       if (!segmenter.segmented(i)) continue;
       done += 1;
       if (f < ctx.frames.begin) continue;
       const int v = used[static_cast<std::size_t>(i)];
       const cv::Mat& labels = segmenter.labels(i);
-      std::vector<uchar> png;
-      cv::imencode(".png", labels, png);
-      std::vector<std::byte> bytes(png.size());
-      std::memcpy(bytes.data(), png.data(), png.size());
       for (int k = 0; k < K; ++k) pixels[static_cast<std::size_t>(v)][static_cast<std::size_t>(k * seq.numFrames() + f)] = cv::countNonZero(labels == k + 1);
-      report.outputs.add(out / seq.realsense[static_cast<std::size_t>(v)].serial / "mask" / ("mask_" + io::frameId(f) + ".png"), std::move(bytes));
+      report.outputs.add(out / seq.realsense[static_cast<std::size_t>(v)].serial / "mask" / ("mask_" + io::frameId(f) + ".png"), io::encodePng(labels));
     }
     if (ctx.progress) ctx.progress(done, total, "segmenting from the prompts");
   }

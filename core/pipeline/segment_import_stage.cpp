@@ -20,7 +20,9 @@ class SegmentImportStage : public Stage {
   StageReport run(const StageContext& ctx) override {
     const auto& seq = *ctx.sequence;
     const auto sam2 = ctx.input("processed/segmentation/sam2");
-    if (!std::filesystem::is_directory(sam2) || ctx.redetect) return runBuiltinSegmentation(ctx);
+    // A configured segmenter worker is asked for: it runs even where sam2/ masks exist (the
+    // old ones go to backup).
+    if (!std::filesystem::is_directory(sam2) || ctx.redetect || ctx.worker(detect::WorkerKind::Segmenter)) return runBuiltinSegmentation(ctx);
     StageReport report;
     report.inputs.push_back(sam2);
     report.parameters = {{"source", "sam2"}, {"mode", "import"}};

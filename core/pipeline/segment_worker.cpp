@@ -42,7 +42,7 @@ std::vector<detect::PointPrompt> insidePoints(const cv::Mat& mask) {
 // The points moved from the last frame into this one (pyramidal Lucas-Kanade); a point the flow
 // loses stays where it was.
 void followPoints(std::vector<detect::PointPrompt>& points, const cv::Mat& lastGray, const cv::Mat& gray) {
-  if (points.empty() || lastGray.empty()) return;
+  if (points.empty() || lastGray.empty() || gray.empty() || lastGray.size() != gray.size()) return;
   std::vector<cv::Point2f> from, to;
   for (const auto& p : points) from.emplace_back(static_cast<float>(p.u), static_cast<float>(p.v));
   std::vector<uchar> status;
@@ -62,9 +62,7 @@ StageReport runWorkerSegmentation(const StageContext& ctx, const std::vector<Obj
   const int V = static_cast<int>(seq.realsense.size());
   StageReport report;
   report.inputs.push_back(ctx.input("processed/studio/prompts.json"));
-  std::string command;
-  for (const auto& w : config.command) command += (command.empty() ? "" : " ") + w;
-  report.parameters = {{"source", "sam2"}, {"mode", "worker"}, {"worker", command},
+  report.parameters = {{"source", "sam2"}, {"mode", "worker"}, {"worker", detect::commandLine(config)},
                        {"request_timeout_s", static_cast<double>(config.request_timeout.count()) / 1000}};
   int first = ctx.frames.begin;
   for (const auto& p : prompts) first = std::min(first, p.frame);
@@ -90,12 +88,19 @@ StageReport runWorkerSegmentation(const StageContext& ctx, const std::vector<Obj
         const auto image = seq.colorPath(cam.serial, f), depthPath = seq.depthPath(cam.serial, f);
         std::vector<std::vector<Eigen::Vector2d>> seeds(static_cast<std::size_t>(K));
         try {
-          seeds = promptSeeds(seq, prompts, v, f, io::readDepthImage(depthPath));
+          std::vector<std::string> problems;
+          seeds = promptSeeds(seq, prompts, v, f, io::readDepthImage(depthPath), &problems);
           gray = cv::Mat();  // a fresh buffer: the objects' last images keep theirs
           cv::cvtColor(io::readColorImage(image), gray, cv::COLOR_BGR2GRAY);
+          std::lock_guard lock(mutex);
+          for (const auto& pr : problems) report.failures.push_back({f, "", cam.serial + ": " + pr});
         } catch (const io::FormatError& e) {
+          // This view's images are unreadable: nothing to ask about, nothing written.
+          const int d = ++done;
           std::lock_guard lock(mutex);
           report.failures.push_back({f, "", cam.serial + ": " + e.what()});
+          if (ctx.progress) ctx.progress(d, total, "segmenting with the worker");
+          continue;
         }
         cv::Mat labels = cv::Mat::zeros(cam.height, cam.width, CV_8U);
         bool failed = false;
@@ -133,16 +138,12 @@ StageReport runWorkerSegmentation(const StageContext& ctx, const std::vector<Obj
             report.failures.push_back({f, id, cam.serial + ": " + e.what()});
           }
           std::error_code ec;
-          fs::remove(detect::answerMask(r.answer), ec);
+          fs::remove(maskFile, ec);  // ours; a worker that answered another path keeps its file
         }
         if (f >= ctx.frames.begin && !failed) {
-          std::vector<uchar> png;
-          cv::imencode(".png", labels, png);
-          std::vector<std::byte> bytes(png.size());
-          std::memcpy(bytes.data(), png.data(), png.size());
           for (int k = 0; k < K; ++k) pixels[static_cast<std::size_t>((v * K + k) * seq.numFrames() + f)] = cv::countNonZero(labels == k + 1);
           std::lock_guard lock(mutex);
-          report.outputs.add(out / cam.serial / "mask" / ("mask_" + io::frameId(f) + ".png"), std::move(bytes));
+          report.outputs.add(out / cam.serial / "mask" / ("mask_" + io::frameId(f) + ".png"), io::encodePng(labels));
         }
         const int d = ++done;
         if (ctx.progress) {

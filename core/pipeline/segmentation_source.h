@@ -12,6 +12,7 @@
 
 namespace hocap::pipeline {
 
+// As ctx.mask_source names it (the contracts' setting), by default sam2/ if it exists.
 std::filesystem::path segmentationDir(const StageContext& ctx);
 
 // The clicks of processed/studio/prompts.json (positive ones), per object.
@@ -24,9 +25,10 @@ struct ObjectPrompt {
 // Throws io::FormatError naming the file.
 std::vector<ObjectPrompt> readPrompts(const std::filesystem::path& file, const io::Sequence& seq);
 // Each object's prompt points in view v at frame f: its own clicks there, and the clicks of
-// other views carried with their depth (detect::carryClicks); `depth` is view v's at f.
+// other views carried with their depth (detect::carryClicks); `depth` is view v's at f. A clicked
+// view whose depth cannot be read is skipped, with a line in `problems`.
 std::vector<std::vector<Eigen::Vector2d>> promptSeeds(const io::Sequence& seq, const std::vector<ObjectPrompt>& prompts, int v, int f,
-                                                      const cv::Mat& depth);
+                                                      const cv::Mat& depth, std::vector<std::string>* problems = nullptr);
 geometry::PinholeCamera pinhole(const io::Camera& c);
 // Each object's reach from its mesh's box centre (the segmenter bounds its masks by it); throws
 // io::FormatError naming an unreadable mesh.

@@ -31,6 +31,9 @@ struct StageContext {
   int hand_window = 0;  // hand-fit's window pass of (a): frames each side, 0 = off
   std::filesystem::path mano_dir;
   std::filesystem::path cache_dir;  // baked SDF grids and the like
+  // Which masks the stages after `segment` read: "sam2", "studio" (the built-in segmenter's),
+  // or empty for the default, sam2 where it exists, else studio.
+  std::string mask_source;
   // A lab's own models behind the external-worker protocol (`--worker KIND=COMMAND`); the
   // stages whose job a configured worker does use it instead of their built-in method.
   std::vector<detect::WorkerConfig> workers;

@@ -3,7 +3,7 @@
 processed/segmentation/studio masks with ground_truth/masks (object values 1..K), over every
 case where either shows the object. Prints the median (the issue's bar: >= 0.85), mean and
 quartiles, per object too. Usage: evaluate_segmentation.py SEQ [--min-px N] [--frames A:B] [--bar X]
-[--source studio|sam2] (sam2: a segmenter worker's masks)"""
+[--source studio|sam2] (sam2: a segmenter worker's masks) [--min-mean X] (also a bar on the mean)"""
 import json, os, sys
 
 import numpy as np
@@ -37,4 +37,8 @@ for k, vs in ious.items():
     print('  object %d: median %.3f over %d' % (k, np.median(vs), len(vs)))
 ok = q[1] >= bar
 print('bar (median IoU >= %.2f):' % bar, 'met' if ok else 'MISSED')
+if '--min-mean' in sys.argv:
+    min_mean = float(sys.argv[sys.argv.index('--min-mean') + 1])
+    print('bar (mean IoU >= %.2f):' % min_mean, 'met' if allv.mean() >= min_mean else 'MISSED')
+    ok = ok and allv.mean() >= min_mean
 sys.exit(0 if ok else 1)

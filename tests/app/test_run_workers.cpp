@@ -11,6 +11,7 @@
 
 #include "io/npy.h"
 #include "io/npz.h"
+#include "io/pose_text.h"
 #include "test_support.h"
 
 namespace fs = std::filesystem;
@@ -53,7 +54,7 @@ void TestRunWorkers::segmenterWorkerWritesSam2Masks() {
   // Prompts carried from the clicked view, then two points inside the last mask: the oracle
   // answers the true masks, so the propagation must keep asking about the right object.
   const auto e = test::runPython(QString::fromStdString(test::readText(fs::path(HOCAP_SOURCE_DIR) / "tests/acceptance/evaluate_segmentation.py")),
-                                 {qs(seq), "--source", "sam2", "--frames", "0:8", "--bar", "0.99"});
+                                 {qs(seq), "--source", "sam2", "--frames", "0:8", "--bar", "0.99", "--min-mean", "0.85"});
   qInfo("%s", qPrintable(e.out.trimmed()));
   QVERIFY2(e.exitCode == 0, qPrintable(e.out + e.err));
   QVERIFY(fs::exists(seq / "processed/workers/segmenter.log"));
@@ -137,7 +138,7 @@ void TestRunWorkers::poseWorkerEstimatesAreFusedAndKept() {
     }
   // The answers are kept where FoundationPose's would be, for later runs to import.
   QVERIFY(fs::exists(solver / "S01_1/ob_in_cam/037522251142/000004.txt"));
-  QVERIFY(!fs::exists(solver / "S01_1/ob_in_cam/037522251142/000002.txt"));  // the crash
+  QVERIFY(!io::readPoseText(solver / "S01_1/ob_in_cam/037522251142/000002.txt").pose);  // the crash: all -1
   QVERIFY(fs::exists(solver / "S01_1/ob_in_cam/043422252387/000002.txt"));
 }
 
@@ -146,30 +147,27 @@ void TestRunWorkers::handWorkerLandmarksAreWritten() {
   const fs::path seq = test::sequenceIn(test::copyTree(fs::path(HOCAP_TEST_DATA) / "synth_a", dir.path() / "root"));
   const fs::path file = seq / "processed/hand_detection/mp_handmarks_results.npz";
   const fs::path replay = dir.path() / "replay.npz";
-  fs::rename(file, replay);
-  const auto r = test::runCli({"run", qs(seq), "--stages", "hand-detect", "--frames", "0:4", "--threads", "2", "--worker",
+  fs::copy_file(file, replay);
+  const auto r = test::runCli({"run", qs(seq), "--stages", "hand-detect", "--redetect", "--frames", "0:4", "--threads", "2", "--worker",
                                "hand_landmarker=" + oracle("hand_landmarker --crash-at 2 --crash-serial 037522251142 --replay " + qs(replay))});
   QVERIFY2(r.exitCode == 0, qPrintable(r.err + r.out));
   const auto run = runJson(seq / "processed/hand_detection");
   QCOMPARE(run["failures"].size(), std::size_t{1});
   QCOMPARE(run["failures"][0]["frame"].get<int>(), 2);
   QVERIFY2(run["failures"][0]["reason"].get<std::string>().starts_with("037522251142: worker crashed (exit 1)"), run.dump().c_str());
-  // The worker's landmarks in HO-Cap's layout: the replayed ones in the range, except the crash.
+  // The worker's landmarks in HO-Cap's layout, the replayed ones; where it crashed, the earlier
+  // file's values stay (here the same ones), and that file went to backup first.
   const auto before = io::readNpz(replay), after = io::readNpz(file);
   int compared = 0;
   for (const auto& key : before.keys()) {
     const auto a = after.at(key).values<std::int64_t>(), b = before.at(key).values<std::int64_t>();
-    for (std::size_t s = 0; s < 2; ++s)
-      for (std::size_t f = 0; f < 4; ++f)
-        for (std::size_t i = 0; i < 42; ++i) {
-          const std::size_t at = (s * 30 + f) * 42 + i;
-          if (key == "037522251142" && f == 2) QCOMPARE(a[at], std::int64_t{-1});
-          else {
-            QCOMPARE(a[at], b[at]);
-            compared += b[at] >= 0;
-          }
-        }
+    QCOMPARE(a.size(), b.size());
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      QCOMPARE(a[i], b[i]);
+      compared += b[i] >= 0;
+    }
   }
+  QVERIFY(fs::exists(seq / "processed/backup"));
   QVERIFY(compared > 500);
 }
 

@@ -9,14 +9,14 @@
 #include "detect/prompt_segmenter.h"
 #include "io/image_io.h"
 #include "io/sequence.h"
+#include "pipeline/segmentation_source.h"
 #include "test_support.h"
 
 namespace fs = std::filesystem;
 using namespace hocap;
+using pipeline::pinhole;
 
 namespace {
-
-geometry::PinholeCamera pinhole(const io::Camera& c) { return {c.K, *c.world_from_cam, c.width, c.height}; }
 
 double iou(const cv::Mat& labels, const cv::Mat& truth, int value) {
   const cv::Mat a = labels == value, b = truth == value;
@@ -102,6 +102,12 @@ void TestPromptSegmenter::clickedViewCarriedViewAndReacquiredView() {
       QVERIFY(!blind.lost(k));
       const double ir = iou(blind.labels(), truth, k + 1);
       qInfo("object %d, %s: IoU %.3f from carried clicks, %.3f with the carried mask, %.3f re-acquired", k + 1, cam.serial.c_str(), ic1, ic, ir);
+      // Prompted only later (the object appears late): the carried clicks start it afresh.
+      detect::PromptSegmenter late(pinhole(cam), K);
+      late.start(bgr, depth, std::vector<std::vector<Eigen::Vector2d>>(static_cast<std::size_t>(K)));
+      QVERIFY(late.prompt(k, carried[static_cast<std::size_t>(k)]));
+      const double il = iou(late.labels(), truth, k + 1);
+      QVERIFY2(il > 0.5 && il > ic1 - 0.1, qPrintable(QString("%1: prompted late %2, at the start %3").arg(cam.serial.c_str()).arg(il).arg(ic1)));
       QVERIFY2(ic > 0.7 && ir > 0.7, qPrintable(QString("%1: %2 / %3").arg(cam.serial.c_str()).arg(ic).arg(ir)));
       ++judged;
     }

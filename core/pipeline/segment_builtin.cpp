@@ -97,6 +97,30 @@ std::vector<std::vector<Eigen::Vector2d>> promptSeeds(const io::Sequence& seq, c
   return seeds;
 }
 
+MaskCoverage::MaskCoverage(const io::Sequence& seq)
+    : seq_(seq), K_(static_cast<int>(seq.objects.size())), pixels_(seq.realsense.size() * seq.objects.size() * static_cast<std::size_t>(seq.numFrames()), 0) {}
+
+void MaskCoverage::count(int view, int frame, const cv::Mat& labels) {
+  for (int k = 0; k < K_; ++k) pixels_[static_cast<std::size_t>((view * K_ + k) * seq_.numFrames() + frame)] = cv::countNonZero(labels == k + 1);
+}
+
+QualityTable MaskCoverage::table(FrameRange frames) const {
+  QualityTable q("segment", seq_.numFrames());
+  q.setUnit("views", "count");
+  q.setUnit("pixels", "px");
+  for (int f = frames.begin; f < frames.end; ++f)
+    for (int k = 0; k < K_; ++k) {
+      int views = 0, px = 0;
+      for (int v = 0; v < static_cast<int>(seq_.realsense.size()); ++v) {
+        const int n = pixels_[static_cast<std::size_t>((v * K_ + k) * seq_.numFrames() + f)];
+        px += n, views += n > 0;
+      }
+      q.set(seq_.objects[static_cast<std::size_t>(k)].id, "views", f, views);
+      q.set(seq_.objects[static_cast<std::size_t>(k)].id, "pixels", f, px);
+    }
+  return q;
+}
+
 StageReport runBuiltinSegmentation(const StageContext& ctx) {
   const auto& seq = *ctx.sequence;
   const fs::path promptsFile = ctx.input("processed/studio/prompts.json");
@@ -121,10 +145,7 @@ StageReport runBuiltinSegmentation(const StageContext& ctx) {
   int first = prompts.front().frame;
   for (const auto& p : prompts) first = std::min(first, p.frame);
   const fs::path out = ctx.processed() / "segmentation/studio";
-  QualityTable q("segment", seq.numFrames());
-  q.setUnit("views", "count");
-  q.setUnit("pixels", "px");
-  std::vector<std::vector<int>> pixels(static_cast<std::size_t>(V), std::vector<int>(static_cast<std::size_t>(K * seq.numFrames()), 0));
+  MaskCoverage coverage(seq);
   // Views without extrinsics cannot carry or take prompts: left out.
   std::vector<int> used;
   std::vector<geometry::PinholeCamera> cameras;
@@ -186,22 +207,12 @@ StageReport runBuiltinSegmentation(const StageContext& ctx) {
       if (f < ctx.frames.begin) continue;
       const int v = used[static_cast<std::size_t>(i)];
       const cv::Mat& labels = segmenter.labels(i);
-      for (int k = 0; k < K; ++k) pixels[static_cast<std::size_t>(v)][static_cast<std::size_t>(k * seq.numFrames() + f)] = cv::countNonZero(labels == k + 1);
+      coverage.count(v, f, labels);
       report.outputs.add(out / seq.realsense[static_cast<std::size_t>(v)].serial / "mask" / ("mask_" + io::frameId(f) + ".png"), io::encodePng(labels));
     }
     if (ctx.progress) ctx.progress(done, total, "segmenting from the prompts");
   }
-  for (int f = ctx.frames.begin; f < ctx.frames.end; ++f)
-    for (int k = 0; k < K; ++k) {
-      int views = 0, px = 0;
-      for (int v = 0; v < V; ++v) {
-        const int n = pixels[static_cast<std::size_t>(v)][static_cast<std::size_t>(k * seq.numFrames() + f)];
-        px += n, views += n > 0;
-      }
-      q.set(seq.objects[static_cast<std::size_t>(k)].id, "views", f, views);
-      q.set(seq.objects[static_cast<std::size_t>(k)].id, "pixels", f, px);
-    }
-  report.quality = std::move(q);
+  report.quality = coverage.table(ctx.frames);
   return report;
 }
 

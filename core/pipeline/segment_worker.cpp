@@ -68,10 +68,7 @@ StageReport runWorkerSegmentation(const StageContext& ctx, const std::vector<Obj
   for (const auto& p : prompts) first = std::min(first, p.frame);
   const fs::path out = ctx.processed() / "segmentation/sam2";
   const fs::path scratch = ctx.processed() / "segmentation/.worker-scratch";
-  QualityTable q("segment", seq.numFrames());
-  q.setUnit("views", "count");
-  q.setUnit("pixels", "px");
-  std::vector<int> pixels(static_cast<std::size_t>(V * K * seq.numFrames()), 0);
+  MaskCoverage coverage(seq);
   std::mutex mutex;
   std::atomic<int> nextView{0}, done{0};
   const int total = V * (ctx.frames.end - first);
@@ -141,7 +138,7 @@ StageReport runWorkerSegmentation(const StageContext& ctx, const std::vector<Obj
           fs::remove(maskFile, ec);  // ours; a worker that answered another path keeps its file
         }
         if (f >= ctx.frames.begin && !failed) {
-          for (int k = 0; k < K; ++k) pixels[static_cast<std::size_t>((v * K + k) * seq.numFrames() + f)] = cv::countNonZero(labels == k + 1);
+          coverage.count(v, f, labels);
           std::lock_guard lock(mutex);
           report.outputs.add(out / cam.serial / "mask" / ("mask_" + io::frameId(f) + ".png"), io::encodePng(labels));
         }
@@ -161,17 +158,7 @@ StageReport runWorkerSegmentation(const StageContext& ctx, const std::vector<Obj
   std::error_code ec;
   fs::remove_all(scratch, ec);
   report.parameters["worker_name"] = workerName;
-  for (int f = ctx.frames.begin; f < ctx.frames.end; ++f)
-    for (int k = 0; k < K; ++k) {
-      int views = 0, px = 0;
-      for (int v = 0; v < V; ++v) {
-        const int n = pixels[static_cast<std::size_t>((v * K + k) * seq.numFrames() + f)];
-        px += n, views += n > 0;
-      }
-      q.set(seq.objects[static_cast<std::size_t>(k)].id, "views", f, views);
-      q.set(seq.objects[static_cast<std::size_t>(k)].id, "pixels", f, px);
-    }
-  report.quality = std::move(q);
+  report.quality = coverage.table(ctx.frames);
   return report;
 }
 

@@ -34,6 +34,20 @@ geometry::PinholeCamera pinhole(const io::Camera& c);
 // io::FormatError naming an unreadable mesh.
 std::vector<double> objectRadii(const io::Sequence& seq);
 
+// The segment stage's quality: per object and frame, how many views show it and with how many
+// pixels. count() may run on several threads for distinct views.
+class MaskCoverage {
+ public:
+  explicit MaskCoverage(const io::Sequence& seq);
+  void count(int view, int frame, const cv::Mat& labels);
+  QualityTable table(FrameRange frames) const;
+
+ private:
+  const io::Sequence& seq_;
+  int K_;
+  std::vector<int> pixels_;  // (view, object, frame)
+};
+
 // The prompt segmentation of `segment` without SAM2 masks (or with --redetect), written to
 // processed/segmentation/studio/ by the built-in detect::PromptSegmenter, or, with a segmenter
 // worker configured, to processed/segmentation/sam2/ by that worker.

@@ -1,0 +1,122 @@
+// A feed at one frame for the camera grid: decoded at 1/2 with the label layers, drawn over
+// it, and broken files reported per view-frame instead of thrown.
+#include <QTemporaryDir>
+#include <QtTest>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "io/annotation_files.h"
+#include "review/view_frame.h"
+#include "test_review_fixture.h"
+
+namespace fs = std::filesystem;
+using namespace hocap;
+
+class TestViewFrame : public QObject {
+  Q_OBJECT
+ private slots:
+  void readsReducedWithLayers();
+  void composesTheChosenLayers();
+  void hololensFeed();
+  void brokenFilesAreNamed();
+};
+
+void TestViewFrame::readsReducedWithLayers() {
+  io::Problems problems;
+  const auto data = testing::openAnnotated(problems);
+  QVERIFY(data);
+  QCOMPARE(data->numViews(), 9);
+  const auto f = review::readViewFrame(*data, 0, 5, 2, review::kMasks | review::kKeypoints | review::kMeshes | review::kDepth);
+  QVERIFY2(f.error.empty(), f.error.c_str());
+  QCOMPARE(f.color.cols, 320);
+  QCOMPARE(f.color.rows, 240);
+  QCOMPARE(f.labelSource, std::string("labels"));
+  QCOMPARE(f.labels.size(), f.color.size());
+  QCOMPARE(f.depth.size(), f.color.size());
+  QCOMPARE(f.meshLabels.size(), f.color.size());
+  // The label file's mask, shrunk: the same values, about a quarter of the pixels.
+  const auto label = io::readLabelFrame(data->sequence().labelPath(data->camera(0).serial, 5));
+  QVERIFY(cv::countNonZero(label.seg_mask) > 100);
+  const double ratio = double(cv::countNonZero(f.labels)) / cv::countNonZero(label.seg_mask);
+  QVERIFY2(ratio > 0.2 && ratio < 0.3, qPrintable(QString::number(ratio)));
+  // The projected meshes cover the objects' masks (same poses): mostly the same pixels.
+  const cv::Mat objects = (f.labels >= 1) & (f.labels <= 4);
+  const cv::Mat both = objects & (f.meshLabels > 0);
+  QVERIFY(cv::countNonZero(objects) > 0);
+  QVERIFY(cv::countNonZero(both) > 0.7 * cv::countNonZero(objects));
+  // Joints in the reduced image: half the label's pixel positions.
+  bool anyHand = false;
+  for (int s = 0; s < 2; ++s) {
+    if (f.joints[static_cast<std::size_t>(s)].empty()) continue;
+    anyHand = true;
+    const auto& j0 = label.hand_joints_2d[static_cast<std::size_t>(s)][0];
+    const auto& p = f.joints[static_cast<std::size_t>(s)][0];
+    if (j0(0) < 0) continue;
+    QVERIFY(std::abs(p.x - (static_cast<double>(j0(0)) + 0.5) / 2 + 0.5) < 1e-3);
+  }
+  QVERIFY(anyHand);
+}
+
+void TestViewFrame::composesTheChosenLayers() {
+  io::Problems problems;
+  const auto data = testing::openAnnotated(problems);
+  const review::Layers all = review::kMasks | review::kKeypoints | review::kMeshes | review::kDepth;
+  const auto f = review::readViewFrame(*data, 0, 5, 2, all);
+  const cv::Mat plain = review::composeViewFrame(f, 0);
+  QCOMPARE(cv::norm(plain, f.color, cv::NORM_INF), 0.0);
+  const cv::Mat masks = review::composeViewFrame(f, review::kMasks);
+  cv::Mat diff;
+  cv::absdiff(masks, plain, diff);
+  cv::cvtColor(diff, diff, cv::COLOR_BGR2GRAY);
+  // Tinted where the labels are, untouched elsewhere.
+  QVERIFY(cv::countNonZero(diff > 10) > 0.5 * cv::countNonZero(f.labels));
+  QCOMPARE(cv::countNonZero((diff > 0) & (f.labels == 0)), 0);
+  const cv::Mat depth = review::composeViewFrame(f, review::kDepth);
+  QVERIFY(cv::norm(depth, plain, cv::NORM_L1) > 0);
+  const cv::Mat keys = review::composeViewFrame(f, review::kKeypoints);
+  QVERIFY(cv::norm(keys, plain, cv::NORM_L1) > 0);
+}
+
+void TestViewFrame::hololensFeed() {
+  io::Problems problems;
+  const auto data = testing::openAnnotated(problems);
+  const int holo = data->numViews() - 1;
+  QVERIFY(data->isHoloLens(holo));
+  QVERIFY(data->worldFromCam(holo, 3).has_value());
+  const auto f = review::readViewFrame(*data, holo, 3, 4, review::kMasks | review::kMeshes);
+  QVERIFY2(f.error.empty(), f.error.c_str());
+  QCOMPARE(f.color.cols, 320);
+  QCOMPARE(f.color.rows, 180);
+  QVERIFY(f.labels.empty());  // HO-Cap has no labels for the HoloLens
+  QVERIFY(cv::countNonZero(f.meshLabels) > 0);
+}
+
+void TestViewFrame::brokenFilesAreNamed() {
+  QTemporaryDir tmp;
+  const fs::path src = testing::annotatedSequence();
+  const fs::path root = fs::path(tmp.path().toStdString()) / "root";
+  fs::copy(src.parent_path().parent_path(), root, fs::copy_options::recursive);
+  const fs::path seq = root / src.parent_path().filename() / src.filename();
+  io::Problems problems;
+  auto data = review::ReviewData::open(seq, {}, problems);
+  QVERIFY(data);
+  const auto serial = data->camera(0).serial;
+  fs::resize_file(seq / serial / "color_000002.jpg", 3000);
+  { std::ofstream(seq / serial / "color_000003.jpg") << "not an image"; }
+  fs::remove(seq / serial / "color_000004.jpg");
+  { std::ofstream(seq / serial / "label_000005.npz") << "PK garbage"; }
+  const review::Layers layers = review::kMasks | review::kKeypoints;
+  const auto truncated = review::readViewFrame(*data, 0, 2, 2, layers);
+  QVERIFY2(truncated.error.find("color_000002.jpg: JPEG is truncated") != std::string::npos, truncated.error.c_str());
+  QVERIFY(truncated.color.empty());
+  QVERIFY(review::composeViewFrame(truncated, layers).empty());
+  QVERIFY(review::readViewFrame(*data, 0, 3, 2, layers).error.find("not a JPEG") != std::string::npos);
+  QVERIFY(review::readViewFrame(*data, 0, 4, 2, layers).error.find("color_000004.jpg: missing") != std::string::npos);
+  const auto badLabel = review::readViewFrame(*data, 0, 5, 2, layers);
+  QVERIFY2(badLabel.error.find("label_000005.npz") != std::string::npos, badLabel.error.c_str());
+  QVERIFY(!badLabel.color.empty());  // the picture still shows, without its labels
+}
+
+QTEST_GUILESS_MAIN(TestViewFrame)
+#include "test_view_frame.moc"

@@ -72,6 +72,12 @@ set_tests_properties(fixture_bad_stretch PROPERTIES FIXTURES_SETUP bad_stretch T
 hocap_add_qtest(test_eval_command SOURCES app/test_eval_command.cpp FIXTURES annotated bad_stretch LIBS opencv_imgcodecs)
 hocap_add_qtest(test_export_command SOURCES app/test_export_command.cpp FIXTURES annotated LIBS opencv_imgcodecs opencv_imgproc opencv_videoio)
 hocap_add_qtest(test_problem_table_model SOURCES views/test_problem_table_model.cpp LIBS hocap_views)
+hocap_add_qtest(test_scene_view SOURCES views/test_scene_view.cpp LIBS hocap_views LABELS gui)
+hocap_add_qtest(test_timeline SOURCES views/test_timeline.cpp LIBS hocap_views LABELS gui)
+# The review window on the annotated fixture, in-process and through the hocap-studio binary.
+hocap_add_qtest(test_studio_window SOURCES app/test_studio_window.cpp LIBS hocap_studio_window FIXTURES annotated LABELS gui)
+target_compile_definitions(test_studio_window PRIVATE HOCAP_STUDIO="$<TARGET_FILE:hocap-studio>")
+add_dependencies(test_studio_window hocap-studio)
 
 add_subdirectory(core/geometry)
 add_subdirectory(core/hands)
@@ -84,6 +90,7 @@ add_subdirectory(core/hololens)
 add_subdirectory(core/export)
 add_subdirectory(core/eval)
 add_subdirectory(core/detect)
+add_subdirectory(core/review)
 
 hocap_add_qtest(test_stack_links SOURCES test_stack_links.cpp
   LIBS ${VTK_LIBRARIES} ${PCL_LIBRARIES} opencv_dnn Ceres::ceres assimp::assimp glm::glm)

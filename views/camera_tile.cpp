@@ -1,0 +1,108 @@
+#include "camera_tile.h"
+
+#include <QMouseEvent>
+#include <QPainter>
+#include <QWheelEvent>
+#include <algorithm>
+#include <cmath>
+
+namespace hocap::views {
+
+CameraTile::CameraTile(int view, QString serial, QString kind, QWidget* parent)
+    : QWidget(parent), view_(view), serial_(std::move(serial)), kind_(std::move(kind)) {
+  setMinimumSize(120, 90);
+  setAttribute(Qt::WA_OpaquePaintEvent);
+  setToolTip(QStringLiteral("%1 (%2): click to enlarge, key %3").arg(serial_, kind_).arg(view_ + 1));
+}
+
+void CameraTile::setImage(const QImage& image, const QString& error, int frame) {
+  image_ = image;
+  error_ = error;
+  frame_ = frame;
+  update();
+}
+
+void CameraTile::setEnlarged(bool on) {
+  enlarged_ = on;
+  resetZoom();
+}
+
+void CameraTile::resetZoom() {
+  zoom_ = 1.0;
+  pan_ = {};
+  update();
+}
+
+// The image fitted into the tile keeping its aspect, then zoomed and panned.
+QRectF CameraTile::imageRect() const {
+  if (image_.isNull()) return {};
+  const double s = std::min(width() / double(image_.width()), height() / double(image_.height())) * zoom_;
+  const QSizeF size(image_.width() * s, image_.height() * s);
+  const QPointF topLeft((width() - size.width()) / 2 + pan_.x(), (height() - size.height()) / 2 + pan_.y());
+  return {topLeft, size};
+}
+
+void CameraTile::paintEvent(QPaintEvent*) {
+  QPainter p(this);
+  p.fillRect(rect(), QColor(24, 24, 28));
+  if (!image_.isNull()) {
+    p.setRenderHint(QPainter::SmoothPixmapTransform, zoom_ < 2.0);
+    p.drawImage(imageRect(), image_);
+  }
+  const QColor label = error_.isEmpty() ? QColor(255, 255, 255) : QColor(255, 120, 110);
+  const QString title = QStringLiteral("%1  %2").arg(view_ + 1).arg(serial_) + (kind_ == "hololens" ? QStringLiteral("  HoloLens") : QString());
+  QFont f = font();
+  f.setPointSizeF(std::max(7.0, std::min(11.0, height() / 22.0)));
+  p.setFont(f);
+  const QRect titleRect(4, 2, p.fontMetrics().horizontalAdvance(title) + 10, p.fontMetrics().height() + 2);
+  p.fillRect(titleRect, QColor(0, 0, 0, 150));
+  p.setPen(label);
+  p.drawText(titleRect.adjusted(5, 0, 0, 0), Qt::AlignVCenter | Qt::AlignLeft, title);
+  if (!error_.isEmpty()) {
+    // What is broken, where the picture would be: a user sees it without opening a log.
+    const QRect box = rect().adjusted(8, titleRect.bottom() + 6, -8, -8);
+    p.setPen(QColor(255, 120, 110));
+    const QRect text = p.boundingRect(box, Qt::AlignCenter | Qt::TextWordWrap, error_);
+    p.fillRect(text.adjusted(-6, -4, 6, 4), QColor(40, 0, 0, 200));
+    p.drawText(box, Qt::AlignCenter | Qt::TextWordWrap, error_);
+  }
+  if (enlarged_ && zoom_ != 1.0) {
+    p.setPen(Qt::white);
+    p.drawText(rect().adjusted(0, 0, -8, -6), Qt::AlignRight | Qt::AlignBottom, QStringLiteral("%1x").arg(zoom_, 0, 'f', 1));
+  }
+}
+
+void CameraTile::mousePressEvent(QMouseEvent* e) {
+  pressAt_ = e->position();
+  panAtPress_ = pan_;
+  dragged_ = false;
+}
+
+void CameraTile::mouseMoveEvent(QMouseEvent* e) {
+  if (!(e->buttons() & Qt::LeftButton)) return;
+  const QPointF d = e->position() - pressAt_;
+  if (std::hypot(d.x(), d.y()) > 4) dragged_ = true;
+  if (enlarged_ && dragged_) {
+    pan_ = panAtPress_ + d;
+    update();
+  }
+}
+
+void CameraTile::mouseReleaseEvent(QMouseEvent* e) {
+  if (e->button() == Qt::LeftButton && !dragged_) emit clicked(view_);
+}
+
+// Zoom about the point under the mouse, as image viewers do.
+void CameraTile::wheelEvent(QWheelEvent* e) {
+  if (!enlarged_ || image_.isNull()) return;
+  const double factor = std::pow(1.0015, e->angleDelta().y());
+  const double next = std::clamp(zoom_ * factor, 1.0, 16.0);
+  const QPointF centre(width() / 2.0, height() / 2.0);
+  const QPointF m = e->position() - centre;
+  pan_ = m - (m - pan_) * (next / zoom_);
+  zoom_ = next;
+  if (zoom_ == 1.0) pan_ = {};
+  update();
+}
+
+}  // namespace hocap::views

@@ -1,0 +1,528 @@
+// The timeline: transport row above a painted area of ruler, cursor and heat strips. The heat
+// strips are cached images (one column per frame, or per screen pixel holding the worst frame
+// of its bucket, so no bad frame disappears when zoomed out); paintEvent only scales them.
+#include "timeline.h"
+
+#include <QHBoxLayout>
+#include <QHelpEvent>
+#include <QImage>
+#include <QLabel>
+#include <QMouseEvent>
+#include <QPainter>
+#include <QScrollBar>
+#include <QSignalBlocker>
+#include <QSpinBox>
+#include <QStyle>
+#include <QToolButton>
+#include <QToolTip>
+#include <QVBoxLayout>
+#include <QWheelEvent>
+#include <algorithm>
+#include <cmath>
+#include <functional>
+
+namespace hocap::views {
+namespace {
+
+constexpr int kRulerHeight = 22;
+constexpr int kRowHeight = 14;
+constexpr int kRowPitch = 16;
+constexpr int kLegendHeight = 18;
+constexpr int kRightMargin = 8;
+constexpr int kPreferredRows = 8;
+
+// Good (0) green, through yellow, to bad (1) red.
+QRgb heatColour(float badness) {
+  const float b = std::clamp(badness, 0.f, 1.f);
+  const auto lerp = [](int a, int c, float t) { return static_cast<int>(std::lround(static_cast<float>(a) + static_cast<float>(c - a) * t)); };
+  if (b < 0.5f) {
+    const float t = b * 2;
+    return qRgb(lerp(46, 245, t), lerp(170, 205, t), lerp(80, 50, t));
+  }
+  const float t = (b - 0.5f) * 2;
+  return qRgb(lerp(245, 215, t), lerp(205, 40, t), lerp(50, 40, t));
+}
+
+QString trackLabel(const review::QualityTrack& t) {
+  const QString dot = QStringLiteral(" \u00b7 ");
+  return QString::fromStdString(t.stage) + dot + QString::fromStdString(t.subject) + dot + QString::fromStdString(t.metric);
+}
+
+QString formatValue(float v, const std::string& unit) {
+  QString text = QString::number(static_cast<double>(v), 'g', 4);
+  if (!unit.empty()) text += QLatin1Char(' ') + QString::fromStdString(unit);
+  return text;
+}
+
+// A round step (1, 2, 5 x 10^k frames) whose ticks lie at least `minPixels` apart.
+int niceStep(double pixelsPerFrame, double minPixels) {
+  for (int scale = 1;; scale *= 10)
+    for (const int m : {1, 2, 5})
+      if (m * scale * pixelsPerFrame >= minPixels || m * scale >= 1000000000 / 10) return m * scale;
+}
+
+}  // namespace
+
+// The painted part: ruler with the cursor, the strip rows (label column on the left), legend.
+class TimelineCanvas : public QWidget {
+ public:
+  explicit TimelineCanvas(QWidget* parent) : QWidget(parent) {
+    setFocusPolicy(Qt::NoFocus);
+    setAttribute(Qt::WA_OpaquePaintEvent);
+    setSizePolicy(QSizePolicy::Expanding, QSizePolicy::Expanding);
+  }
+
+  std::function<void(int)> onFrameRequested;
+  std::function<void(int)> onScrollBy;  // rows
+  std::function<QString(const QPoint&)> toolTipAt;
+
+  // Per-frame badness of every track, -1 for no value; then the images at the current width.
+  void setTracks(const review::QualityTracks& tracks, int numFrames) {
+    numFrames_ = std::max(0, numFrames);
+    badness_.clear();
+    labels_.clear();
+    labelWidth_ = 0;
+    const QFontMetrics fm(font());
+    for (const auto& t : tracks.tracks) {
+      std::vector<float> b(static_cast<std::size_t>(numFrames_), -1.f);
+      for (int f = 0; f < numFrames_; ++f)
+        if (const auto v = t.badness(f)) b[static_cast<std::size_t>(f)] = *v;
+      badness_.push_back(std::move(b));
+      labels_.push_back(trackLabel(t));
+      labelWidth_ = std::max(labelWidth_, fm.horizontalAdvance(labels_.back()));
+    }
+    labelWidth_ = std::clamp(labelWidth_ + 12, 90, 280);
+    rowOffset_ = std::min(rowOffset_, maxRowOffset());
+    rebuildImages();
+    updateGeometry();
+    update();
+  }
+
+  // Only the old and the new cursor columns are repainted: while playing, the strips do not
+  // change, and the window's GL composition pays for every dirty pixel.
+  void setFrame(int f) {
+    if (f == frame_) return;
+    const auto column = [this](int frame) {
+      const int x = static_cast<int>(xOf(frame + 0.5));
+      return QRect(x - 7, 0, 15, height());
+    };
+    const QRect before = column(frame_);
+    frame_ = f;
+    update(before);
+    update(column(frame_));
+  }
+  void setRowOffset(int rows) {
+    rowOffset_ = std::clamp(rows, 0, maxRowOffset());
+    update();
+  }
+
+  int labelWidth() const { return labelWidth_; }
+  int rowCount() const { return static_cast<int>(badness_.size()); }
+  int visibleRowCapacity() const { return std::max(1, (height() - kRulerHeight - kLegendHeight) / kRowPitch); }
+  int maxRowOffset() const { return std::max(0, rowCount() - visibleRowCapacity()); }
+  int rowOffset() const { return rowOffset_; }
+
+  QRect framesRect() const {
+    return QRect(QPoint(labelWidth_, 0), QPoint(width() - kRightMargin - 1, height() - kLegendHeight - 1));
+  }
+  // The frame under x (clamped to the recording), -1 without frames.
+  int frameAt(int x) const {
+    const QRect r = framesRect();
+    if (numFrames_ <= 0 || r.width() <= 0) return -1;
+    const auto f = static_cast<int>(std::floor(static_cast<double>(x - r.left()) * numFrames_ / r.width()));
+    return std::clamp(f, 0, numFrames_ - 1);
+  }
+  double xOf(double frame) const {
+    const QRect r = framesRect();
+    return r.left() + frame * r.width() / std::max(1, numFrames_);
+  }
+  // The track row under y, -1 over the ruler, the legend or below the last row.
+  int rowAt(int y) const {
+    if (y < kRulerHeight || y >= height() - kLegendHeight) return -1;
+    const int local = (y - kRulerHeight) / kRowPitch;
+    const int row = rowOffset_ + local;
+    if ((y - kRulerHeight) % kRowPitch >= kRowHeight + 1 || local >= visibleRowCapacity() || row >= rowCount()) return -1;
+    return row;
+  }
+
+  QSize sizeHint() const override {
+    const int rows = std::clamp(rowCount(), 1, kPreferredRows);
+    return {800, kRulerHeight + rows * kRowPitch + kLegendHeight + 2};
+  }
+  QSize minimumSizeHint() const override { return {300, kRulerHeight + kRowPitch + kLegendHeight + 2}; }
+
+ protected:
+  void resizeEvent(QResizeEvent*) override {
+    if (imageColumns() != imageColumns_) rebuildImages();
+    rowOffset_ = std::min(rowOffset_, maxRowOffset());
+    if (onScrollBy) onScrollBy(0);  // let the scroll bar follow the new capacity
+  }
+
+  void paintEvent(QPaintEvent*) override {
+    QPainter p(this);
+    const QPalette& pal = palette();
+    p.fillRect(rect(), pal.window());
+    const QRect frames = framesRect();
+    paintRuler(p, frames);
+    paintRows(p, frames);
+    paintCursor(p, frames);
+    paintLegend(p);
+  }
+
+  void mousePressEvent(QMouseEvent* e) override {
+    if (e->button() != Qt::LeftButton || e->position().x() < labelWidth_) return;
+    dragging_ = true;
+    lastRequested_ = -1;
+    request(e->position().toPoint().x());
+  }
+  void mouseMoveEvent(QMouseEvent* e) override {
+    if (dragging_ && (e->buttons() & Qt::LeftButton)) request(e->position().toPoint().x());
+  }
+  void mouseReleaseEvent(QMouseEvent* e) override {
+    if (e->button() == Qt::LeftButton) dragging_ = false;
+  }
+  void wheelEvent(QWheelEvent* e) override {
+    const int steps = e->angleDelta().y() / 120;
+    if (steps != 0 && onScrollBy) onScrollBy(-steps);
+    e->accept();
+  }
+  bool event(QEvent* e) override {
+    if (e->type() == QEvent::ToolTip) {
+      auto* help = static_cast<QHelpEvent*>(e);
+      const QString text = toolTipAt ? toolTipAt(help->pos()) : QString();
+      if (text.isEmpty()) {
+        QToolTip::hideText();
+        e->ignore();
+      } else {
+        QToolTip::showText(help->globalPos(), text, this);
+      }
+      return true;
+    }
+    return QWidget::event(e);
+  }
+
+ private:
+  int imageColumns() const { return std::max(1, std::min(numFrames_, framesRect().width())); }
+
+  // Column c holds the worst frame of [c*N/cols, (c+1)*N/cols); no value at all: transparent.
+  void rebuildImages() {
+    imageColumns_ = imageColumns();
+    images_.clear();
+    const int cols = imageColumns_;
+    for (const auto& b : badness_) {
+      QImage image(cols, 1, QImage::Format_ARGB32_Premultiplied);
+      image.fill(Qt::transparent);
+      auto* line = reinterpret_cast<QRgb*>(image.scanLine(0));
+      for (int c = 0; c < cols && numFrames_ > 0; ++c) {
+        const auto begin = static_cast<int>(static_cast<long long>(c) * numFrames_ / cols);
+        const auto end = std::max(begin + 1, static_cast<int>(static_cast<long long>(c + 1) * numFrames_ / cols));
+        float worst = -1;
+        for (int f = begin; f < end; ++f) worst = std::max(worst, b[static_cast<std::size_t>(f)]);
+        if (worst >= 0) line[c] = heatColour(worst);
+      }
+      images_.push_back(std::move(image));
+    }
+  }
+
+  void request(int x) {
+    const int f = frameAt(x);
+    if (f < 0 || f == lastRequested_) return;
+    lastRequested_ = f;
+    if (onFrameRequested) onFrameRequested(f);
+  }
+
+  void paintRuler(QPainter& p, const QRect& frames) {
+    const QPalette& pal = palette();
+    p.fillRect(QRect(0, 0, width(), kRulerHeight), pal.button());
+    if (numFrames_ <= 0 || frames.width() <= 0) return;
+    const double pixelsPerFrame = static_cast<double>(frames.width()) / numFrames_;
+    const int labelStep = niceStep(pixelsPerFrame, p.fontMetrics().horizontalAdvance(QStringLiteral("000000")) + 8);
+    const int minorStep = labelStep >= 5 ? labelStep / 5 : 1;
+    p.setPen(pal.color(QPalette::ButtonText));
+    for (int f = 0; f < numFrames_; f += minorStep) {
+      const int x = static_cast<int>(xOf(f));
+      const bool major = f % labelStep == 0;
+      p.drawLine(x, kRulerHeight - (major ? 8 : 4), x, kRulerHeight - 1);
+      if (major) p.drawText(x + 2, 2, 60, kRulerHeight - 8, Qt::AlignLeft | Qt::AlignTop, QString::number(f));
+    }
+    p.drawText(QRect(4, 0, labelWidth_ - 8, kRulerHeight), Qt::AlignLeft | Qt::AlignVCenter,
+               rowCount() == 0 ? QStringLiteral("no quality tracks") : QStringLiteral("frame"));
+  }
+
+  void paintRows(QPainter& p, const QRect& frames) {
+    const QPalette& pal = palette();
+    const QBrush noValueFill(QColor(228, 228, 228));
+    const QBrush noValueHatch(QColor(160, 160, 160), Qt::BDiagPattern);
+    p.setRenderHint(QPainter::SmoothPixmapTransform, false);
+    const int last = std::min(rowCount(), rowOffset_ + visibleRowCapacity());
+    for (int row = rowOffset_; row < last; ++row) {
+      const int y = kRulerHeight + (row - rowOffset_) * kRowPitch + 1;
+      const QRect labelRect(4, y, labelWidth_ - 8, kRowHeight);
+      p.setPen(pal.color(QPalette::WindowText));
+      p.drawText(labelRect, Qt::AlignLeft | Qt::AlignVCenter,
+                 p.fontMetrics().elidedText(labels_[static_cast<std::size_t>(row)], Qt::ElideMiddle, labelRect.width()));
+      const QRect strip(frames.left(), y, frames.width(), kRowHeight);
+      p.fillRect(strip, noValueFill);
+      p.fillRect(strip, noValueHatch);
+      p.drawImage(strip, images_[static_cast<std::size_t>(row)]);
+    }
+  }
+
+  void paintCursor(QPainter& p, const QRect& frames) {
+    if (numFrames_ <= 0) return;
+    const double x = xOf(frame_ + 0.5);
+    const int bottom = std::min(frames.bottom(), kRulerHeight + (rowCount() - rowOffset_) * kRowPitch);
+    p.setRenderHint(QPainter::Antialiasing, true);
+    p.setPen(QPen(QColor(20, 90, 220), 2));
+    p.drawLine(QPointF(x, 0), QPointF(x, std::max(bottom, kRulerHeight)));
+    p.setBrush(QColor(20, 90, 220));
+    const QPointF handle[3] = {{x - 5, 0}, {x + 5, 0}, {x, 7}};
+    p.drawPolygon(handle, 3);
+    p.setRenderHint(QPainter::Antialiasing, false);
+  }
+
+  void paintLegend(QPainter& p) {
+    const QPalette& pal = palette();
+    const int y = height() - kLegendHeight + 4;
+    const int h = kLegendHeight - 8;
+    const QFontMetrics fm = p.fontMetrics();
+    int x = labelWidth_;
+    p.setPen(pal.color(QPalette::WindowText));
+    const QString good = QStringLiteral("good");
+    p.drawText(x, y - 2, fm.horizontalAdvance(good) + 2, h + 4, Qt::AlignVCenter, good);
+    x += fm.horizontalAdvance(good) + 6;
+    QLinearGradient ramp(x, 0, x + 90, 0);
+    ramp.setColorAt(0, QColor(heatColour(0)));
+    ramp.setColorAt(0.5, QColor(heatColour(0.5f)));
+    ramp.setColorAt(1, QColor(heatColour(1)));
+    p.fillRect(QRect(x, y, 90, h), ramp);
+    x += 96;
+    const QString bad = QStringLiteral("bad");
+    p.drawText(x, y - 2, fm.horizontalAdvance(bad) + 2, h + 4, Qt::AlignVCenter, bad);
+    x += fm.horizontalAdvance(bad) + 18;
+    const QRect swatch(x, y, 24, h);
+    p.fillRect(swatch, QColor(228, 228, 228));
+    p.fillRect(swatch, QBrush(QColor(160, 160, 160), Qt::BDiagPattern));
+    x += 30;
+    const QString none = QStringLiteral("no value");
+    p.drawText(x, y - 2, fm.horizontalAdvance(none) + 2, h + 4, Qt::AlignVCenter, none);
+    if (maxRowOffset() > 0) {
+      const QString more = QStringLiteral("rows %1-%2 of %3 (scroll)")
+                               .arg(rowOffset_ + 1)
+                               .arg(std::min(rowCount(), rowOffset_ + visibleRowCapacity()))
+                               .arg(rowCount());
+      p.drawText(QRect(0, y - 2, width() - kRightMargin, h + 4), Qt::AlignRight | Qt::AlignVCenter, more);
+    }
+  }
+
+  int numFrames_ = 0;
+  int frame_ = 0;
+  int labelWidth_ = 90;
+  int rowOffset_ = 0;
+  int imageColumns_ = 0;
+  bool dragging_ = false;
+  int lastRequested_ = -1;
+  std::vector<std::vector<float>> badness_;
+  std::vector<QString> labels_;
+  std::vector<QImage> images_;
+};
+
+namespace {
+
+QToolButton* makeButton(QWidget* parent, const QString& name, const QString& text, const QString& tip) {
+  auto* b = new QToolButton(parent);
+  b->setObjectName(name);
+  b->setText(text);
+  b->setToolTip(tip);
+  b->setFocusPolicy(Qt::NoFocus);  // space and arrows stay with the main window's shortcuts
+  b->setAutoRaise(true);
+  return b;
+}
+
+}  // namespace
+
+Timeline::Timeline(QWidget* parent) : QWidget(parent) {
+  auto* transport = new QHBoxLayout;
+  transport->setContentsMargins(0, 0, 0, 0);
+  transport->setSpacing(2);
+
+  play_ = makeButton(this, QStringLiteral("play"), tr("Play"), tr("Play / pause"));
+  play_->setCheckable(true);
+  connect(play_, &QToolButton::toggled, this, [this](bool on) {
+    playing_ = on;
+    updateTransport();
+    emit playToggled(on);
+  });
+  transport->addWidget(play_);
+
+  auto* home = makeButton(this, QStringLiteral("home"), tr("Home"), tr("First frame"));
+  home->setIcon(style()->standardIcon(QStyle::SP_MediaSkipBackward));
+  connect(home, &QToolButton::clicked, this, [this] { requestFrame(0); });
+  transport->addWidget(home);
+  for (const int delta : {-10, -1, 1, 10}) {
+    const QString text = (delta > 0 ? QStringLiteral("+") : QStringLiteral("\u2212")) + QString::number(std::abs(delta));
+    auto* step = makeButton(this, QStringLiteral("step%1%2").arg(delta > 0 ? "+" : "-").arg(std::abs(delta)), text,
+                            tr("Step %1 frame(s)").arg(delta));
+    connect(step, &QToolButton::clicked, this, [this, delta] { stepBy(delta); });
+    transport->addWidget(step);
+  }
+  auto* end = makeButton(this, QStringLiteral("end"), tr("End"), tr("Last frame"));
+  end->setIcon(style()->standardIcon(QStyle::SP_MediaSkipForward));
+  connect(end, &QToolButton::clicked, this, [this] { requestFrame(numFrames_ - 1); });
+  transport->addWidget(end);
+
+  spin_ = new QSpinBox(this);
+  spin_->setObjectName(QStringLiteral("frame"));
+  spin_->setKeyboardTracking(false);  // typing "123" asks for 123, not 1 and 12 on the way
+  spin_->setFocusPolicy(Qt::ClickFocus);
+  spin_->setToolTip(tr("Frame (from 0) / number of frames"));
+  connect(spin_, &QSpinBox::valueChanged, this, [this](int f) { requestFrame(f); });
+  transport->addSpacing(8);
+  transport->addWidget(spin_);
+
+  nextWorst_ = makeButton(this, QStringLiteral("nextWorst"), tr("Next worst"),
+                          tr("Go to the worst frame over all quality tracks; press again for the next bad stretch"));
+  nextWorst_->setToolButtonStyle(Qt::ToolButtonTextOnly);
+  connect(nextWorst_, &QToolButton::clicked, this, &Timeline::jumpToNextWorst);
+  transport->addSpacing(8);
+  transport->addWidget(nextWorst_);
+  transport->addStretch(1);
+
+  problems_ = new QLabel(this);
+  problems_->setObjectName(QStringLiteral("qualityProblems"));
+  problems_->hide();
+  transport->addWidget(problems_);
+
+  canvas_ = new TimelineCanvas(this);
+  rowScroll_ = new QScrollBar(Qt::Vertical, this);
+  rowScroll_->setFocusPolicy(Qt::NoFocus);
+  rowScroll_->hide();
+  canvas_->onFrameRequested = [this](int f) { requestFrame(f); };
+  canvas_->toolTipAt = [this](const QPoint& pos) { return toolTipAt(pos); };
+  canvas_->onScrollBy = [this](int rows) {
+    rowScroll_->setRange(0, canvas_->maxRowOffset());
+    rowScroll_->setPageStep(canvas_->visibleRowCapacity());
+    rowScroll_->setVisible(canvas_->maxRowOffset() > 0);
+    rowScroll_->setValue(rowScroll_->value() + rows);
+  };
+  connect(rowScroll_, &QScrollBar::valueChanged, this, [this](int v) { canvas_->setRowOffset(v); });
+
+  auto* area = new QHBoxLayout;
+  area->setContentsMargins(0, 0, 0, 0);
+  area->setSpacing(0);
+  area->addWidget(canvas_, 1);
+  area->addWidget(rowScroll_);
+
+  auto* layout = new QVBoxLayout(this);
+  layout->setContentsMargins(4, 2, 4, 2);
+  layout->setSpacing(2);
+  layout->addLayout(transport);
+  layout->addLayout(area, 1);
+  updateTransport();
+}
+
+Timeline::~Timeline() = default;
+
+void Timeline::setNumFrames(int n) {
+  numFrames_ = std::max(0, n);
+  frame_ = std::clamp(frame_, 0, std::max(0, numFrames_ - 1));
+  lastWorst_ = -1;
+  canvas_->setTracks(tracks_, numFrames_);
+  canvas_->setFrame(frame_);
+  canvas_->onScrollBy(0);
+  updateTransport();
+}
+
+void Timeline::setTracks(const review::QualityTracks& tracks) {
+  tracks_ = tracks;
+  hasValues_ = std::any_of(tracks_.tracks.begin(), tracks_.tracks.end(), [](const review::QualityTrack& t) {
+    return std::any_of(t.values.begin(), t.values.end(), [](const std::optional<float>& v) { return v.has_value(); });
+  });
+  if (numFrames_ == 0 && tracks.num_frames > 0) {
+    setNumFrames(tracks.num_frames);  // rebuilds the strips
+  } else {
+    lastWorst_ = -1;
+    canvas_->setTracks(tracks_, numFrames_);
+    canvas_->onScrollBy(0);
+    updateTransport();
+  }
+  QStringList lines;
+  for (const auto& p : tracks_.problems) lines << QString::fromStdString(p.file + ": " + p.message);
+  problems_->setVisible(!lines.isEmpty());
+  problems_->setText(tr("%n quality file problem(s)", nullptr, static_cast<int>(lines.size())));
+  problems_->setToolTip(lines.join(QLatin1Char('\n')));
+}
+
+int Timeline::frame() const { return frame_; }
+bool Timeline::isPlaying() const { return playing_; }
+int Timeline::numFrames() const { return numFrames_; }
+int Timeline::trackRowCount() const { return static_cast<int>(tracks_.tracks.size()); }
+QWidget* Timeline::stripArea() const { return canvas_; }
+QRect Timeline::framesRect() const { return canvas_->framesRect(); }
+
+QString Timeline::toolTipAt(const QPoint& pos) const {
+  const int row = canvas_->rowAt(pos.y());
+  if (row < 0) return {};
+  const auto& t = tracks_.tracks[static_cast<std::size_t>(row)];
+  if (pos.x() < canvas_->labelWidth()) {
+    const QString direction = t.higherIsBetter ? tr("higher is better") : tr("lower is better");
+    return trackLabel(t) + QLatin1Char('\n') +
+           tr("%1; green at %2, red at %3").arg(direction, formatValue(t.good, t.unit), formatValue(t.bad, t.unit));
+  }
+  const int f = canvas_->frameAt(pos.x());
+  if (f < 0) return {};
+  QString text = trackLabel(t) + QLatin1Char('\n') + tr("frame %1: ").arg(f);
+  const auto& v = f < static_cast<int>(t.values.size()) ? t.values[static_cast<std::size_t>(f)] : std::nullopt;
+  if (!v) return text + tr("no value");
+  return text + formatValue(*v, t.unit) + tr(" (badness %1)").arg(static_cast<double>(*t.badness(f)), 0, 'f', 2);
+}
+
+void Timeline::setFrame(int f) {
+  frame_ = std::clamp(f, 0, std::max(0, numFrames_ - 1));
+  {
+    const QSignalBlocker block(spin_);
+    spin_->setValue(frame_);
+  }
+  canvas_->setFrame(frame_);
+}
+
+void Timeline::setPlaying(bool on) {
+  playing_ = on;
+  const QSignalBlocker block(play_);
+  play_->setChecked(on);
+  updateTransport();
+}
+
+void Timeline::stepBy(int delta) { requestFrame(frame_ + delta); }
+
+void Timeline::jumpToNextWorst() {
+  // Walk on from the last jump while the reviewer is still there; from anywhere else, the worst.
+  const int from = lastWorst_ >= 0 && (frame_ == lastWorst_ || frame_ == frameAtJump_) ? lastWorst_ : -1;
+  const int f = review::nextWorstFrame(tracks_, from);
+  if (f < 0) return;
+  lastWorst_ = f;
+  frameAtJump_ = frame_;
+  requestFrame(f);
+}
+
+void Timeline::requestFrame(int f) {
+  if (numFrames_ <= 0) return;
+  emit frameRequested(std::clamp(f, 0, numFrames_ - 1));
+}
+
+void Timeline::updateTransport() {
+  play_->setIcon(style()->standardIcon(playing_ ? QStyle::SP_MediaPause : QStyle::SP_MediaPlay));
+  play_->setText(playing_ ? tr("Pause") : tr("Play"));
+  const bool hasFrames = numFrames_ > 0;
+  for (auto* b : findChildren<QToolButton*>()) b->setEnabled(hasFrames);
+  spin_->setEnabled(hasFrames);
+  {
+    const QSignalBlocker block(spin_);
+    spin_->setRange(0, std::max(0, numFrames_ - 1));
+    spin_->setSuffix(QStringLiteral(" / %1").arg(numFrames_));
+    spin_->setValue(frame_);
+  }
+  nextWorst_->setEnabled(hasFrames && hasValues_);
+}
+
+}  // namespace hocap::views

@@ -1,1 +1,2 @@
 add_subdirectory(hocap)
+add_subdirectory(hocap-studio)

@@ -1,12 +1,20 @@
 #!/usr/bin/env bash
 # The main job on the built-in demo sequence: a synthetic recording made by `hocap synth`
-# (cached after the first run). Until the GUI exists, the demo runs the whole pipeline
-# (`--stages all`) on it headless and prints its results against the ground truth; later it opens
-# hocap-studio where there is a display.
+# (cached after the first run). Where there is a display, it opens the review window on it
+# (`hocap-studio --demo`, which makes the demo and runs the pipeline on first use); without
+# one (or with HOCAP_DEMO_HEADLESS=1) it runs the whole pipeline (`--stages all`) headless and
+# prints its results against the ground truth.
 set -euo pipefail
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 hocap="$repo/build/app/hocap/hocap"
+studio="$repo/build/app/hocap-studio/hocap-studio"
 cache=${HOCAP_DEMO_DIR:-${XDG_CACHE_HOME:-$HOME/.cache}/hocap-studio/demo}
+if [ -n "${DISPLAY:-}${WAYLAND_DISPLAY:-}" ] && [ -z "${HOCAP_DEMO_HEADLESS:-}" ] && [ -x "$studio" ]; then
+  echo "demo: opening hocap-studio on the demo sequence in $cache"
+  export HOCAP_DEMO_DIR="$cache"
+  # Qt's xcb platform: VTK's OpenGL needs GLX (stack-notes.md).
+  exec env QT_QPA_PLATFORM=xcb "$studio" --demo
+fi
 seq=$(ls -d "$cache"/subject_1/*/ 2>/dev/null | head -n 1 || true)
 if [ -z "$seq" ] || [ ! -f "$seq/ground_truth/synth.json" ]; then
   echo "demo: making the demo sequence in $cache (60 frames, 2 objects, both hands)"

@@ -1,0 +1,17 @@
+# hocap-studio: the review window. The window's wiring is a library so the GUI tests drive the
+# same MainWindow the executable shows.
+add_library(hocap_studio_window STATIC
+  demo_sequence.cpp
+  main_window.cpp
+  playback_benchmark.cpp
+  scene_feeder.cpp
+  shortcuts.cpp
+  window_capture.cpp
+)
+target_include_directories(hocap_studio_window PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(hocap_studio_window PUBLIC hocap_views hocap_core Qt6::Widgets Qt6::Concurrent PRIVATE hocap_warnings)
+set_target_properties(hocap_studio_window PROPERTIES AUTOMOC ON)
+
+add_executable(hocap-studio main.cpp)
+target_link_libraries(hocap-studio PRIVATE hocap_studio_window hocap_warnings)
+install(TARGETS hocap-studio RUNTIME DESTINATION bin)

@@ -1,0 +1,82 @@
+#include "demo_sequence.h"
+
+#include <cstdlib>
+#include <stdexcept>
+#include <thread>
+
+#include "io/sequence.h"
+#include "pipeline/runner.h"
+#include "synth/synth_world.h"
+
+namespace fs = std::filesystem;
+
+namespace hocap::studio {
+
+namespace {
+
+fs::path firstSequence(const fs::path& root) {
+  const auto subject = root / "subject_1";
+  if (!fs::is_directory(subject)) return {};
+  for (const auto& e : fs::directory_iterator(subject))
+    if (e.is_directory() && fs::exists(e.path() / "meta.yaml")) return e.path();
+  return {};
+}
+
+bool hasTruth(const fs::path& seq) { return !seq.empty() && fs::exists(seq / "ground_truth" / "synth.json"); }
+// The labels stage runs last: its files mean every stage has run.
+bool hasResults(const fs::path& seq) { return fs::exists(seq / "105322251564" / "label_000000.npz") && fs::exists(seq / "processed" / "joint_pose_solver"); }
+
+}  // namespace
+
+fs::path demoCacheDir() {
+  if (const char* env = std::getenv("HOCAP_DEMO_DIR"); env && *env) return env;
+  if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg) return fs::path(xdg) / "hocap-studio" / "demo";
+  if (const char* home = std::getenv("HOME"); home && *home) return fs::path(home) / ".cache" / "hocap-studio" / "demo";
+  return fs::temp_directory_path() / "hocap-studio-demo";
+}
+
+fs::path cachedDemoSequence() {
+  const auto seq = firstSequence(demoCacheDir());
+  return hasTruth(seq) && hasResults(seq) ? seq : fs::path();
+}
+
+fs::path makeDemoSequence(const std::function<void(int, int, const std::string&)>& progress, const std::atomic<bool>& cancel) {
+  const auto root = demoCacheDir();
+  auto seq = firstSequence(root);
+  const int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (!hasTruth(seq)) {
+    fs::remove_all(root);
+    synth::SynthOptions o;
+    o.out = root;
+    o.frames = 60;
+    o.objects = 2;
+    o.right = o.left = true;
+    o.seed = 1;
+    o.realistic = true;
+    o.threads = threads;
+    synth::generateSynthetic(o, [&](int d, int t) { progress(d, t, "making the synthetic recording"); }, &cancel);
+    if (cancel) throw std::runtime_error("cancelled");
+    seq = firstSequence(root);
+  }
+  if (hasResults(seq)) return seq;
+  auto load = io::loadSequence(seq);
+  if (!load.sequence) throw std::runtime_error("the demo sequence in " + root.string() + " cannot be read");
+  pipeline::StageContext ctx;
+  ctx.sequence = &*load.sequence;
+  ctx.root = seq;
+  ctx.frames = {0, load.sequence->numFrames()};
+  ctx.threads = threads;
+  ctx.cache_dir = pipeline::defaultCacheDir();
+  ctx.cancel = &cancel;
+  for (const auto& name : pipeline::stageOrder()) {
+    auto stage = pipeline::makeStage(name);
+    if (!stage) continue;
+    ctx.progress = [&](int d, int t, const std::string& what) { progress(d, t, name + ": " + what); };
+    const auto r = pipeline::runStage(*stage, ctx);
+    if (cancel) throw std::runtime_error("cancelled");
+    if (!r.ok) throw std::runtime_error(name + " failed on the demo sequence: " + r.error);
+  }
+  return seq;
+}
+
+}  // namespace hocap::studio

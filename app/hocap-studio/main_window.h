@@ -1,0 +1,136 @@
+#pragma once
+// The review window: the camera grid and the 3D view side by side for the frame under the
+// cursor, the timeline with every stage's quality below, the problems of the recording in a
+// dock. Wiring only: the data is core's (ReviewData), decoding is the prefetcher's and the
+// scene feeder's, on their own threads; this class decides which frame is shown.
+#include <QElapsedTimer>
+#include <QMainWindow>
+#include <QTimer>
+#include <memory>
+
+#include "review/quality_tracks.h"
+#include "review/review_data.h"
+#include "review/scene_builder.h"
+#include "review/scene_frame.h"
+#include "review/view_frame.h"
+
+class QAction;
+class QDockWidget;
+class QLabel;
+class QMenu;
+class QSplitter;
+
+namespace hocap::views {
+class CameraGrid;
+class FramePrefetcher;
+class ProblemTableModel;
+class SceneView;
+class Timeline;
+}  // namespace hocap::views
+
+namespace hocap::studio {
+
+class SceneFeeder;
+
+// What opening a sequence produces off the UI thread.
+struct OpenedSequence {
+  QString folder;
+  std::shared_ptr<const review::ReviewData> data;
+  review::SceneSetup setup;
+  review::QualityTracks quality;
+  io::Problems problems;
+};
+
+class MainWindow : public QMainWindow {
+  Q_OBJECT
+ public:
+  explicit MainWindow(QWidget* parent = nullptr);
+  ~MainWindow() override;
+
+  void openSequence(const QString& folder);  // in the background; sequenceOpened or openFailed follow
+  void openDemo();                           // makes the demo on first use, with a progress dialog
+
+  bool isLoaded() const { return static_cast<bool>(data_); }
+  std::shared_ptr<const review::ReviewData> data() const { return data_; }
+  int currentFrame() const { return shown_; }
+  int numFrames() const;
+  bool isPlaying() const { return playing_; }
+  const io::Problems& problems() const { return problems_; }
+  views::CameraGrid* grid() const { return grid_; }
+  views::SceneView* scene() const { return scene_; }
+  views::Timeline* timeline() const { return timeline_; }
+  views::FramePrefetcher* prefetcher() const { return prefetcher_; }
+  SceneFeeder* feeder() const { return feeder_; }
+  review::Layers layers() const { return layers_; }
+  void setLayers(review::Layers layers);
+  // Playback loops at the end instead of stopping (the playback benchmark).
+  void setLoop(bool on) { loop_ = on; }
+  int stalledTicks() const { return stalls_; }
+  // Milliseconds between playback ticks (1000/30 by default; 0 = as fast as frames decode).
+  void setPlaybackInterval(double ms) { intervalMs_ = ms; }
+
+ public slots:
+  void requestFrame(int frame);
+  void setPlaying(bool on);
+  void stepBy(int delta);
+
+ signals:
+  void sequenceOpened(const QString& folder);
+  void openFailed(const QString& message);
+  void frameShown(int frame);         // the grid shows `frame` in every feed
+  void sceneShown(int frame);         // the 3D view rendered `frame`
+
+ protected:
+  void closeEvent(QCloseEvent* event) override;
+
+ private:
+  void buildMenus();
+  void adopt(OpenedSequence opened);
+  void displayFrame(int frame);
+  void onFrameReady(int frame);
+  void onSceneReady(std::shared_ptr<const review::SceneFrame> scene, review::CloudDetail detail);
+  void tick();
+  void scheduleTick();
+  void addRecent(const QString& folder);
+  void refreshRecentMenu();
+  void showShortcuts();
+  void toggleLayer(review::Layer layer, bool on);
+  void updateStatus();
+
+  views::CameraGrid* grid_ = nullptr;
+  views::SceneView* scene_ = nullptr;
+  views::Timeline* timeline_ = nullptr;
+  views::ProblemTableModel* problemModel_ = nullptr;
+  QDockWidget* problemDock_ = nullptr;
+  QSplitter* hsplit_ = nullptr;
+  QSplitter* vsplit_ = nullptr;
+  QMenu* recentMenu_ = nullptr;
+  QMenu* lookMenu_ = nullptr;
+  QLabel* status_ = nullptr;
+  std::vector<QAction*> layerActions_;
+
+  std::shared_ptr<const review::ReviewData> data_;
+  views::FramePrefetcher* prefetcher_ = nullptr;
+  SceneFeeder* feeder_ = nullptr;
+  io::Problems problems_;
+  QString folder_;
+  review::Layers layers_ = review::kMasks | review::kKeypoints | review::kMeshes;
+
+  QTimer playTimer_;
+  QElapsedTimer playClock_;  // since play started: tick n is due at n * intervalMs_
+  double intervalMs_ = 1000.0 / 30;  // RealSense records at 30 fps; HO-Cap stores no timestamps
+  long ticks_ = 0;
+  bool playing_ = false;
+  bool loop_ = false;
+  int target_ = -1;  // the frame asked for last
+  int shown_ = -1;   // the frame the grid shows
+  int sceneShown_ = -1;
+  std::shared_ptr<const review::SceneFrame> pendingScene_;  // built while playing, shown with the next grid frame
+  QElapsedTimer sceneClock_;                                // since the last 3D request
+  int stalls_ = 0;
+  QElapsedTimer fpsClock_;
+  int fpsFrames_ = 0;
+  double fps_ = 0;
+};
+
+}  // namespace hocap::studio

@@ -1,0 +1,52 @@
+#include "window_capture.h"
+
+#include <QApplication>
+#include <QImage>
+#include <QPixmap>
+#include <QTimer>
+#include <cstdio>
+#include <memory>
+
+#include "main_window.h"
+
+namespace hocap::studio {
+
+void captureWhenReady(MainWindow& window, const QString& file, int timeoutMs) {
+  struct State {
+    bool grid = false, scene = false, done = false;
+  };
+  auto st = std::make_shared<State>();
+  auto fail = [st](const QString& why) {
+    if (st->done) return;
+    st->done = true;
+    std::fprintf(stderr, "hocap-studio: no screenshot: %s\n", qPrintable(why));
+    QApplication::exit(1);
+  };
+  auto maybeGrab = [st, &window, file, fail] {
+    if (st->done || !st->grid || !st->scene) return;
+    st->done = true;
+    // A moment for the last paints to land, then the window as it is on screen.
+    QTimer::singleShot(400, &window, [&window, file] {
+      const QPixmap shot = window.grab();
+      if (shot.isNull() || !shot.save(file, "PNG")) {
+        std::fprintf(stderr, "hocap-studio: cannot write the screenshot %s\n", qPrintable(file));
+        QApplication::exit(1);
+        return;
+      }
+      std::fprintf(stderr, "hocap-studio: screenshot %s (%dx%d)\n", qPrintable(file), shot.width(), shot.height());
+      QApplication::exit(0);
+    });
+  };
+  QObject::connect(&window, &MainWindow::openFailed, &window, [fail](const QString& why) { fail(why); });
+  QObject::connect(&window, &MainWindow::frameShown, &window, [st, maybeGrab](int) {
+    st->grid = true;
+    maybeGrab();
+  });
+  QObject::connect(&window, &MainWindow::sceneShown, &window, [st, maybeGrab](int) {
+    st->scene = true;
+    maybeGrab();
+  });
+  QTimer::singleShot(timeoutMs, &window, [fail] { fail(QStringLiteral("the sequence did not show within the time-out")); });
+}
+
+}  // namespace hocap::studio

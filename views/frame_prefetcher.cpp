@@ -7,19 +7,15 @@
 
 namespace hocap::views {
 
-namespace {
-
 // 32-bit pixels (B, G, R, 255 in memory = Format_RGB32): what the backing store holds, so the
 // UI thread paints without converting every pixel of nine feeds each frame.
-QImage toQImage(const cv::Mat& bgr) {
+QImage toDisplayImage(const cv::Mat& bgr) {
   if (bgr.empty()) return {};
   QImage image(bgr.cols, bgr.rows, QImage::Format_RGB32);
   cv::Mat wrap(bgr.rows, bgr.cols, CV_8UC4, image.bits(), static_cast<std::size_t>(image.bytesPerLine()));
   cv::cvtColor(bgr, wrap, cv::COLOR_BGR2BGRA);
   return image;
 }
-
-}  // namespace
 
 FramePrefetcher::FramePrefetcher(std::shared_ptr<const review::ReviewData> data, int threads, QObject* parent)
     : QObject(parent), data_(std::move(data)) {
@@ -172,7 +168,7 @@ void FramePrefetcher::work() {
     QElapsedTimer timer;
     timer.start();
     const auto vf = review::readViewFrame(*data_, view, frame, reduce, layers);
-    QImage image = toQImage(review::composeViewFrame(vf, layers));
+    QImage image = toDisplayImage(review::composeViewFrame(vf, layers));
     const double ms = static_cast<double>(timer.nsecsElapsed()) / 1e6;
     bool complete = false;
     {

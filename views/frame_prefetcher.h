@@ -28,6 +28,9 @@ struct GridFrame {
   double decodeMs = 0;          // total decode time of the frame's views (all threads)
 };
 
+// A composed feed as the grid paints it (32-bit pixels, the backing store's format).
+QImage toDisplayImage(const cv::Mat& bgr);
+
 class FramePrefetcher : public QObject {
   Q_OBJECT
  public:

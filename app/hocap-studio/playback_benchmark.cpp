@@ -21,18 +21,24 @@ namespace hocap::studio {
 
 namespace {
 
-// The way a script shows a recording: every feed decoded at full size on the one thread that
-// also draws, overlays composed at full size, then shrunk for the screen.
-double baselineFramesPerSecond(const review::ReviewData& data, int frames) {
+// The way a script shows a recording: every feed decoded at full size on the thread that
+// also draws, overlays composed at full size, then painted into the same grid.
+double baselineFramesPerSecond(MainWindow& w, int frames) {
+  const auto data = w.data();
+  const review::Layers layers = review::kMasks | review::kKeypoints;
   QElapsedTimer t;
   t.start();
-  const review::Layers layers = review::kMasks | review::kKeypoints;
-  for (int i = 0; i < frames; ++i)
-    for (int v = 0; v < data.numViews(); ++v) {
-      const auto f = review::readViewFrame(data, v, i % data.numFrames(), 1, layers);
-      const auto shown = review::composeViewFrame(f, layers);
-      (void)shown;
+  for (int i = 0; i < frames; ++i) {
+    views::GridFrame g;
+    g.frame = i % data->numFrames();
+    for (int v = 0; v < data->numViews(); ++v) {
+      const auto f = review::readViewFrame(*data, v, g.frame, 1, layers);
+      g.images.push_back(views::toDisplayImage(review::composeViewFrame(f, layers)));
+      g.errors.push_back(QString::fromStdString(f.error));
     }
+    w.grid()->showFrame(g);
+    w.grid()->repaint();
+  }
   return frames * 1000.0 / static_cast<double>(std::max<qint64>(1, t.elapsed()));
 }
 
@@ -144,10 +150,9 @@ class Benchmark : public QObject {
     const double median = jumpMs_.empty() ? 0 : jumpMs_[jumpMs_.size() / 2];
     const double worst = jumpMs_.empty() ? 0 : jumpMs_.back();
     const auto data = w_.prefetcher() ? w_.grid()->tileCount() : 0;
-    const int baselineFrames = 20;
-    std::fprintf(stderr, "playback benchmark: baseline (%d frames decoded on one thread)...\n", baselineFrames);
-    // The window's data is shared: the baseline reads the same files in the same run.
-    const double baseline = baselineFramesPerSecond(*sharedData(), baselineFrames);
+    const int baselineFrames = 30;
+    std::fprintf(stderr, "playback benchmark: baseline (%d frames decoded and painted on the UI thread)...\n", baselineFrames);
+    const double baseline = baselineFramesPerSecond(w_, baselineFrames);
     std::printf("playback benchmark: %d feeds, %d frames looped over %d displayed frames (after %d warm-up); cache %d frames, so every frame is decoded again\n",
                 data, w_.numFrames(), o_.frames, o_.warmup, w_.prefetcher()->capacity());
     std::printf("  grid with masks + keypoints, paced at 30 fps: %.1f displayed frames/s (%d ticks waited for a frame); 3D view meanwhile %.1f frames/s\n",
@@ -157,12 +162,12 @@ class Benchmark : public QObject {
                 buildMs_, renderMs_);
     std::printf("  decoding: %.1f ms of CPU per frame for all feeds (on 2 threads)\n", decoded_ ? decodeMs_ / decoded_ : 0.0);
     std::printf("  random jump to a frame not decoded yet, until painted: median %.0f ms, worst %.0f ms over %zu jumps\n", median, worst, jumpMs_.size());
-    std::printf("  baseline, full-size decode on one thread as a script shows frames: %.1f frames/s (the grid unpaced is %.1fx)\n", baseline,
+    std::printf("  baseline, full-size decode and paint on the UI thread as a script shows frames: %.1f frames/s (the grid unpaced is %.1fx)\n", baseline,
                 baseline > 0 ? unpacedFps_ / baseline : 0.0);
     if (o_.json) {
       nlohmann::json j{{"benchmarks",
-                        {{{"name", "playback-grid-paced"}, {"unit", "frames/s"}, {"ours", pacedFps_}, {"baseline", {{"name", "full-size decode on one thread"}, {"value", baseline}}}, {"ratio", baseline > 0 ? pacedFps_ / baseline : 0}, {"notes", "9 feeds, masks + keypoints, 30 fps pace"}},
-                         {{"name", "playback-grid-unpaced"}, {"unit", "frames/s"}, {"ours", unpacedFps_}, {"baseline", {{"name", "full-size decode on one thread"}, {"value", baseline}}}, {"ratio", baseline > 0 ? unpacedFps_ / baseline : 0}, {"notes", ""}},
+                        {{{"name", "playback-grid-paced"}, {"unit", "frames/s"}, {"ours", pacedFps_}, {"baseline", {{"name", "full-size decode and paint on the UI thread"}, {"value", baseline}}}, {"ratio", baseline > 0 ? pacedFps_ / baseline : 0}, {"notes", "9 feeds, masks + keypoints, 30 fps pace"}},
+                         {{"name", "playback-grid-unpaced"}, {"unit", "frames/s"}, {"ours", unpacedFps_}, {"baseline", {{"name", "full-size decode and paint on the UI thread"}, {"value", baseline}}}, {"ratio", baseline > 0 ? unpacedFps_ / baseline : 0}, {"notes", ""}},
                          {{"name", "playback-3d"}, {"unit", "frames/s"}, {"ours", sceneFps_}, {"baseline", nullptr}, {"ratio", nullptr}, {"notes", "coarse cloud"}},
                          {{"name", "random-jump"}, {"unit", "ms"}, {"ours", median}, {"baseline", nullptr}, {"ratio", nullptr}, {"notes", "worst " + std::to_string(worst)}}}}};
       std::printf("%s\n", j.dump(2).c_str());
@@ -170,8 +175,6 @@ class Benchmark : public QObject {
     std::fflush(stdout);
     QApplication::exit(0);
   }
-
-  std::shared_ptr<const review::ReviewData> sharedData() const { return w_.data(); }
 
   MainWindow& w_;
   PlaybackBenchmarkOptions o_;

@@ -18,7 +18,14 @@ fi
 seq=$(ls -d "$cache"/subject_1/*/ 2>/dev/null | head -n 1 || true)
 if [ -z "$seq" ] || [ ! -f "$seq/ground_truth/synth.json" ]; then
   echo "demo: making the demo sequence in $cache (60 frames, 2 objects, both hands)"
+  # Only the demo's own folder (marked) or an empty one is ever deleted.
+  if [ -d "$cache" ] && [ -n "$(ls -A "$cache")" ] && [ ! -f "$cache/.hocap-demo" ]; then
+    echo "demo: $cache holds other files: not deleting them (set HOCAP_DEMO_DIR to an empty folder)" >&2
+    exit 2
+  fi
   rm -rf "$cache"
+  mkdir -p "$cache"
+  echo "made by packaging/demo.sh; deleted and made again when incomplete" > "$cache/.hocap-demo"
   "$hocap" synth --out "$cache" --frames 60 --objects 2 --hands both --seed 1
   seq=$(ls -d "$cache"/subject_1/*/ | head -n 1)
 fi

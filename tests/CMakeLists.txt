@@ -74,6 +74,7 @@ hocap_add_qtest(test_export_command SOURCES app/test_export_command.cpp FIXTURES
 hocap_add_qtest(test_problem_table_model SOURCES views/test_problem_table_model.cpp LIBS hocap_views)
 hocap_add_qtest(test_scene_view SOURCES views/test_scene_view.cpp LIBS hocap_views LABELS gui)
 hocap_add_qtest(test_timeline SOURCES views/test_timeline.cpp LIBS hocap_views LABELS gui)
+hocap_add_qtest(test_frame_prefetcher SOURCES views/test_frame_prefetcher.cpp LIBS hocap_views FIXTURES annotated)
 # The review window on the annotated fixture, in-process and through the hocap-studio binary.
 hocap_add_qtest(test_studio_window SOURCES app/test_studio_window.cpp LIBS hocap_studio_window FIXTURES annotated LABELS gui)
 target_compile_definitions(test_studio_window PRIVATE HOCAP_STUDIO="$<TARGET_FILE:hocap-studio>")

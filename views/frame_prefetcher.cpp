@@ -93,7 +93,8 @@ bool FramePrefetcher::request(int frame, int ahead, int direction) {
     std::lock_guard lock(mutex_);
     cursor_ = frame;
     queue_.clear();  // what is not started yet is re-planned from the new cursor
-    ahead = std::min(ahead, capacity_ - 2);
+    // Never round the end of a short sequence back onto frames already planned.
+    ahead = std::max(0, std::min({ahead, capacity_ - 2, n - 1}));
     for (int i = 0; i <= ahead; ++i) {
       const int f = ((frame + direction * i) % n + n) % n;
       auto& slot = slots_[f];
@@ -103,14 +104,11 @@ bool FramePrefetcher::request(int frame, int ahead, int direction) {
         slot.grid->images.resize(static_cast<std::size_t>(data_->numViews()));
         slot.grid->errors.resize(static_cast<std::size_t>(data_->numViews()));
         slot.pending = data_->numViews();
+        slot.done.assign(static_cast<std::size_t>(data_->numViews()), false);
       }
       if (i == 0) readyNow = slot.pending == 0;
-      for (int v = 0; v < data_->numViews(); ++v) {
-        if (slot.pending == 0 || slot.queuedOrRunning.count(v) || !slot.grid->images[static_cast<std::size_t>(v)].isNull() ||
-            !slot.grid->errors[static_cast<std::size_t>(v)].isEmpty())
-          continue;
-        queue_.emplace_back(f, v);
-      }
+      for (int v = 0; v < data_->numViews(); ++v)
+        if (!slot.done[static_cast<std::size_t>(v)] && !slot.queuedOrRunning.count(v)) queue_.emplace_back(f, v);
     }
     evictLocked();
   }
@@ -159,7 +157,7 @@ void FramePrefetcher::work() {
       std::tie(frame, view) = queue_.front();
       queue_.pop_front();
       auto it = slots_.find(frame);
-      if (it == slots_.end() || it->second.queuedOrRunning.count(view)) continue;
+      if (it == slots_.end() || it->second.queuedOrRunning.count(view) || it->second.done[static_cast<std::size_t>(view)]) continue;
       it->second.queuedOrRunning.insert(view);
       reduce = reduce_[static_cast<std::size_t>(view)];
       layers = layers_;
@@ -167,8 +165,16 @@ void FramePrefetcher::work() {
     }
     QElapsedTimer timer;
     timer.start();
-    const auto vf = review::readViewFrame(*data_, view, frame, reduce, layers);
-    QImage image = toDisplayImage(review::composeViewFrame(vf, layers));
+    // A worker must never take the application down: whatever throws becomes the tile's error.
+    review::ViewFrame vf;
+    QImage image;
+    try {
+      vf = review::readViewFrame(*data_, view, frame, reduce, layers);
+      image = toDisplayImage(review::composeViewFrame(vf, layers));
+    } catch (const std::exception& e) {
+      vf.error = std::string("cannot be shown: ") + e.what();
+    }
+    if (image.isNull() && vf.error.empty()) vf.error = "nothing to show";
     const double ms = static_cast<double>(timer.nsecsElapsed()) / 1e6;
     bool complete = false;
     {
@@ -178,6 +184,8 @@ void FramePrefetcher::work() {
       if (it == slots_.end()) continue;
       auto& slot = it->second;
       slot.queuedOrRunning.erase(view);
+      if (slot.done[static_cast<std::size_t>(view)]) continue;
+      slot.done[static_cast<std::size_t>(view)] = true;
       slot.grid->images[static_cast<std::size_t>(view)] = std::move(image);
       slot.grid->errors[static_cast<std::size_t>(view)] = QString::fromStdString(vf.error);
       slot.grid->decodeMs += ms;

@@ -59,8 +59,9 @@ class FramePrefetcher : public QObject {
  private:
   struct Slot {
     std::shared_ptr<GridFrame> grid;
-    int pending = 0;         // views not decoded yet
-    std::set<int> queuedOrRunning;
+    int pending = 0;                 // views not decoded yet
+    std::set<int> queuedOrRunning;  // views a worker has taken
+    std::vector<bool> done;          // views decoded (each counts once)
   };
   void work();
   void evictLocked();

@@ -270,6 +270,7 @@ void SceneView::Vtk::buildCameras(const std::vector<review::SceneCamera>& rig) {
     props.label->GetTextProperty()->SetColor(0.15, 0.15, 0.2);
     props.label->GetTextProperty()->SetJustificationToCentered();
     placeCamera(props, camera.world_from_cam);
+    props.posed = camera.posed;  // a camera without extrinsics is not drawn at the origin
     cameras.push_back(std::move(props));
   }
 }
@@ -599,6 +600,7 @@ void SceneView::lookThroughCamera(int index) {
   auto& v = *vtk_;
   if (index < 0 || index >= static_cast<int>(v.cameras.size())) return;
   const auto& props = v.cameras[static_cast<std::size_t>(index)];
+  if (!props.posed) return;
   // The drawn pose (the HoloLens moves), the intrinsics of the setup.
   const Eigen::Isometry3d& pose = props.pose;
   const Eigen::Vector3d eye = pose.translation();

@@ -1,6 +1,7 @@
 #include "demo_sequence.h"
 
 #include <cstdlib>
+#include <fstream>
 #include <stdexcept>
 #include <thread>
 
@@ -23,8 +24,17 @@ fs::path firstSequence(const fs::path& root) {
 }
 
 bool hasTruth(const fs::path& seq) { return !seq.empty() && fs::exists(seq / "ground_truth" / "synth.json"); }
-// The labels stage runs last: its files mean every stage has run.
-bool hasResults(const fs::path& seq) { return fs::exists(seq / "105322251564" / "label_000000.npz") && fs::exists(seq / "processed" / "joint_pose_solver"); }
+// The labels stage runs last and writes its run.json only when it succeeded: every stage has run.
+bool hasResults(const fs::path& seq) {
+  return fs::exists(seq / "processed" / "labels" / "run.json") && fs::exists(seq / "processed" / "joint_pose_solver");
+}
+
+// The file that marks a folder as the demo's own, the only kind it ever deletes.
+constexpr const char* kMarker = ".hocap-demo";
+
+bool mayReplace(const fs::path& root) {
+  return !fs::exists(root) || fs::is_empty(root) || fs::exists(root / kMarker);
+}
 
 }  // namespace
 
@@ -45,7 +55,11 @@ fs::path makeDemoSequence(const std::function<void(int, int, const std::string&)
   auto seq = firstSequence(root);
   const int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   if (!hasTruth(seq)) {
+    if (!mayReplace(root))
+      throw std::runtime_error(root.string() + " holds other files: not deleting them for the demo (set HOCAP_DEMO_DIR to an empty folder)");
     fs::remove_all(root);
+    fs::create_directories(root);
+    std::ofstream(root / kMarker) << "made by hocap-studio --demo; deleted and made again when incomplete\n";
     synth::SynthOptions o;
     o.out = root;
     o.frames = 60;

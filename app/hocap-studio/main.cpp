@@ -48,7 +48,8 @@ int main(int argc, char** argv) {
     return 2;
   }
 
-  hocap::studio::MainWindow window;
+  // Screenshots and benchmarks use the default layout, not the user's last one.
+  hocap::studio::MainWindow window(nullptr, !cli.isSet(shot) && !cli.isSet(bench));
   if (cli.isSet(shot)) hocap::studio::captureWhenReady(window, cli.value(shot));
   if (cli.isSet(bench)) {
     hocap::studio::PlaybackBenchmarkOptions o;

@@ -39,7 +39,7 @@ constexpr int kAhead = 12;        // frames decoded ahead of the cursor while pl
 constexpr int kMaxRecent = 8;
 }  // namespace
 
-MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
+MainWindow::MainWindow(QWidget* parent, bool restoreLayout) : QMainWindow(parent) {
   setWindowTitle(QStringLiteral("HO-Cap Studio"));
   grid_ = new views::CameraGrid;
   scene_ = new views::SceneView;
@@ -79,6 +79,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     if (!prefetcher_) return;
     // The enlarged feed at full size, so zooming in shows real pixels.
     for (int v = 0; v < grid_->tileCount(); ++v) prefetcher_->setReduce(v, v == view ? 1 : 0);
+    stale_ = true;
     requestFrame(shown_);
   });
   connect(scene_, &views::SceneView::frameRendered, this, [this](int f) {
@@ -91,19 +92,24 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
 
   buildMenus();
   QSettings s;
-  restoreGeometry(s.value("window/geometry").toByteArray());
-  restoreState(s.value("window/state").toByteArray());
-  if (s.contains("window/hsplit")) hsplit_->restoreState(s.value("window/hsplit").toByteArray());
-  if (s.contains("view/layers")) layers_ = s.value("view/layers").toUInt();
+  const bool restore = restoreLayout && s.contains("window/geometry");
+  if (restore) {
+    restoreGeometry(s.value("window/geometry").toByteArray());
+    restoreState(s.value("window/state").toByteArray());
+    hsplit_->restoreState(s.value("window/hsplit").toByteArray());
+    vsplit_->restoreState(s.value("window/vsplit").toByteArray());
+  } else {
+    resize(1800, 1000);
+    // The feeds and the 3D view get most of the window; the timeline scrolls its tracks.
+    vsplit_->setSizes({height() * 7 / 10, height() * 3 / 10});
+    hsplit_->setSizes({width() * 11 / 20, width() * 9 / 20});
+  }
+  if (restoreLayout && s.contains("view/layers")) layers_ = s.value("view/layers").toUInt();
   for (auto* a : layerActions_) a->setChecked(layers_ & a->data().toUInt());
-  if (!s.contains("window/geometry")) resize(1800, 1000);
-  // The feeds and the 3D view get most of the window; the timeline scrolls its tracks.
-  if (!s.contains("window/vsplit")) vsplit_->setSizes({height() * 7 / 10, height() * 3 / 10});
-  else vsplit_->restoreState(s.value("window/vsplit").toByteArray());
-  if (!s.contains("window/hsplit")) hsplit_->setSizes({width() * 11 / 20, width() * 9 / 20});
 }
 
 MainWindow::~MainWindow() {
+  if (demoCancel_) *demoCancel_ = true;  // a demo being made stops at its next frame
   playTimer_.stop();
   delete feeder_;  // its thread emits into this window: stop it first
   feeder_ = nullptr;
@@ -210,10 +216,12 @@ void MainWindow::openSequence(const QString& folder) {
   status_->setText(QStringLiteral("Opening %1 ...").arg(folder));
   QApplication::setOverrideCursor(Qt::BusyCursor);
   auto* watcher = new QFutureWatcher<OpenedSequence>(this);
-  connect(watcher, &QFutureWatcher<OpenedSequence>::finished, this, [this, watcher] {
+  const int serial = ++openSerial_;
+  connect(watcher, &QFutureWatcher<OpenedSequence>::finished, this, [this, watcher, serial] {
     QApplication::restoreOverrideCursor();
     OpenedSequence o = watcher->result();
     watcher->deleteLater();
+    if (serial != openSerial_) return;  // a later open superseded this one
     if (!o.data) {
       QString why = o.problems.empty() ? QStringLiteral("not a sequence folder") : QString::fromStdString(o.problems.front().file + ": " + o.problems.front().message);
       status_->setText(QStringLiteral("Cannot open %1: %2").arg(o.folder, why));
@@ -238,6 +246,8 @@ void MainWindow::openSequence(const QString& folder) {
 }
 
 void MainWindow::adopt(OpenedSequence o) {
+  setPlaying(false);
+  pendingScene_.reset();
   delete feeder_;
   delete prefetcher_;
   data_ = o.data;
@@ -245,9 +255,19 @@ void MainWindow::adopt(OpenedSequence o) {
   problems_ = o.problems;
   prefetcher_ = new views::FramePrefetcher(data_, 2);
   prefetcher_->setLayers(layers_);
-  connect(prefetcher_, &views::FramePrefetcher::frameReady, this, &MainWindow::onFrameReady);
+  // Calls queued by the previous sequence's threads still arrive after they are deleted:
+  // each connection knows which open it belongs to and drops the others.
+  const int serial = openSerial_;
+  connect(prefetcher_, &views::FramePrefetcher::frameReady, this, [this, serial](int f) {
+    if (serial == openSerial_) onFrameReady(f);
+  });
   feeder_ = new SceneFeeder(data_);
-  connect(feeder_, &SceneFeeder::sceneReady, this, &MainWindow::onSceneReady, Qt::QueuedConnection);
+  connect(
+      feeder_, &SceneFeeder::sceneReady, this,
+      [this, serial](std::shared_ptr<const review::SceneFrame> scene, review::CloudDetail detail) {
+        if (serial == openSerial_) onSceneReady(std::move(scene), detail);
+      },
+      Qt::QueuedConnection);
   grid_->setViews(*data_);
   scene_->setSetup(o.setup);
   scene_->resetView();
@@ -262,6 +282,7 @@ void MainWindow::adopt(OpenedSequence o) {
   setWindowTitle(QStringLiteral("HO-Cap Studio - %1").arg(QString::fromStdString(data_->sequence().folder.filename().string())));
   addRecent(folder_);
   shown_ = target_ = sceneShown_ = -1;
+  stale_ = false;
   requestFrame(0);
   grid_->setFocus();
   emit sequenceOpened(folder_);
@@ -275,6 +296,7 @@ void MainWindow::openDemo() {
   dialog->setMinimumDuration(0);
   dialog->setAutoClose(false);
   auto cancel = std::make_shared<std::atomic<bool>>(false);
+  demoCancel_ = cancel;
   connect(dialog, &QProgressDialog::canceled, this, [cancel] { *cancel = true; });
   auto* watcher = new QFutureWatcher<QString>(this);
   connect(watcher, &QFutureWatcher<QString>::finished, this, [this, watcher, dialog] {
@@ -318,9 +340,8 @@ void MainWindow::setLayers(review::Layers layers) {
   if (!prefetcher_) return;
   prefetcher_->setLayers(layers_);
   if (shown_ >= 0) {
-    const int f = shown_;
-    shown_ = -1;  // redraw the same frame with the new layers
-    requestFrame(f);
+    stale_ = true;  // the same frame again, with the new layers
+    requestFrame(shown_);
   }
 }
 
@@ -334,7 +355,12 @@ void MainWindow::requestFrame(int frame) {
 }
 
 void MainWindow::onFrameReady(int frame) {
-  if (frame == target_ && frame != shown_) displayFrame(frame);
+  if (frame != target_ || (frame == shown_ && !stale_)) return;
+  displayFrame(frame);
+  if (playing_ && waitingForFrame_) {
+    waitingForFrame_ = false;
+    scheduleTick();
+  }
 }
 
 void MainWindow::displayFrame(int frame) {
@@ -342,6 +368,7 @@ void MainWindow::displayFrame(int frame) {
   if (!g) return;
   grid_->showFrame(*g);
   shown_ = frame;
+  stale_ = false;
   timeline_->setFrame(frame);
   // The 3D view renders on this thread too (software GL: tens of ms a frame): while playing
   // it gets at most a fifth of the thread, and its new frame lands together with a grid
@@ -387,9 +414,14 @@ void MainWindow::tick() {
     next = 0;
   }
   target_ = next;
-  if (prefetcher_->request(next, kAhead, 1)) displayFrame(next);
-  else ++stalls_;  // shown by onFrameReady as soon as it is decoded
-  scheduleTick();
+  if (prefetcher_->request(next, kAhead, 1)) {
+    displayFrame(next);
+    scheduleTick();
+  } else {
+    // Not decoded yet: onFrameReady shows it and ticks on (no polling while waiting).
+    ++stalls_;
+    waitingForFrame_ = true;
+  }
 }
 
 void MainWindow::scheduleTick() {
@@ -405,8 +437,9 @@ void MainWindow::scheduleTick() {
 }
 
 void MainWindow::setPlaying(bool on) {
-  if (on && !data_) return;
+  if (on && (!data_ || numFrames() < 2)) return;
   playing_ = on;
+  waitingForFrame_ = false;
   timeline_->setPlaying(on);
   if (!on && data_ && shown_ >= 0) {
     pendingScene_.reset();

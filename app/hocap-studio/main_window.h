@@ -44,7 +44,8 @@ struct OpenedSequence {
 class MainWindow : public QMainWindow {
   Q_OBJECT
  public:
-  explicit MainWindow(QWidget* parent = nullptr);
+  // restoreLayout false: the default layout whatever the settings say (screenshots, benchmarks).
+  explicit MainWindow(QWidget* parent = nullptr, bool restoreLayout = true);
   ~MainWindow() override;
 
   void openSequence(const QString& folder);  // in the background; sequenceOpened or openFailed follow
@@ -124,6 +125,10 @@ class MainWindow : public QMainWindow {
   bool loop_ = false;
   int target_ = -1;  // the frame asked for last
   int shown_ = -1;   // the frame the grid shows
+  bool stale_ = false;           // shown_ must be drawn again (layers or sizes changed)
+  bool waitingForFrame_ = false;  // playback waits for the target to be decoded
+  int openSerial_ = 0;            // only the latest open is adopted
+  std::shared_ptr<std::atomic<bool>> demoCancel_;
   int sceneShown_ = -1;
   std::shared_ptr<const review::SceneFrame> pendingScene_;  // built while playing, shown with the next grid frame
   QElapsedTimer sceneClock_;                                // since the last 3D request

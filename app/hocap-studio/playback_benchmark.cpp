@@ -21,9 +21,10 @@ namespace hocap::studio {
 
 namespace {
 
-// The way a script shows a recording: every feed decoded at full size on the thread that
-// also draws, overlays composed at full size, then painted into the same grid.
-double baselineFramesPerSecond(MainWindow& w, int frames) {
+// Without the prefetcher: every feed decoded on the thread that also draws, then painted into
+// the same grid. At the grid's own sizes this is what the background threads and the cache buy;
+// at full size it is how a script shows a recording (decode everything, shrink for the screen).
+double baselineFramesPerSecond(MainWindow& w, int frames, bool fullSize) {
   const auto data = w.data();
   const review::Layers layers = review::kMasks | review::kKeypoints;
   QElapsedTimer t;
@@ -32,7 +33,7 @@ double baselineFramesPerSecond(MainWindow& w, int frames) {
     views::GridFrame g;
     g.frame = i % data->numFrames();
     for (int v = 0; v < data->numViews(); ++v) {
-      const auto f = review::readViewFrame(*data, v, g.frame, 1, layers);
+      const auto f = review::readViewFrame(*data, v, g.frame, fullSize ? 1 : w.prefetcher()->reduce(v), layers);
       g.images.push_back(views::toDisplayImage(review::composeViewFrame(f, layers)));
       g.errors.push_back(QString::fromStdString(f.error));
     }
@@ -151,23 +152,29 @@ class Benchmark : public QObject {
     const double worst = jumpMs_.empty() ? 0 : jumpMs_.back();
     const auto data = w_.prefetcher() ? w_.grid()->tileCount() : 0;
     const int baselineFrames = 30;
-    std::fprintf(stderr, "playback benchmark: baseline (%d frames decoded and painted on the UI thread)...\n", baselineFrames);
-    const double baseline = baselineFramesPerSecond(w_, baselineFrames);
-    std::printf("playback benchmark: %d feeds, %d frames looped over %d displayed frames (after %d warm-up); cache %d frames, so every frame is decoded again\n",
-                data, w_.numFrames(), o_.frames, o_.warmup, w_.prefetcher()->capacity());
-    std::printf("  grid with masks + keypoints, paced at 30 fps: %.1f displayed frames/s (%d ticks waited for a frame); 3D view meanwhile %.1f frames/s\n",
-                pacedFps_, pacedStalls_, pacedSceneFps_);
-    std::printf("  grid with masks + keypoints, unpaced:         %.1f displayed frames/s; 3D view meanwhile %.1f frames/s\n", unpacedFps_, unpacedSceneFps_);
-    std::printf("  3D view alone (coarse cloud, build and render in turn): %.1f frames/s (last build %.0f ms on its thread, render %.0f ms)\n", sceneFps_,
-                buildMs_, renderMs_);
-    std::printf("  decoding: %.1f ms of CPU per frame for all feeds (on 2 threads)\n", decoded_ ? decodeMs_ / decoded_ : 0.0);
-    std::printf("  random jump to a frame not decoded yet, until painted: median %.0f ms, worst %.0f ms over %zu jumps\n", median, worst, jumpMs_.size());
-    std::printf("  baseline, full-size decode and paint on the UI thread as a script shows frames: %.1f frames/s (the grid unpaced is %.1fx)\n", baseline,
-                baseline > 0 ? unpacedFps_ / baseline : 0.0);
+    std::fprintf(stderr, "playback benchmark: baselines (%d frames decoded and painted on the UI thread)...\n", baselineFrames);
+    const double sameSize = baselineFramesPerSecond(w_, baselineFrames, false);
+    const double fullSize = baselineFramesPerSecond(w_, baselineFrames, true);
+    // With --json, stdout is the one JSON document; the words go to stderr.
+    FILE* text = o_.json ? stderr : stdout;
+    std::fprintf(text, "playback benchmark: %d feeds, %d frames looped over %d displayed frames (after %d warm-up); cache %d frames, so every frame is decoded again\n",
+                 data, w_.numFrames(), o_.frames, o_.warmup, w_.prefetcher()->capacity());
+    std::fprintf(text, "  grid with masks + keypoints, paced at 30 fps: %.1f displayed frames/s (%d ticks waited for a frame); 3D view meanwhile %.1f frames/s\n",
+                 pacedFps_, pacedStalls_, pacedSceneFps_);
+    std::fprintf(text, "  grid with masks + keypoints, unpaced:         %.1f displayed frames/s; 3D view meanwhile %.1f frames/s\n", unpacedFps_, unpacedSceneFps_);
+    std::fprintf(text, "  3D view alone (coarse cloud, build and render in turn): %.1f frames/s (last build %.0f ms on its thread, render %.0f ms)\n", sceneFps_,
+                 buildMs_, renderMs_);
+    std::fprintf(text, "  decoding: %.1f ms of CPU per frame for all feeds (on 2 threads)\n", decoded_ ? decodeMs_ / decoded_ : 0.0);
+    std::fprintf(text, "  random jump to a frame not decoded yet, until painted: median %.0f ms, worst %.0f ms over %zu jumps\n", median, worst, jumpMs_.size());
+    std::fprintf(text, "  baseline without the prefetcher, same sizes decoded and painted on the UI thread: %.1f frames/s (unpaced grid: %.1fx)\n", sameSize,
+                 sameSize > 0 ? unpacedFps_ / sameSize : 0.0);
+    std::fprintf(text, "  baseline as a script shows frames, full size decoded on the UI thread: %.1f frames/s (unpaced grid: %.1fx)\n", fullSize,
+                 fullSize > 0 ? unpacedFps_ / fullSize : 0.0);
     if (o_.json) {
+      const nlohmann::json base{{"name", "same sizes decoded and painted on the UI thread, no prefetch"}, {"value", sameSize}};
       nlohmann::json j{{"benchmarks",
-                        {{{"name", "playback-grid-paced"}, {"unit", "frames/s"}, {"ours", pacedFps_}, {"baseline", {{"name", "full-size decode and paint on the UI thread"}, {"value", baseline}}}, {"ratio", baseline > 0 ? pacedFps_ / baseline : 0}, {"notes", "9 feeds, masks + keypoints, 30 fps pace"}},
-                         {{"name", "playback-grid-unpaced"}, {"unit", "frames/s"}, {"ours", unpacedFps_}, {"baseline", {{"name", "full-size decode and paint on the UI thread"}, {"value", baseline}}}, {"ratio", baseline > 0 ? unpacedFps_ / baseline : 0}, {"notes", ""}},
+                        {{{"name", "playback-grid-paced"}, {"unit", "frames/s"}, {"ours", pacedFps_}, {"baseline", nullptr}, {"ratio", nullptr}, {"notes", "9 feeds, masks + keypoints, 30 fps pace (the most it can show)"}},
+                         {{"name", "playback-grid-unpaced"}, {"unit", "frames/s"}, {"ours", unpacedFps_}, {"baseline", base}, {"ratio", sameSize > 0 ? unpacedFps_ / sameSize : 0}, {"notes", "full-size baseline " + std::to_string(fullSize)}},
                          {{"name", "playback-3d"}, {"unit", "frames/s"}, {"ours", sceneFps_}, {"baseline", nullptr}, {"ratio", nullptr}, {"notes", "coarse cloud"}},
                          {{"name", "random-jump"}, {"unit", "ms"}, {"ours", median}, {"baseline", nullptr}, {"ratio", nullptr}, {"notes", "worst " + std::to_string(worst)}}}}};
       std::printf("%s\n", j.dump(2).c_str());
@@ -194,11 +201,21 @@ class Benchmark : public QObject {
 void runPlaybackBenchmarkWhenOpen(MainWindow& window, PlaybackBenchmarkOptions options) {
   QObject::connect(&window, &MainWindow::openFailed, &window, [](const QString& why) {
     std::fprintf(stderr, "hocap-studio: benchmark not run: %s\n", qPrintable(why));
+    QApplication::exit(2);
+  });
+  // A benchmark that cannot finish says so instead of hanging a CI job.
+  QTimer::singleShot(600000, &window, [] {
+    std::fprintf(stderr, "hocap-studio: the playback benchmark did not finish within 10 minutes\n");
     QApplication::exit(1);
   });
   QObject::connect(
       &window, &MainWindow::sequenceOpened, &window,
       [&window, options] {
+        if (window.numFrames() < 2) {
+          std::fprintf(stderr, "hocap-studio: the playback benchmark needs a sequence of 2 frames or more\n");
+          QApplication::exit(2);
+          return;
+        }
         // Let the first frame land before the clock starts.
         QTimer::singleShot(500, &window, [&window, options] { (new Benchmark(window, options))->start(); });
       },

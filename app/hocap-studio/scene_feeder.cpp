@@ -32,10 +32,15 @@ void SceneFeeder::startLocked() {
   pool_.start([this, frame, detail] {
     QElapsedTimer t;
     t.start();
-    auto scene = std::make_shared<const review::SceneFrame>(review::buildSceneFrame(*data_, frame, detail));
+    std::shared_ptr<const review::SceneFrame> scene;
+    try {
+      scene = std::make_shared<const review::SceneFrame>(review::buildSceneFrame(*data_, frame, detail));
+    } catch (const std::exception&) {
+      // The grid names what is broken in this frame; the 3D view keeps its last frame.
+    }
     lastBuildMs_ = static_cast<double>(t.nsecsElapsed()) / 1e6;
     ++built_;
-    emit sceneReady(scene, detail);
+    if (scene) emit sceneReady(scene, detail);
     std::lock_guard lock(mutex_);
     running_ = false;
     startLocked();

@@ -16,13 +16,14 @@ void captureWhenReady(MainWindow& window, const QString& file, int timeoutMs) {
     bool grid = false, scene = false, done = false;
   };
   auto st = std::make_shared<State>();
-  auto fail = [st](const QString& why) {
+  // Exit 2 when the input cannot be opened (the CLI contract), 1 when it opened but did not show.
+  auto fail = [st](const QString& why, int code) {
     if (st->done) return;
     st->done = true;
     std::fprintf(stderr, "hocap-studio: no screenshot: %s\n", qPrintable(why));
-    QApplication::exit(1);
+    QApplication::exit(code);
   };
-  auto maybeGrab = [st, &window, file, fail] {
+  auto maybeGrab = [st, &window, file] {
     if (st->done || !st->grid || !st->scene) return;
     st->done = true;
     // A moment for the last paints to land, then the window as it is on screen.
@@ -37,7 +38,7 @@ void captureWhenReady(MainWindow& window, const QString& file, int timeoutMs) {
       QApplication::exit(0);
     });
   };
-  QObject::connect(&window, &MainWindow::openFailed, &window, [fail](const QString& why) { fail(why); });
+  QObject::connect(&window, &MainWindow::openFailed, &window, [fail](const QString& why) { fail(why, 2); });
   QObject::connect(&window, &MainWindow::frameShown, &window, [st, maybeGrab](int) {
     st->grid = true;
     maybeGrab();
@@ -46,7 +47,7 @@ void captureWhenReady(MainWindow& window, const QString& file, int timeoutMs) {
     st->scene = true;
     maybeGrab();
   });
-  QTimer::singleShot(timeoutMs, &window, [fail] { fail(QStringLiteral("the sequence did not show within the time-out")); });
+  QTimer::singleShot(timeoutMs, &window, [fail] { fail(QStringLiteral("the sequence did not show within the time-out"), 1); });
 }
 
 }  // namespace hocap::studio

@@ -62,16 +62,28 @@ AnnotationPoses readAnnotationPoses(const StageContext& ctx, PoseSource source) 
                         pick("processed/joint_pose_solver/poses_m.npy", "processed/hand_pose_solver/poses_m.npy"));
 }
 
-SceneMeshes::SceneMeshes(const io::Sequence& seq, const std::filesystem::path& manoDir) {
+SceneMeshes::SceneMeshes(const io::Sequence& seq, const std::filesystem::path& manoDir, std::vector<std::string>* skipped) {
   for (const auto& obj : seq.objects) {
-    objects_.push_back(io::loadMesh(obj.cleaned_mesh));
-    inputs_.push_back(obj.cleaned_mesh);
+    try {
+      objects_.push_back(io::loadMesh(obj.cleaned_mesh));
+      inputs_.push_back(obj.cleaned_mesh);
+    } catch (const std::exception& e) {
+      if (!skipped) throw;
+      objects_.emplace_back();
+      skipped->push_back(e.what());
+    }
   }
   for (int s = 0; s < 2; ++s) {
     if (!sideInSequence(seq, s)) continue;
     const auto side = s == 0 ? hands::HandSide::Right : hands::HandSide::Left;
-    inputs_.push_back(hands::findManoModel(side, manoDir, seq.dataset_root));
-    mano_[static_cast<std::size_t>(s)] = hands::loadManoModelFor(side, manoDir, seq.dataset_root);
+    try {
+      inputs_.push_back(hands::findManoModel(side, manoDir, seq.dataset_root));
+      mano_[static_cast<std::size_t>(s)] = hands::loadManoModelFor(side, manoDir, seq.dataset_root);
+    } catch (const std::exception& e) {
+      if (!skipped) throw;
+      skipped->push_back(std::string(s == 0 ? "right" : "left") + " hand not shown: " + e.what());
+      continue;
+    }
     const auto& faces = mano_[static_cast<std::size_t>(s)]->faces;
     for (int i = 0; i < faces.rows(); ++i) handFaces_[static_cast<std::size_t>(s)].emplace_back(faces(i, 0), faces(i, 1), faces(i, 2));
   }

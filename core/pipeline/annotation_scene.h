@@ -40,7 +40,10 @@ AnnotationPoses readPosesFiles(const io::Sequence& seq, const std::filesystem::p
 // order, 5 right hand, 6 left hand.
 class SceneMeshes {
  public:
-  SceneMeshes(const io::Sequence& seq, const std::filesystem::path& manoDir);
+  // Throws for a mesh or MANO model that cannot be read; with `skipped`, a viewer's choice,
+  // such a part is left out (an empty object mesh, no hand model for that side) and its reason
+  // appended there, so a dataset without MANO files still shows its objects.
+  SceneMeshes(const io::Sequence& seq, const std::filesystem::path& manoDir, std::vector<std::string>* skipped = nullptr);
 
   // Draws frame `frame` of `poses` into `r` (which the caller clears).
   void draw(geometry::Rasterizer& r, const AnnotationPoses& poses, int frame) const;

@@ -37,16 +37,24 @@ std::shared_ptr<const ReviewData> ReviewData::open(const fs::path& folder, const
   const auto& seq = d->seq_;
   d->views_ = seq.realsense;
   if (seq.hololens) d->views_.push_back(*seq.hololens);
-  for (const auto& cam : d->views_)
-    if (!fs::is_directory(seq.cameraDir(cam.serial)))
-      problems.push_back({seq.cameraDir(cam.serial).string(), "the view's folder is missing: its feed stays empty", -1});
+  // loadSequence reports missing RealSense folders; the HoloLens folder is checked here.
+  if (seq.hololens && !fs::is_directory(seq.cameraDir(seq.hololens->serial)))
+    problems.push_back({seq.cameraDir(seq.hololens->serial).string(), "image folder of the HoloLens is missing", -1});
 
   d->pv_ = readPvPoses(seq, problems);
   pipeline::StageContext ctx;
   ctx.sequence = &seq;
   ctx.root = seq.folder;
   try {
-    d->poses_ = pipeline::readAnnotationPoses(ctx);
+    // The pipeline's own results when it has run here (joint, else object-track and hand-fit),
+    // else the annotations a HO-Cap release ships at the sequence root.
+    const bool processed = fs::exists(seq.folder / "processed/joint_pose_solver/poses_o.npy") ||
+                           fs::exists(seq.folder / "processed/object_pose_solver/poses_o.npy") ||
+                           fs::exists(seq.folder / "processed/hand_pose_solver/poses_m.npy");
+    if (processed || (!fs::exists(seq.folder / "poses_o.npy") && !fs::exists(seq.folder / "poses_m.npy")))
+      d->poses_ = pipeline::readAnnotationPoses(ctx);
+    else
+      d->poses_ = pipeline::readPosesFiles(seq, seq.folder / "poses_o.npy", seq.folder / "poses_m.npy");
   } catch (const std::exception& e) {
     problems.push_back({(seq.processedDir()).string(), std::string("poses not shown: ") + e.what(), -1});
     d->poses_ = {};
@@ -56,15 +64,14 @@ std::shared_ptr<const ReviewData> ReviewData::open(const fs::path& folder, const
     d->poses_.objects.assign(seq.objects.size(), std::vector<std::optional<Eigen::Isometry3d>>(static_cast<std::size_t>(seq.numFrames())));
     for (auto& h : d->poses_.hands) h.assign(static_cast<std::size_t>(seq.numFrames()), std::nullopt);
   }
-  try {
-    d->meshes_.emplace(seq, manoDir);
-  } catch (const std::exception& e) {
-    problems.push_back({seq.modelsDir().string(), std::string("meshes not shown: ") + e.what(), -1});
-  }
+  std::vector<std::string> skipped;
+  d->meshes_.emplace(seq, manoDir, &skipped);
+  for (const auto& why : skipped) problems.push_back({seq.modelsDir().string(), why, -1});
   const auto marks = seq.folder / pipeline::kHandmarksFile;
   if (fs::exists(marks)) {
     try {
       d->landmarks_ = pipeline::readHandLandmarks(marks, seq);
+      for (const auto& why : d->landmarks_->problems) problems.push_back({marks.string(), why, -1});
     } catch (const std::exception& e) {
       problems.push_back({marks.string(), e.what(), -1});
     }

@@ -44,6 +44,7 @@ SceneSetup buildSceneSetup(const ReviewData& data, io::Problems* problems) {
     std::optional<Eigen::Isometry3d> pose = data.worldFromCam(v, 0);
     for (int f = 1; !pose && c.hololens && f < data.numFrames(); ++f) pose = data.worldFromCam(v, f);
     if (pose) c.world_from_cam = *pose;
+    c.posed = pose.has_value();
     s.cameras.push_back(c);
   }
   const auto& seq = data.sequence();

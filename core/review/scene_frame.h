@@ -25,6 +25,7 @@ struct SceneCamera {
   // RealSense: fixed. HoloLens: the pose of the sequence's first frame that has one (it moves:
   // SceneFrame::world_from_hololens has the pose of each frame).
   Eigen::Isometry3d world_from_cam = Eigen::Isometry3d::Identity();
+  bool posed = true;  // false: no extrinsics (or no HoloLens pose at all): not drawn
 };
 
 struct SceneObject {

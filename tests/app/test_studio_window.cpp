@@ -247,10 +247,14 @@ void TestStudioWindow::benchmarkPlaybackPrintsItsFigures() {
   p.start(QStringLiteral(HOCAP_STUDIO), {seq_, QStringLiteral("--benchmark-playback"), QStringLiteral("--benchmark-frames"), QStringLiteral("30"),
                                          QStringLiteral("--json")});
   QVERIFY(p.waitForFinished(300000));
-  const QString out = QString::fromUtf8(p.readAllStandardOutput());
-  QVERIFY2(p.exitCode() == 0, qPrintable(out + p.readAllStandardError()));
-  QVERIFY2(out.contains("paced at 30 fps") && out.contains("random jump") && out.contains("3D view alone"), qPrintable(out));
-  const auto json = QJsonDocument::fromJson(out.mid(out.indexOf(QLatin1Char('{'))).toUtf8());
+  const QByteArray out = p.readAllStandardOutput();
+  const QString text = QString::fromUtf8(p.readAllStandardError());
+  QVERIFY2(p.exitCode() == 0, qPrintable(text));
+  // The words on stderr, stdout one JSON document (the --json contract).
+  QVERIFY2(text.contains("paced at 30 fps") && text.contains("random jump") && text.contains("3D view alone"), qPrintable(text));
+  QJsonParseError error;
+  const auto json = QJsonDocument::fromJson(out, &error);
+  QVERIFY2(error.error == QJsonParseError::NoError, qPrintable(error.errorString() + ": " + QString::fromUtf8(out)));
   const auto list = json.object().value("benchmarks").toArray();
   QCOMPARE(list.size(), 4);
   for (const auto& b : list) QVERIFY2(b.toObject().value("ours").toDouble() > 0, qPrintable(b.toObject().value("name").toString()));

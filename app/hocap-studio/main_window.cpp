@@ -86,6 +86,11 @@ MainWindow::MainWindow(QWidget* parent, bool restoreLayout) : QMainWindow(parent
     sceneShown_ = f;
     emit sceneShown(f);
   });
+  refineTimer_.setSingleShot(true);
+  refineTimer_.setInterval(350);
+  connect(&refineTimer_, &QTimer::timeout, this, [this] {
+    if (feeder_ && !playing_ && shown_ >= 0) feeder_->request(shown_, review::CloudDetail::Fine);
+  });
   playTimer_.setTimerType(Qt::PreciseTimer);
   playTimer_.setSingleShot(true);
   connect(&playTimer_, &QTimer::timeout, this, &MainWindow::tick);
@@ -367,20 +372,21 @@ void MainWindow::displayFrame(int frame) {
   const auto g = prefetcher_->frame(frame);
   if (!g) return;
   grid_->showFrame(*g);
+  if (frame != shown_) refineTimer_.stop();
   shown_ = frame;
   stale_ = false;
   timeline_->setFrame(frame);
   // The 3D view renders on this thread too (software GL: tens of ms a frame): while playing
-  // it gets at most a fifth of the thread, and its new frame lands together with a grid
+  // it gets at most a sixth of the thread, and its new frame lands together with a grid
   // frame so the window is composed once for both.
   if (playing_ && pendingScene_) {
     scene_->showFrame(*pendingScene_);
     pendingScene_.reset();
   }
-  const double minInterval = playing_ ? std::max(150.0, 5.0 * scene_->lastRenderMs()) : 0.0;
+  const double minInterval = playing_ ? std::max(180.0, 6.0 * scene_->lastRenderMs()) : 0.0;
   if (!sceneClock_.isValid() || static_cast<double>(sceneClock_.elapsed()) >= minInterval) {
     sceneClock_.restart();
-    feeder_->request(frame, playing_ ? review::CloudDetail::Coarse : review::CloudDetail::Fine);
+    feeder_->request(frame, review::CloudDetail::Coarse);
   }
   ++fpsFrames_;
   if (!fpsClock_.isValid() || fpsClock_.elapsed() > 1000) {
@@ -400,7 +406,9 @@ void MainWindow::onSceneReady(std::shared_ptr<const review::SceneFrame> s, revie
   }
   scene_->showFrame(*s);
   // Paused on a frame shown coarse while playing: refine it.
-  if (!playing_ && detail == review::CloudDetail::Coarse && s->frame == shown_) feeder_->request(shown_, review::CloudDetail::Fine);
+  // The finer cloud renders several times slower: only once the user rests on a frame, so
+  // scrubbing and jumping never wait behind it.
+  if (!playing_ && detail == review::CloudDetail::Coarse && s->frame == shown_) refineTimer_.start();
 }
 
 // Ticks keep to absolute deadlines, as a video player does: a tick delayed by a 3D render is
@@ -444,7 +452,7 @@ void MainWindow::setPlaying(bool on) {
   if (!on && data_ && shown_ >= 0) {
     pendingScene_.reset();
     sceneClock_.invalidate();
-    feeder_->request(shown_, review::CloudDetail::Fine);  // paused: the finer cloud of this frame
+    feeder_->request(shown_, review::CloudDetail::Coarse);  // paused: refined when the user rests
   }
   if (on) {
     playClock_.restart();

@@ -132,6 +132,7 @@ class MainWindow : public QMainWindow {
   int sceneShown_ = -1;
   std::shared_ptr<const review::SceneFrame> pendingScene_;  // built while playing, shown with the next grid frame
   QElapsedTimer sceneClock_;                                // since the last 3D request
+  QTimer refineTimer_;                                      // the fine cloud after resting on a frame
   int stalls_ = 0;
   QElapsedTimer fpsClock_;
   int fpsFrames_ = 0;

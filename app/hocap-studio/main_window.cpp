@@ -284,6 +284,8 @@ void MainWindow::adopt(OpenedSequence o) {
   timeline_->setTracks(o.quality);
   problemModel_->setProblems(problems_);
   problemDock_->setVisible(!problems_.empty());
+  // A few rows are enough to see what is broken; the feeds keep the room.
+  if (!problems_.empty()) resizeDocks({problemDock_}, {std::min(200, 60 + 26 * static_cast<int>(problems_.size()))}, Qt::Vertical);
   setWindowTitle(QStringLiteral("HO-Cap Studio - %1").arg(QString::fromStdString(data_->sequence().folder.filename().string())));
   addRecent(folder_);
   shown_ = target_ = sceneShown_ = -1;
@@ -474,7 +476,8 @@ void MainWindow::updateStatus() {
   QString text = QStringLiteral("frame %1 / %2").arg(shown_).arg(numFrames() - 1);
   if (playing_) text += QStringLiteral("  |  %1 frames/s").arg(fps_, 0, 'f', 1);
   text += QStringLiteral("  |  3D %1 ms").arg(scene_->lastRenderMs(), 0, 'f', 0);
-  if (!problems_.empty()) text += QStringLiteral("  |  %1 problems (View > Problems)").arg(problems_.size());
+  if (!problems_.empty())
+    text += problems_.size() == 1 ? QStringLiteral("  |  1 problem (View > Problems)") : QStringLiteral("  |  %1 problems (View > Problems)").arg(problems_.size());
   status_->setText(text);
 }
 

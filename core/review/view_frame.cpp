@@ -85,6 +85,10 @@ ViewFrame readViewFrame(const ReviewData& data, int view, int frame, int reduce,
   const auto& seq = data.sequence();
   const auto& cam = data.camera(view);
   const cv::Size size((cam.width + reduce - 1) / reduce, (cam.height + reduce - 1) / reduce);
+  if (!fs::is_directory(seq.cameraDir(cam.serial))) {
+    f.error = "the folder " + cam.serial + "/ is missing: no images of this view";
+    return f;
+  }
   f.color = readReducedColor(seq.colorPath(cam.serial, frame), reduce, f.error);
   if (!f.color.empty() && f.color.size() != size) cv::resize(f.color, f.color, size, 0, 0, cv::INTER_AREA);
 

@@ -185,7 +185,7 @@ void TestStudioWindow::brokenViewsOpenAndSayWhatIsBroken() {
   int fine = 0;
   for (int v = 0; v < 9; ++v) fine += w.grid()->tile(v)->error().isEmpty() && !w.grid()->tile(v)->image().isNull();
   QCOMPARE(fine, 7);
-  QVERIFY2(w.grid()->tile(1)->error().contains("missing"), qPrintable(w.grid()->tile(1)->error()));
+  QVERIFY2(w.grid()->tile(1)->error().contains("043422252387/ is missing"), qPrintable(w.grid()->tile(1)->error()));
   QVERIFY2(w.grid()->tile(2)->error().contains("truncated"), qPrintable(w.grid()->tile(2)->error()));
   bool folderReported = false;
   for (const auto& p : w.problems()) folderReported |= p.file.find("043422252387") != std::string::npos;

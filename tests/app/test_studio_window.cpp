@@ -18,6 +18,7 @@
 #include "camera_tile.h"
 #include "main_window.h"
 #include "scene_view.h"
+#include "test_support.h"
 #include "timeline.h"
 
 namespace fs = std::filesystem;
@@ -25,12 +26,15 @@ using hocap::studio::MainWindow;
 
 namespace {
 
-QString annotatedSequence() {
-  const fs::path root = fs::path(HOCAP_TEST_DATA) / "annotated_a" / "subject_1";
-  if (!fs::is_directory(root)) return {};
-  for (const auto& e : fs::directory_iterator(root))
-    if (fs::exists(e.path() / "meta.yaml")) return QString::fromStdString(e.path().string());
-  return {};
+QString annotatedSequence() { return hocap::test::qs(hocap::test::sequenceIn(fs::path(HOCAP_TEST_DATA) / "annotated_a")); }
+
+// hocap-studio as a user starts it, with settings of its own under `tmp`.
+void startStudio(QProcess& p, const QTemporaryDir& tmp, const QStringList& args, const QString& demoDir = {}) {
+  auto env = QProcessEnvironment::systemEnvironment();
+  env.insert("XDG_CONFIG_HOME", tmp.filePath("config"));
+  if (!demoDir.isEmpty()) env.insert("HOCAP_DEMO_DIR", demoDir);
+  p.setProcessEnvironment(env);
+  p.start(QStringLiteral(HOCAP_STUDIO), args);
 }
 
 // Distinct colours on a coarse sample: a blank or uniform tile has one or two.
@@ -201,10 +205,7 @@ void TestStudioWindow::screenshotHasTheWindow() {
   const QString png = tmp.filePath("shot.png");
   QProcess p;
   p.setProcessChannelMode(QProcess::ForwardedChannels);
-  auto env = QProcessEnvironment::systemEnvironment();
-  env.insert("XDG_CONFIG_HOME", tmp.filePath("config"));
-  p.setProcessEnvironment(env);
-  p.start(QStringLiteral(HOCAP_STUDIO), {seq_, QStringLiteral("--screenshot"), png});
+  startStudio(p, tmp, {seq_, QStringLiteral("--screenshot"), png});
   QVERIFY(p.waitForFinished(180000));
   QCOMPARE(p.exitCode(), 0);
   QImage shot(png);
@@ -224,12 +225,8 @@ void TestStudioWindow::demoOpensFromItsCache() {
   const QString png = tmp.filePath("demo.png");
   QProcess p;
   p.setProcessChannelMode(QProcess::ForwardedChannels);
-  auto env = QProcessEnvironment::systemEnvironment();
-  env.insert("XDG_CONFIG_HOME", tmp.filePath("config"));
-  env.insert("HOCAP_DEMO_DIR", QString::fromStdString((fs::path(HOCAP_TEST_DATA) / "annotated_a").string()));
-  p.setProcessEnvironment(env);
   const auto before = fs::last_write_time(fs::path(seq_.toStdString()) / "meta.yaml");
-  p.start(QStringLiteral(HOCAP_STUDIO), {QStringLiteral("--demo"), QStringLiteral("--screenshot"), png});
+  startStudio(p, tmp, {QStringLiteral("--demo"), QStringLiteral("--screenshot"), png}, hocap::test::qs(fs::path(HOCAP_TEST_DATA) / "annotated_a"));
   QVERIFY(p.waitForFinished(180000));
   QCOMPARE(p.exitCode(), 0);
   QVERIFY(!QImage(png).isNull());
@@ -241,11 +238,7 @@ void TestStudioWindow::demoOpensFromItsCache() {
 void TestStudioWindow::benchmarkPlaybackPrintsItsFigures() {
   QTemporaryDir tmp;
   QProcess p;
-  auto env = QProcessEnvironment::systemEnvironment();
-  env.insert("XDG_CONFIG_HOME", tmp.filePath("config"));
-  p.setProcessEnvironment(env);
-  p.start(QStringLiteral(HOCAP_STUDIO), {seq_, QStringLiteral("--benchmark-playback"), QStringLiteral("--benchmark-frames"), QStringLiteral("30"),
-                                         QStringLiteral("--json")});
+  startStudio(p, tmp, {seq_, QStringLiteral("--benchmark-playback"), QStringLiteral("--benchmark-frames"), QStringLiteral("30"), QStringLiteral("--json")});
   QVERIFY(p.waitForFinished(300000));
   const QByteArray out = p.readAllStandardOutput();
   const QString text = QString::fromUtf8(p.readAllStandardError());

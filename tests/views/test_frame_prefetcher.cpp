@@ -6,18 +6,11 @@
 #include <filesystem>
 
 #include "frame_prefetcher.h"
+#include "test_support.h"
 
 namespace fs = std::filesystem;
 using namespace hocap;
 
-namespace {
-fs::path annotatedSequence() {
-  const auto root = fs::path(HOCAP_TEST_DATA) / "annotated_a" / "subject_1";
-  for (const auto& e : fs::directory_iterator(root))
-    if (fs::exists(e.path() / "meta.yaml")) return e.path();
-  return {};
-}
-}  // namespace
 
 class TestFramePrefetcher : public QObject {
   Q_OBJECT
@@ -33,7 +26,7 @@ class TestFramePrefetcher : public QObject {
 
 void TestFramePrefetcher::initTestCase() {
   io::Problems problems;
-  data_ = review::ReviewData::open(annotatedSequence(), {}, problems);
+  data_ = review::ReviewData::open(test::sequenceIn(fs::path(HOCAP_TEST_DATA) / "annotated_a"), {}, problems);
   QVERIFY(data_);
   QVERIFY(data_->numFrames() >= 10);
 }

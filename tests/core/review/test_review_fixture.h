@@ -4,16 +4,11 @@
 #include <memory>
 
 #include "review/review_data.h"
+#include "test_support.h"
 
 namespace hocap::testing {
 
-inline std::filesystem::path annotatedSequence() {
-  const auto root = std::filesystem::path(HOCAP_TEST_DATA) / "annotated_a" / "subject_1";
-  if (!std::filesystem::is_directory(root)) return {};
-  for (const auto& e : std::filesystem::directory_iterator(root))
-    if (std::filesystem::exists(e.path() / "meta.yaml")) return e.path();
-  return {};
-}
+inline std::filesystem::path annotatedSequence() { return test::sequenceIn(std::filesystem::path(HOCAP_TEST_DATA) / "annotated_a"); }
 
 inline std::shared_ptr<const review::ReviewData> openAnnotated(io::Problems& problems) {
   return review::ReviewData::open(annotatedSequence(), {}, problems);

@@ -12,8 +12,11 @@
 #include <thread>
 
 #include "commands.h"
+#include "io/format_error.h"
 #include "io/sequence.h"
+#include "pipeline/constraints.h"
 #include "pipeline/runner.h"
+#include "pipeline/stage_params.h"
 
 namespace hocap::cli {
 namespace {
@@ -29,6 +32,7 @@ struct RunArgs {
   bool overwrite = false;
   int handWindow = 0;
   std::vector<std::string> workers;  // KIND=COMMAND
+  std::vector<std::string> params;   // STAGE.KEY=VALUE
   double workerTimeout = 60;
   std::string masks = "auto";
   bool json = false;
@@ -90,6 +94,21 @@ int runRun(const RunArgs& a) {
   ctx.mano_dir = a.manoDir;
   ctx.cache_dir = pipeline::defaultCacheDir();
   ctx.mask_source = a.masks == "auto" ? "" : a.masks;
+  for (const auto& p : a.params) {
+    try {
+      pipeline::parseParamAssignment(p, ctx.params);
+    } catch (const std::invalid_argument& e) {
+      std::cerr << "hocap run: --param " << e.what() << "\n";
+      return 2;
+    }
+  }
+  // A malformed constraints file is bad input: said before any stage runs, not as a stage failure.
+  try {
+    pipeline::readConstraints(ctx.input(pipeline::kConstraintsFile));
+  } catch (const io::FormatError& e) {
+    std::cerr << "hocap run: " << e.what() << "\n";
+    return 2;
+  }
   for (const auto& w : a.workers) {
     std::string error;
     const auto c = parseWorker(w, a.workerTimeout, error);
@@ -107,7 +126,7 @@ int runRun(const RunArgs& a) {
     ctx.workers.back().stderr_log = ctx.processed() / "workers" / (detect::kindName(c->kind) + ".log");
     std::filesystem::create_directories(ctx.workers.back().stderr_log.parent_path());
   }
-  nlohmann::json out{{"sequence", seq.folder.string()}, {"frames", {range.begin, range.end}}, {"stages", nlohmann::json::array()}};
+  nlohmann::json out{{"sequence", seq.folder.string()}, {"frames", {range.begin, range.end}}, {"parameters", ctx.params}, {"stages", nlohmann::json::array()}};
   int exitCode = 0;
   for (const auto& name : stages) {
     auto stage = pipeline::makeStage(name);
@@ -177,6 +196,9 @@ CommandRunner addRunCommand(CLI::App& app) {
                   "protocol (README.md) does that stage's job; repeatable");
   cmd->add_option("--worker-timeout", a->workerTimeout, "seconds a worker may take per request before it is killed and restarted")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--param", a->params,
+                  "STAGE.KEY=VALUE: a stage parameter other than its default (e.g. object-track.smoothness=0.01); repeatable; "
+                  "run.json records the values used");
   cmd->add_flag("--json", a->json, "print one JSON document on stdout");
   return [a] { return runRun(*a); };
 }

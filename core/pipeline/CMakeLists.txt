@@ -1,6 +1,7 @@
 # core/pipeline: stages over frame ranges, progress and cancellation, provenance, quality.
 target_sources(hocap_core PRIVATE
   annotation_scene.cpp
+  constraints.cpp
   frame_range.cpp
   hand_calibrate_stage.cpp
   hand_detect_import_stage.cpp
@@ -15,11 +16,13 @@ target_sources(hocap_core PRIVATE
   object_cloud.cpp
   object_init_stage.cpp
   object_track_stage.cpp
+  pipeline_job.cpp
   quality.cpp
   result_arrays.cpp
   runner.cpp
   segment_builtin.cpp
   segment_import_stage.cpp
   segment_worker.cpp
+  stage_params.cpp
   stage_outputs.cpp
 )

@@ -11,6 +11,7 @@ struct FrameRange {
   bool contains(int f) const { return f >= begin && f < end; }
   std::string text() const { return std::to_string(begin) + ":" + std::to_string(end); }
   static FrameRange all(int numFrames) { return {0, numFrames}; }
+  bool operator==(const FrameRange&) const = default;
 };
 
 // "A:B", "A:" (to the end) or ":B"; throws std::invalid_argument with the reason when the text

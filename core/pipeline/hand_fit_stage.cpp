@@ -14,12 +14,14 @@
 #include "hands/pose_window.h"
 #include "io/format_error.h"
 #include "io/npy.h"
+#include "pipeline/constraints.h"
 #include "pipeline/hand_joints.h"
 #include "pipeline/hand_landmarks.h"
 #include "pipeline/object_cloud.h"
 #include "pipeline/result_arrays.h"
 #include "pipeline/stages.h"
 #include "pipeline/segmentation_source.h"
+#include "pipeline/stage_params.h"
 
 namespace hocap::pipeline {
 namespace {
@@ -31,6 +33,10 @@ constexpr double kHandPointRadius = 0.01;
 // the joints it fits are already spline-smoothed over time; on the synthetic recordings, whose
 // hands move fast, a window only lags (60 frames: MPJPE +0.03 mm at N=1; +0.7 and +1.6 mm at N=3 with a 0.1 tie).
 constexpr double kWindowTie = 0.01;
+// A held joint (constraints.json) against weight 1 of each triangulated one: in the weighted
+// mean of 21 joints it then carries about half the joint term, enough to move the finger there
+// while the other joints keep the hand where it is.
+constexpr double kHeldJointWeight = 20.0;
 
 class HandFitStage : public Stage {
  public:
@@ -63,11 +69,23 @@ class HandFitStage : public Stage {
     keepEarlier(outDir / "joints_3d.npy", {2, static_cast<std::size_t>(N), 21, 3}, fitted, report);
     keepEarlier(outDir / "joints_3d_kpt.npy", {2, static_cast<std::size_t>(N), 21, 3}, fittedKpt, report);
 
-    const hands::FitParams params;
-    const hands::PoseWindow window{ctx.hand_window, std::max(1.0, ctx.hand_window / 2.0)};
+    hands::FitParams params;
+    params.smoothness = paramOr(ctx, name(), "smoothness", params.smoothness);
+    params.pose_prior = paramOr(ctx, name(), "pose_prior", params.pose_prior);
+    params.max_iterations = paramOr(ctx, name(), "max_iterations", params.max_iterations);
+    params.surface_huber = paramOr(ctx, name(), "surface_huber", params.surface_huber);
+    // --hand-window is the same setting; an explicit hand-fit.window override wins.
+    const int windowRadius = paramOr(ctx, name(), "window", ctx.hand_window);
+    const hands::PoseWindow window{windowRadius, std::max(1.0, windowRadius / 2.0)};
+    const double heldWeight = paramOr(ctx, name(), "held_joint_weight", kHeldJointWeight);
     report.parameters = {{"pose_prior", params.pose_prior}, {"smoothness", params.smoothness}, {"reprojection", params.reprojection},
-                         {"surface", params.surface}, {"hand_point_radius_m", kHandPointRadius}, {"hand_cloud_voxel_m", kHandCloudVoxel},
-                         {"window_radius", window.radius}, {"window_sigma", window.sigma}, {"window_tie", kWindowTie}, {"betas", betas}};
+                         {"surface", params.surface}, {"max_iterations", params.max_iterations}, {"surface_huber", params.surface_huber},
+                         {"hand_point_radius_m", kHandPointRadius}, {"hand_cloud_voxel_m", kHandCloudVoxel},
+                         {"window_radius", window.radius}, {"window_sigma", window.sigma}, {"window_tie", kWindowTie},
+                         {"held_joint_weight", heldWeight}, {"betas", betas}};
+    const auto constraintsPath = ctx.input(kConstraintsFile);
+    const Constraints constraints = readConstraints(constraintsPath);
+    if (std::filesystem::exists(constraintsPath)) report.inputs.push_back(constraintsPath);
     QualityTable q(name(), N);
     for (const auto& [metric, unit] : std::vector<std::pair<std::string, std::string>>{
              {"joint_error_kpt", "mm"}, {"joint_error", "mm"}, {"surface_rms", "mm"}, {"hand_points", "count"}})
@@ -104,6 +122,14 @@ class HandFitStage : public Stage {
           previous.reset();
           continue;
         }
+        // A joint an annotator dragged replaces the triangulated one in every pass; set
+        // before the landmarks are chosen, so the 2D detections that disagree with it drop out.
+        if (const auto it = constraints.hands.find(kHandSides[s]); it != constraints.hands.end())
+          for (const auto& h : it->second)
+            if (h.frame == f) {
+              d.targets[static_cast<std::size_t>(h.joint)] = h.world;
+              d.weights[static_cast<std::size_t>(h.joint)] = heldWeight;
+            }
         hands::Pose51 start = hands::Pose51::Zero();
         if (previous) start = *previous;
         else if (d.weights[0] > 0) start.tail<3>() = d.targets[0];  // the fitter moves it rigidly onto the palm

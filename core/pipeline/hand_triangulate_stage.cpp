@@ -9,8 +9,11 @@
 #include "hands/keypoint_triangulator.h"
 #include "hands/trajectory.h"
 #include "io/npy.h"
+#include "pipeline/constraints.h"
 #include "pipeline/hand_joints.h"
 #include "pipeline/hand_landmarks.h"
+#include "pipeline/result_arrays.h"
+#include "pipeline/stage_params.h"
 #include "pipeline/stages.h"
 
 namespace hocap::pipeline {
@@ -41,6 +44,14 @@ class HandTriangulateStage : public Stage {
     }
     const hands::KeypointTriangulator triangulator(cameras);
     hands::TrajectoryParams trajectory;
+    trajectory.smoothing = paramOr(ctx, name(), "smoothing", trajectory.smoothing);
+    trajectory.noise_m = paramOr(ctx, name(), "noise_m", trajectory.noise_m);
+    const auto constraintsPath = ctx.input(kConstraintsFile);
+    const Constraints constraints = readConstraints(constraintsPath);
+    if (std::filesystem::exists(constraintsPath)) report.inputs.push_back(constraintsPath);
+    const bool bothSides = sideInSequence(seq, 0) && sideInSequence(seq, 1);
+    if (!constraints.swap_hands.empty() && !bothSides)
+      report.failures.push_back({-1, "", "swap_hands in " + constraintsPath.string() + " left out: the sequence has one hand"});
     report.parameters = {{"inlier_px", triangulator.params().inlier_px}, {"min_views", triangulator.params().min_views},
                          {"max_gap", trajectory.max_gap}, {"smoothing", trajectory.smoothing}, {"noise_m", trajectory.noise_m}, {"bone_lengths", trajectory.bone_lengths}};
 
@@ -53,9 +64,32 @@ class HandTriangulateStage : public Stage {
     // raw[s][f]: the triangulated joints; conf[s][f][j]: their confidence.
     std::vector<std::vector<hands::JointFrame>> raw(2, std::vector<hands::JointFrame>(static_cast<std::size_t>(N)));
     std::vector<std::vector<std::array<double, 21>>> conf(2, std::vector<std::array<double, 21>>(static_cast<std::size_t>(N)));
+    // A range run keeps the other frames: the earlier joints feed the smoothing around the
+    // range (confidence 1), and the earlier smoothed values are written back outside it.
+    const std::vector<std::size_t> shape{2, static_cast<std::size_t>(N), 21, 3};
+    std::vector<float> rawOut(static_cast<std::size_t>(2 * N * 21 * 3), -1.0f), smoothOut = rawOut;
+    if (ctx.frames.size() < N) {
+      keepEarlier(ctx.processed() / folder() / "mp_joints_3d_raw.npy", shape, rawOut, report);
+      keepEarlier(ctx.processed() / folder() / "mp_joints_3d_interpolated.npy", shape, smoothOut, report);
+    }
+    for (int s = 0; s < 2; ++s)
+      for (int f = 0; f < N; ++f) {
+        if (ctx.frames.contains(f)) continue;
+        for (int j = 0; j < 21; ++j) {
+          const float* p = &rawOut[((static_cast<std::size_t>(s) * N + f) * 21 + j) * 3];
+          if (p[0] == -1.0f && p[1] == -1.0f && p[2] == -1.0f) continue;
+          raw[static_cast<std::size_t>(s)][static_cast<std::size_t>(f)][static_cast<std::size_t>(j)] = Eigen::Vector3d(p[0], p[1], p[2]);
+          conf[static_cast<std::size_t>(s)][static_cast<std::size_t>(f)][static_cast<std::size_t>(j)] = 1.0;
+        }
+      }
     for (int f = ctx.frames.begin; f < ctx.frames.end; ++f) {
       if (ctx.cancelled()) return report;
-      const auto frameResult = triangulateFrame(triangulator, marks, viewOf, f);
+      auto frameResult = triangulateFrame(triangulator, marks, viewOf, f);
+      // An annotator's swap: before smoothing, so each hand's trajectory is smoothed as one.
+      if (bothSides && constraints.swapped(f)) {
+        std::swap(frameResult.hands[0], frameResult.hands[1]);
+        std::swap(frameResult.detected[0], frameResult.detected[1]);
+      }
       for (int s = 0; s < 2; ++s) {
         if (!sideWanted(s)) continue;
         const auto& hand = frameResult.hands[static_cast<std::size_t>(s)];
@@ -85,20 +119,19 @@ class HandTriangulateStage : public Stage {
       if (ctx.progress) ctx.progress(f - ctx.frames.begin + 1, ctx.frames.size(), "triangulating");
     }
 
-    std::vector<float> rawOut(static_cast<std::size_t>(2 * N * 21 * 3), -1.0f), smoothOut = rawOut;
     for (int s = 0; s < 2; ++s) {
       if (!sideWanted(s)) continue;
       const auto smooth = hands::fillAndSmooth(raw[static_cast<std::size_t>(s)], trajectory, &conf[static_cast<std::size_t>(s)]);
-      for (int f = 0; f < N; ++f)
+      for (int f = ctx.frames.begin; f < ctx.frames.end; ++f)
         for (int j = 0; j < 21; ++j) {
           const std::size_t at = ((static_cast<std::size_t>(s) * N + f) * 21 + j) * 3;
+          for (int a = 0; a < 3; ++a) rawOut[at + a] = smoothOut[at + a] = -1.0f;
           if (const auto& p = raw[static_cast<std::size_t>(s)][static_cast<std::size_t>(f)][static_cast<std::size_t>(j)])
             for (int a = 0; a < 3; ++a) rawOut[at + a] = static_cast<float>((*p)[a]);
           if (const auto& p = smooth[static_cast<std::size_t>(f)][static_cast<std::size_t>(j)])
             for (int a = 0; a < 3; ++a) smoothOut[at + a] = static_cast<float>((*p)[a]);
         }
     }
-    const std::vector<std::size_t> shape{2, static_cast<std::size_t>(N), 21, 3};
     report.outputs.add(ctx.processed() / folder() / "mp_joints_3d_raw.npy", io::serializeNpy(io::NpyArray::from<float>(shape, rawOut)));
     report.outputs.add(ctx.processed() / folder() / "mp_joints_3d_interpolated.npy", io::serializeNpy(io::NpyArray::from<float>(shape, smoothOut)));
     report.quality = std::move(q);

@@ -18,6 +18,7 @@
 #include "pipeline/result_arrays.h"
 #include "pipeline/stages.h"
 #include "pipeline/segmentation_source.h"
+#include "pipeline/stage_params.h"
 #include "sdf/sdf_bake.h"
 
 namespace hocap::pipeline {
@@ -46,14 +47,19 @@ class JointStage : public Stage {
     const auto masks = segmentationDir(ctx);
     report.inputs.push_back(masks);
 
-    const joint::JointParams params;
+    joint::JointParams params;
+    params.smooth_rotation = paramOr(ctx, name(), "smooth_rotation", params.smooth_rotation);
+    params.smooth_translation = paramOr(ctx, name(), "smooth_translation", params.smooth_translation);
+    params.huber_m = paramOr(ctx, name(), "huber_m", params.huber_m);
+    params.rounds = paramOr(ctx, name(), "rounds", params.rounds);
+    params.iterations = paramOr(ctx, name(), "iterations", params.iterations);
     const joint::JointRefiner refiner(params);
     report.parameters = {{"object_sdf", params.object_sdf},         {"hand_surface", params.hand_surface},
                          {"pose_prior", params.pose_prior},         {"tie_rotation", params.tie_rotation},
                          {"tie_translation", params.tie_translation}, {"tie_pca", params.tie_pca},
                          {"smooth_rotation", params.smooth_rotation}, {"smooth_translation", params.smooth_translation},
                          {"penetration", params.penetration},       {"penetration_band_m", params.penetration_band_m},
-                         {"rounds", params.rounds},                 {"iterations", params.iterations},
+                         {"huber_m", params.huber_m},               {"rounds", params.rounds},                 {"iterations", params.iterations},
                          {"max_hand_shift_m", params.max_hand_shift_m}, {"max_object_sdf_increase_m", params.max_object_sdf_increase_m},
                          {"hand_point_radius_m", kHandPointRadius}, {"betas", input.betas}};
 

@@ -10,9 +10,11 @@
 #include "io/mesh_io.h"
 #include "io/npy.h"
 #include "objects/sdf_tracker.h"
+#include "pipeline/constraints.h"
 #include "pipeline/object_cloud.h"
 #include "pipeline/stages.h"
 #include "pipeline/segmentation_source.h"
+#include "pipeline/stage_params.h"
 #include "sdf/sdf_bake.h"
 
 namespace hocap::pipeline {
@@ -44,8 +46,25 @@ class ObjectTrackStage : public Stage {
     const auto masks = segmentationDir(ctx);
     report.inputs = {initPath, masks};
     objects::TrackerParams params;
+    params.smoothness = paramOr(ctx, name(), "smoothness", params.smoothness);
+    params.huber_m = paramOr(ctx, name(), "huber_m", params.huber_m);
+    params.iterations_per_band = paramOr(ctx, name(), "iterations_per_band", params.iterations_per_band);
+    params.prior_weight = paramOr(ctx, name(), "prior_weight", params.prior_weight);
     report.parameters = {{"bands_m", params.bands_m}, {"iterations_per_band", params.iterations_per_band},
-                         {"smoothness", params.smoothness}, {"huber_m", params.huber_m}, {"voxel_m", kObjectCloudVoxel}, {"sdf_voxel_m", 0.002}};
+                         {"smoothness", params.smoothness}, {"huber_m", params.huber_m}, {"prior_weight", params.prior_weight},
+                         {"voxel_m", kObjectCloudVoxel}, {"sdf_voxel_m", 0.002}};
+    const auto constraintsPath = ctx.input(kConstraintsFile);
+    const Constraints constraints = readConstraints(constraintsPath);
+    if (std::filesystem::exists(constraintsPath)) report.inputs.push_back(constraintsPath);
+    // An annotator's fix of object k on frame f: held exactly, never re-optimised.
+    auto held = [&](int k, int f) -> std::optional<Eigen::Isometry3d> {
+      const auto it = constraints.objects.find(seq.objects[static_cast<std::size_t>(k)].id);
+      if (it == constraints.objects.end()) return std::nullopt;
+      std::optional<Eigen::Isometry3d> pose;
+      for (const auto& h : it->second)
+        if (h.frame == f) pose = h.world_from_object;  // the last fix of a frame wins, as the GUI appends
+      return pose;
+    };
     // One baked grid per object mesh, cached across runs by the mesh's content.
     std::vector<std::optional<sdf::SdfGrid>> grids(static_cast<std::size_t>(K));
     for (int k = 0; k < K; ++k) {
@@ -61,11 +80,13 @@ class ObjectTrackStage : public Stage {
     for (const auto& [metric, unit] : std::vector<std::pair<std::string, std::string>>{
              {"rms_sdf", "mm"}, {"inlier_fraction", "ratio"}, {"points", "count"}, {"rotation_change", "deg"}, {"translation_change", "mm"}})
       q.setUnit(metric, unit);
+    if (!constraints.objects.empty()) q.setUnit("held", "ratio");
     std::vector<std::optional<Eigen::Isometry3d>> previous(static_cast<std::size_t>(K));
     if (ctx.frames.begin > 0)
       for (int k = 0; k < K; ++k) {
         const float* p = poses.data() + (static_cast<std::size_t>(k) * N + ctx.frames.begin - 1) * 7;
-        if (!io::isUnsetPose(p)) previous[static_cast<std::size_t>(k)] = io::poseFromXyzwT(p);
+        if (const auto h = held(k, ctx.frames.begin - 1)) previous[static_cast<std::size_t>(k)] = *h;
+        else if (!io::isUnsetPose(p)) previous[static_cast<std::size_t>(k)] = io::poseFromXyzwT(p);
       }
     for (int f = ctx.frames.begin; f < ctx.frames.end; ++f) {
       if (ctx.cancelled()) return report;
@@ -73,6 +94,13 @@ class ObjectTrackStage : public Stage {
       const FrameImages images = readFrameImages(seq, masks, f, report.failures);
       for (int k = 0; k < K; ++k) {
         const auto& obj = seq.objects[static_cast<std::size_t>(k)];
+        if (const auto h = held(k, f)) {
+          // The next frame's smoothness term and start then come from the fix.
+          io::poseToXyzwT(*h, poses.data() + (static_cast<std::size_t>(k) * N + f) * 7);
+          previous[static_cast<std::size_t>(k)] = *h;
+          q.set(obj.id, "held", f, 1);
+          continue;
+        }
         if (!grids[static_cast<std::size_t>(k)]) continue;
         const float* start = init.data() + (static_cast<std::size_t>(k) * N + f) * 7;
         if (io::isUnsetPose(start)) {

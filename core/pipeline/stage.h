@@ -42,6 +42,9 @@ struct StageContext {
       if (w.kind == kind) return &w;
     return nullptr;
   }
+  // Users' parameter overrides, {"<stage>": {"<key>": value}} (stage_params.h): the GUI's
+  // pipeline panel and `hocap run --param` fill it; stages read it through paramOr.
+  nlohmann::json params = nlohmann::json::object();
   ProgressFn progress;
   const std::atomic<bool>* cancel = nullptr;
 

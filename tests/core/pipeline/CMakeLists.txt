@@ -1,3 +1,6 @@
 # Tests of core/pipeline.
 hocap_add_qtest(test_pipeline_basics SOURCES test_pipeline_basics.cpp)
 hocap_add_qtest(test_annotation_scene SOURCES test_annotation_scene.cpp FIXTURES synth)
+hocap_add_qtest(test_pipeline_job SOURCES test_pipeline_job.cpp FIXTURES synth)
+hocap_add_qtest(test_stage_params SOURCES test_stage_params.cpp)
+hocap_add_qtest(test_constraints SOURCES test_constraints.cpp)

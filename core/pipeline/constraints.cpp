@@ -1,0 +1,122 @@
+#include "pipeline/constraints.h"
+
+#include <array>
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "geometry/se3.h"
+#include "io/atomic_write.h"
+#include "io/format_error.h"
+
+namespace hocap::pipeline {
+namespace {
+
+using nlohmann::json;
+
+int frameOf(const std::filesystem::path& file, const json& j, const std::string& where) {
+  if (!j.is_object() || !j.contains("frame") || !j["frame"].is_number_integer() || j["frame"].get<long>() < 0)
+    throw io::FormatError(file, where + ": expected a \"frame\" (an integer >= 0)");
+  return j["frame"].get<int>();
+}
+
+template <std::size_t M>
+std::array<double, M> numbers(const std::filesystem::path& file, const json& j, const char* key, const std::string& where) {
+  std::array<double, M> out{};
+  if (!j.contains(key) || !j[key].is_array() || j[key].size() != M)
+    throw io::FormatError(file, where + ": expected \"" + key + "\" with " + std::to_string(M) + " numbers");
+  for (std::size_t i = 0; i < M; ++i) {
+    if (!j[key][i].is_number() || !std::isfinite(j[key][i].get<double>()))
+      throw io::FormatError(file, where + ": \"" + key + "\" holds a value that is not a finite number");
+    out[i] = j[key][i].get<double>();
+  }
+  return out;
+}
+
+Constraints parse(const std::filesystem::path& file, const json& doc) {
+  if (!doc.is_object()) throw io::FormatError(file, "expected a JSON object with objects, hands and swap_hands");
+  Constraints c;
+  if (doc.contains("objects")) {
+    if (!doc["objects"].is_object()) throw io::FormatError(file, "objects: expected {\"<object_id>\": [...]}");
+    for (const auto& [id, list] : doc["objects"].items()) {
+      if (!list.is_array()) throw io::FormatError(file, "objects." + id + ": expected a list of held poses");
+      for (std::size_t i = 0; i < list.size(); ++i) {
+        const std::string where = "objects." + id + "[" + std::to_string(i) + "]";
+        HeldObjectPose h;
+        h.frame = frameOf(file, list[i], where);
+        const auto v = numbers<7>(file, list[i], "world_from_object", where);
+        if (std::hypot(v[0], v[1], v[2]) == 0 && v[3] == 0) throw io::FormatError(file, where + ": the quaternion is zero");
+        h.world_from_object = geometry::fromXyzwT(v);
+        c.objects[id].push_back(h);
+      }
+    }
+  }
+  if (doc.contains("hands")) {
+    if (!doc["hands"].is_object()) throw io::FormatError(file, "hands: expected {\"right|left\": [...]}");
+    for (const auto& [side, list] : doc["hands"].items()) {
+      if (side != "right" && side != "left") throw io::FormatError(file, "hands: '" + side + "' is neither right nor left");
+      if (!list.is_array()) throw io::FormatError(file, "hands." + side + ": expected a list of held joints");
+      for (std::size_t i = 0; i < list.size(); ++i) {
+        const std::string where = "hands." + side + "[" + std::to_string(i) + "]";
+        HeldHandJoint h;
+        h.frame = frameOf(file, list[i], where);
+        if (!list[i].contains("joint") || !list[i]["joint"].is_number_integer() || list[i]["joint"].get<int>() < 0 || list[i]["joint"].get<int>() > 20)
+          throw io::FormatError(file, where + ": expected a \"joint\" in 0..20 (MediaPipe order)");
+        h.joint = list[i]["joint"].get<int>();
+        const auto w = numbers<3>(file, list[i], "world", where);
+        h.world = Eigen::Vector3d(w[0], w[1], w[2]);
+        c.hands[side].push_back(h);
+      }
+    }
+  }
+  if (doc.contains("swap_hands")) {
+    if (!doc["swap_hands"].is_array()) throw io::FormatError(file, "swap_hands: expected a list of [A, B] frame ranges");
+    for (std::size_t i = 0; i < doc["swap_hands"].size(); ++i) {
+      const auto& r = doc["swap_hands"][i];
+      if (!r.is_array() || r.size() != 2 || !r[0].is_number_integer() || !r[1].is_number_integer() || r[0].get<int>() < 0 ||
+          r[1].get<int>() <= r[0].get<int>())
+        throw io::FormatError(file, "swap_hands[" + std::to_string(i) + "]: expected [A, B] with 0 <= A < B (half-open)");
+      c.swap_hands.push_back({r[0].get<int>(), r[1].get<int>()});
+    }
+  }
+  return c;
+}
+
+}  // namespace
+
+bool Constraints::swapped(int frame) const {
+  // Two ranges over the same frame swap it twice, back: an annotator's second swap undoes the first.
+  bool s = false;
+  for (const auto& r : swap_hands) s ^= r.contains(frame);
+  return s;
+}
+
+Constraints readConstraints(const std::filesystem::path& file) {
+  if (!std::filesystem::exists(file)) return {};
+  std::ifstream in(file);
+  if (!in) throw io::FormatError(file, "cannot be read");
+  json doc;
+  try {
+    doc = json::parse(in);
+  } catch (const json::parse_error& e) {
+    throw io::FormatError(file, std::string("not valid JSON: ") + e.what());
+  }
+  return parse(file, doc);
+}
+
+void writeConstraints(const std::filesystem::path& file, const Constraints& c) {
+  json doc{{"objects", json::object()}, {"hands", json::object()}, {"swap_hands", json::array()}};
+  for (const auto& [id, list] : c.objects)
+    for (const auto& h : list) {
+      std::array<double, 7> v{};
+      geometry::toXyzwT(h.world_from_object, v);
+      doc["objects"][id].push_back({{"frame", h.frame}, {"world_from_object", v}});
+    }
+  for (const auto& [side, list] : c.hands)
+    for (const auto& h : list) doc["hands"][side].push_back({{"frame", h.frame}, {"joint", h.joint}, {"world", {h.world.x(), h.world.y(), h.world.z()}}});
+  for (const auto& r : c.swap_hands) doc["swap_hands"].push_back({r.begin, r.end});
+  if (!file.parent_path().empty()) std::filesystem::create_directories(file.parent_path());
+  io::writeFileAtomic(file, doc.dump(1) + "\n");
+}
+
+}  // namespace hocap::pipeline

@@ -43,6 +43,8 @@ find_package(CLI11 REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
+# The object registry (core/objects/object_registry.cpp) through the sqlite3 C API.
+find_package(SQLite3 REQUIRED)
 find_package(Qt6 6.4 REQUIRED COMPONENTS Core Gui Widgets OpenGLWidgets Concurrent Sql Test)
 
 # Warnings apply to our targets only; third-party headers come in as SYSTEM.

@@ -15,5 +15,6 @@ CommandRunner addBenchCommand(CLI::App& app);
 CommandRunner addEvalCommand(CLI::App& app);
 CommandRunner addExportCommand(CLI::App& app);
 CommandRunner addHandsCommand(CLI::App& app);
+CommandRunner addObjectsCommand(CLI::App& app);
 
 }  // namespace hocap::cli

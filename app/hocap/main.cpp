@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   add(hocap::cli::addEvalCommand(app));
   add(hocap::cli::addExportCommand(app));
   add(hocap::cli::addHandsCommand(app));
+  add(hocap::cli::addObjectsCommand(app));
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {

@@ -2,3 +2,4 @@
 hocap_add_qtest(test_pose_fusion SOURCES test_pose_fusion.cpp)
 hocap_add_qtest(test_global_init SOURCES test_global_init.cpp)
 hocap_add_qtest(test_real_scan SOURCES test_real_scan.cpp)
+hocap_add_qtest(test_object_registry SOURCES test_object_registry.cpp)

@@ -1,0 +1,107 @@
+#pragma once
+// The object registry: every object HO-Cap Studio knows, in one SQLite file shared by all
+// windows and processes of the user (WAL journal, so readers never wait for a writer). Keyed by
+// object id because names repeat (HO-Cap has several "blue_spatula"-like names across ids).
+// Seeded with HO-Cap's 64 objects on first open. One ObjectRegistry is one connection: use it
+// from one thread at a time, and open another for another thread.
+#include <Eigen/Core>
+#include <chrono>
+#include <filesystem>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+struct sqlite3;
+
+namespace hocap::objects {
+
+// Symmetry of the object's shape, for ADD-S-like handling later. Rotations are object frame.
+struct Symmetry {
+  enum class Kind { None, Continuous, Discrete };
+  Kind kind = Kind::None;
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  // Continuous: any angle about this axis
+  std::vector<Eigen::Matrix3d> rotations;           // Discrete: the set (identity implied)
+  bool operator==(const Symmetry&) const = default;
+};
+
+struct ObjectRecord {
+  std::string id;    // G01_1, or the user's own
+  std::string name;  // fruit_snacks; not unique
+  // Relative to a dataset root (HO-Cap's models/<id>/...) or absolute (user-added).
+  std::filesystem::path textured_mesh;
+  std::filesystem::path cleaned_mesh;
+  std::vector<int> keypoint_vertices;  // vertex ids of cleaned_mesh, for validation labels
+  Symmetry symmetry;
+  double units_scale = 1.0;  // file coordinates times this = metres (0.001 for a mesh in mm)
+  std::string created;       // ISO 8601 UTC with milliseconds, set by the registry
+  std::string modified;
+  bool operator==(const ObjectRecord&) const = default;
+};
+
+// A mesh path of a record as a file: absolute paths as they are, relative ones under `datasetRoot`.
+std::filesystem::path resolveMeshPath(const std::filesystem::path& mesh, const std::filesystem::path& datasetRoot);
+
+// Any failure of the registry file; the message starts with the file's path.
+class RegistryError : public std::runtime_error {
+ public:
+  RegistryError(std::filesystem::path file, const std::string& what)
+      : std::runtime_error(file.string() + ": " + what), file_(std::move(file)) {}
+  const std::filesystem::path& file() const { return file_; }
+
+ private:
+  std::filesystem::path file_;
+};
+
+// The file stayed locked by another writer for the whole busy timeout.
+class RegistryBusy : public RegistryError {
+ public:
+  using RegistryError::RegistryError;
+};
+
+class ObjectRegistry {
+ public:
+  static constexpr int kSchemaVersion = 1;
+  static constexpr std::chrono::milliseconds kDefaultBusyTimeout{5000};
+
+  // $HOCAP_REGISTRY, else $XDG_DATA_HOME/hocap-studio/objects.sqlite, else
+  // ~/.local/share/hocap-studio/objects.sqlite.
+  static std::filesystem::path defaultPath();
+
+  // Opens or creates `file` (and its folder), migrates the schema, seeds a new file. Throws
+  // RegistryError for a corrupt or non-SQLite file or one of a newer schema, RegistryBusy.
+  explicit ObjectRegistry(std::filesystem::path file, std::chrono::milliseconds busyTimeout = kDefaultBusyTimeout);
+  ~ObjectRegistry();
+  ObjectRegistry(const ObjectRegistry&) = delete;
+  ObjectRegistry& operator=(const ObjectRegistry&) = delete;
+  ObjectRegistry(ObjectRegistry&& other) noexcept;
+  ObjectRegistry& operator=(ObjectRegistry&& other) noexcept;
+
+  const std::filesystem::path& file() const { return file_; }
+
+  // Registry order: HO-Cap's objects in hocap-objects.tsv order, then the others as added.
+  std::vector<ObjectRecord> all() const;
+  std::optional<ObjectRecord> find(const std::string& id) const;
+  // Objects whose id or name contains `text`, ignoring ASCII case; all for an empty text.
+  std::vector<ObjectRecord> search(const std::string& text) const;
+  int count() const;
+  bool contains(const std::string& id) const { return find(id).has_value(); }
+
+  // Sets created and modified; returns the stored record. Throws RegistryError if the id exists
+  // or is empty, or the scale is not positive.
+  ObjectRecord add(ObjectRecord record);
+  // Replaces every field but created; sets modified. Throws RegistryError for an unknown id.
+  ObjectRecord update(ObjectRecord record);
+  // False when there was no such id.
+  bool remove(const std::string& id);
+
+ private:
+  void open(std::chrono::milliseconds busyTimeout);
+  void migrate();
+  void close() noexcept;
+
+  std::filesystem::path file_;
+  sqlite3* db_ = nullptr;
+};
+
+}  // namespace hocap::objects

@@ -4,6 +4,7 @@ add_library(hocap_views STATIC
   camera_grid.cpp
   camera_tile.cpp
   frame_prefetcher.cpp
+  pipeline_panel.cpp
   problem_table_model.cpp
   scene_view.cpp
   timeline.cpp
@@ -15,3 +16,6 @@ set_target_properties(hocap_views PROPERTIES AUTOMOC ON)
 # OpenGL factories. Textures load with OpenCV.
 target_link_libraries(hocap_views PUBLIC Qt6::OpenGLWidgets PRIVATE ${VTK_LIBRARIES} opencv_imgcodecs)
 vtk_module_autoinit(TARGETS hocap_views MODULES ${VTK_LIBRARIES})
+# The object chooser and the add-object dialog (its SDF bake runs on QtConcurrent).
+target_sources(hocap_views PRIVATE object_picker.cpp object_list_model.cpp add_object_dialog.cpp)
+target_link_libraries(hocap_views PUBLIC Qt6::Concurrent)

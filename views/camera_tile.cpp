@@ -27,6 +27,30 @@ void CameraTile::setEnlarged(bool on) {
   resetZoom();
 }
 
+void CameraTile::setEditing(bool on) {
+  editing_ = on;
+  setMouseTracking(on);
+  setCursor(on ? Qt::CrossCursor : Qt::ArrowCursor);
+  update();
+}
+
+void CameraTile::setAnnotation(const QImage& overlay, std::vector<TileMarker> markers) {
+  overlay_ = overlay;
+  markers_ = std::move(markers);
+  update();
+}
+
+QPointF CameraTile::toImage(const QPointF& w) const {
+  const QRectF r = imageRect();
+  if (r.isEmpty()) return {-1, -1};
+  return {(w.x() - r.left()) / r.width(), (w.y() - r.top()) / r.height()};
+}
+
+QPointF CameraTile::toWidget(const QPointF& i) const {
+  const QRectF r = imageRect();
+  return {r.left() + i.x() * r.width(), r.top() + i.y() * r.height()};
+}
+
 void CameraTile::resetZoom() {
   zoom_ = 1.0;
   pan_ = {};
@@ -48,7 +72,9 @@ void CameraTile::paintEvent(QPaintEvent*) {
   if (!image_.isNull()) {
     p.setRenderHint(QPainter::SmoothPixmapTransform, zoom_ < 2.0);
     p.drawImage(imageRect(), image_);
+    if (!overlay_.isNull()) p.drawImage(imageRect(), overlay_);
   }
+  paintMarkers(p);
   const QColor label = error_.isEmpty() ? QColor(255, 255, 255) : QColor(255, 120, 110);
   const QString title = QStringLiteral("%1  %2").arg(view_ + 1).arg(serial_) + (kind_ == "hololens" ? QStringLiteral("  HoloLens") : QString());
   QFont f = font();
@@ -72,13 +98,78 @@ void CameraTile::paintEvent(QPaintEvent*) {
   }
 }
 
+void CameraTile::paintMarkers(QPainter& p) const {
+  p.setRenderHint(QPainter::Antialiasing, true);
+  const double r = std::clamp(height() / 60.0, 4.0, 9.0);
+  for (const auto& m : markers_) {
+    const QPointF c = toWidget(m.at);
+    p.setPen(QPen(Qt::black, 3));
+    switch (m.kind) {
+      case TileMarker::Positive:
+      case TileMarker::Negative: {
+        // Filled discs with a + or -, the marks people know from SAM's demos.
+        p.setBrush(m.kind == TileMarker::Positive ? QColor(40, 200, 80) : QColor(230, 60, 60));
+        p.setPen(QPen(Qt::white, 1.5));
+        p.drawEllipse(c, r, r);
+        p.drawLine(c - QPointF(r * 0.55, 0), c + QPointF(r * 0.55, 0));
+        if (m.kind == TileMarker::Positive) p.drawLine(c - QPointF(0, r * 0.55), c + QPointF(0, r * 0.55));
+        break;
+      }
+      case TileMarker::Carried:
+        // A ring, not a disc: carried from another view's click, not clicked here. White over
+        // black reads on any object colour.
+        p.setBrush(Qt::NoBrush);
+        p.setPen(QPen(Qt::black, 3));
+        p.drawEllipse(c, r * 0.7, r * 0.7);
+        p.setPen(QPen(m.color.isValid() ? m.color.lighter(160) : QColor(230, 255, 230), 1.5));
+        p.drawEllipse(c, r * 0.7, r * 0.7);
+        break;
+      case TileMarker::Joint:
+        p.setBrush(m.color.isValid() ? m.color : QColor(255, 220, 0));
+        p.setPen(QPen(Qt::black, 1));
+        p.drawRect(QRectF(c - QPointF(r * 0.6, r * 0.6), QSizeF(r * 1.2, r * 1.2)));
+        break;
+    }
+    if (!m.label.isEmpty()) {
+      p.setPen(Qt::white);
+      p.drawText(c + QPointF(r + 2, -r), m.label);
+    }
+  }
+  if (editing_ && brush_ > 0 && hover_.x() >= 0) {
+    const QRectF ir = imageRect();
+    p.setBrush(Qt::NoBrush);
+    p.setPen(QPen(QColor(255, 255, 255, 200), 1));
+    p.drawEllipse(hover_, brush_ * ir.width(), brush_ * ir.width());
+  }
+  p.setRenderHint(QPainter::Antialiasing, false);
+}
+
+void CameraTile::mouseDoubleClickEvent(QMouseEvent* e) {
+  if (editing_) emit pointerDoubleClicked(view_, toImage(e->position()));
+}
+
+void CameraTile::leaveEvent(QEvent*) {
+  hover_ = {-1, -1};
+  if (editing_) update();
+}
+
 void CameraTile::mousePressEvent(QMouseEvent* e) {
+  if (editing_) {
+    emit pointerPressed(view_, toImage(e->position()), e->button(), e->modifiers());
+    return;
+  }
   pressAt_ = e->position();
   panAtPress_ = pan_;
   dragged_ = false;
 }
 
 void CameraTile::mouseMoveEvent(QMouseEvent* e) {
+  if (editing_) {
+    hover_ = e->position();
+    if (brush_ > 0) update();
+    emit pointerMoved(view_, toImage(e->position()), e->buttons());
+    return;
+  }
   if (!(e->buttons() & Qt::LeftButton)) return;
   const QPointF d = e->position() - pressAt_;
   if (std::hypot(d.x(), d.y()) > 4) dragged_ = true;
@@ -89,6 +180,10 @@ void CameraTile::mouseMoveEvent(QMouseEvent* e) {
 }
 
 void CameraTile::mouseReleaseEvent(QMouseEvent* e) {
+  if (editing_) {
+    emit pointerReleased(view_, toImage(e->position()), e->button());
+    return;
+  }
   if (e->button() == Qt::LeftButton && !dragged_) emit clicked(view_);
 }
 

@@ -6,6 +6,7 @@
 #include <QHBoxLayout>
 #include <QHelpEvent>
 #include <QImage>
+#include <QKeyEvent>
 #include <QLabel>
 #include <QMouseEvent>
 #include <QPainter>
@@ -30,6 +31,8 @@ constexpr int kRowPitch = 16;
 constexpr int kLegendHeight = 18;
 constexpr int kRightMargin = 8;
 constexpr int kPreferredRows = 8;
+constexpr int kCompareHeight = 5;  // the "before" strip under a track, while comparing
+const QColor kSelection(20, 90, 220);
 
 // Good (0) green, through yellow, to bad (1) red.
 QRgb heatColour(float badness) {
@@ -67,7 +70,8 @@ int niceStep(double pixelsPerFrame, double minPixels) {
 class TimelineCanvas : public QWidget {
  public:
   explicit TimelineCanvas(QWidget* parent) : QWidget(parent) {
-    setFocusPolicy(Qt::NoFocus);
+    // Focus on a click only, for Esc (clear the selection); other keys go on to the window.
+    setFocusPolicy(Qt::ClickFocus);
     setAttribute(Qt::WA_OpaquePaintEvent);
     setSizePolicy(QSizePolicy::Expanding, QSizePolicy::Expanding);
   }
@@ -75,19 +79,37 @@ class TimelineCanvas : public QWidget {
   std::function<void(int)> onFrameRequested;
   std::function<void(int)> onScrollBy;  // rows
   std::function<QString(const QPoint&)> toolTipAt;
+  std::function<void(int, int)> onRangeSelected;
+  std::function<void()> onRangeCleared;
 
   // Per-frame badness of every track, -1 for no value; then the images at the current width.
-  void setTracks(const review::QualityTracks& tracks, int numFrames) {
+  // `before` (may be null): the same tracks from before a re-run, coloured on the current
+  // tracks' scale so a colour means the same value in both strips.
+  void setTracks(const review::QualityTracks& tracks, int numFrames, const review::QualityTracks* before) {
     numFrames_ = std::max(0, numFrames);
     badness_.clear();
+    compare_.clear();
     labels_.clear();
     labelWidth_ = 0;
+    comparing_ = before != nullptr;
     const QFontMetrics fm(font());
     for (const auto& t : tracks.tracks) {
       std::vector<float> b(static_cast<std::size_t>(numFrames_), -1.f);
       for (int f = 0; f < numFrames_; ++f)
         if (const auto v = t.badness(f)) b[static_cast<std::size_t>(f)] = *v;
       badness_.push_back(std::move(b));
+      compare_.emplace_back();
+      if (before)
+        for (const auto& old : before->tracks)
+          if (old.stage == t.stage && old.subject == t.subject && old.metric == t.metric) {
+            review::QualityTrack scaled = t;  // the current anchors, the old values
+            scaled.values = old.values;
+            auto& c = compare_.back();
+            c.assign(static_cast<std::size_t>(numFrames_), -1.f);
+            for (int f = 0; f < numFrames_; ++f)
+              if (const auto v = scaled.badness(f)) c[static_cast<std::size_t>(f)] = *v;
+            break;
+          }
       labels_.push_back(trackLabel(t));
       labelWidth_ = std::max(labelWidth_, fm.horizontalAdvance(labels_.back()));
     }
@@ -111,6 +133,25 @@ class TimelineCanvas : public QWidget {
     update(before);
     update(column(frame_));
   }
+  // The selected frames [begin, end); begin == end: none.
+  void setSelection(int begin, int end) {
+    if (begin == selBegin_ && end == selEnd_) return;
+    selBegin_ = begin;
+    selEnd_ = end;
+    update();
+  }
+  bool hasSelection() const { return selEnd_ > selBegin_; }
+  // By the user (click, Esc, the clear button): the owner hears of it.
+  void clearSelection() {
+    setSelection(0, 0);
+    if (onRangeCleared) onRangeCleared();
+  }
+  int selectionBegin() const { return selBegin_; }
+  int selectionEnd() const { return selEnd_; }
+  bool comparing() const { return comparing_; }
+  int rowPitch() const { return comparing_ ? kRowPitch + kCompareHeight + 1 : kRowPitch; }
+  int rowBodyHeight() const { return comparing_ ? kRowHeight + kCompareHeight + 1 : kRowHeight; }
+
   void setRowOffset(int rows) {
     rowOffset_ = std::clamp(rows, 0, maxRowOffset());
     update();
@@ -118,7 +159,7 @@ class TimelineCanvas : public QWidget {
 
   int labelWidth() const { return labelWidth_; }
   int rowCount() const { return static_cast<int>(badness_.size()); }
-  int visibleRowCapacity() const { return std::max(1, (height() - kRulerHeight - kLegendHeight) / kRowPitch); }
+  int visibleRowCapacity() const { return std::max(1, (height() - kRulerHeight - kLegendHeight) / rowPitch()); }
   int maxRowOffset() const { return std::max(0, rowCount() - visibleRowCapacity()); }
   int rowOffset() const { return rowOffset_; }
 
@@ -139,17 +180,17 @@ class TimelineCanvas : public QWidget {
   // The track row under y, -1 over the ruler, the legend or below the last row.
   int rowAt(int y) const {
     if (y < kRulerHeight || y >= height() - kLegendHeight) return -1;
-    const int local = (y - kRulerHeight) / kRowPitch;
+    const int local = (y - kRulerHeight) / rowPitch();
     const int row = rowOffset_ + local;
-    if ((y - kRulerHeight) % kRowPitch >= kRowHeight + 1 || local >= visibleRowCapacity() || row >= rowCount()) return -1;
+    if ((y - kRulerHeight) % rowPitch() >= rowBodyHeight() + 1 || local >= visibleRowCapacity() || row >= rowCount()) return -1;
     return row;
   }
 
   QSize sizeHint() const override {
     const int rows = std::clamp(rowCount(), 1, kPreferredRows);
-    return {800, kRulerHeight + rows * kRowPitch + kLegendHeight + 2};
+    return {800, kRulerHeight + rows * rowPitch() + kLegendHeight + 2};
   }
-  QSize minimumSizeHint() const override { return {300, kRulerHeight + kRowPitch + kLegendHeight + 2}; }
+  QSize minimumSizeHint() const override { return {300, kRulerHeight + rowPitch() + kLegendHeight + 2}; }
 
  protected:
   void resizeEvent(QResizeEvent*) override {
@@ -165,21 +206,52 @@ class TimelineCanvas : public QWidget {
     const QRect frames = framesRect();
     paintRuler(p, frames);
     paintRows(p, frames);
+    paintSelection(p, frames);
     paintCursor(p, frames);
     paintLegend(p);
   }
 
+  // On the ruler a drag only scrubs. On the strips it scrubs too (the cursor follows the drag's
+  // end, so the reviewer sees the frame at the edge being chosen) and selects the frames it
+  // crossed; a plain click there moves the cursor and clears the selection.
   void mousePressEvent(QMouseEvent* e) override {
     if (e->button() != Qt::LeftButton || e->position().x() < labelWidth_) return;
     dragging_ = true;
     lastRequested_ = -1;
-    request(e->position().toPoint().x());
+    const QPoint pos = e->position().toPoint();
+    selecting_ = pos.y() >= kRulerHeight;
+    pressFrame_ = frameAt(pos.x());
+    dragMoved_ = false;
+    request(pos.x());
   }
   void mouseMoveEvent(QMouseEvent* e) override {
-    if (dragging_ && (e->buttons() & Qt::LeftButton)) request(e->position().toPoint().x());
+    if (!dragging_ || !(e->buttons() & Qt::LeftButton)) return;
+    const int x = e->position().toPoint().x();
+    request(x);
+    const int f = frameAt(x);
+    if (selecting_ && f >= 0 && pressFrame_ >= 0 && (dragMoved_ || f != pressFrame_)) {
+      dragMoved_ = true;
+      setSelection(std::min(f, pressFrame_), std::max(f, pressFrame_) + 1);
+    }
   }
   void mouseReleaseEvent(QMouseEvent* e) override {
-    if (e->button() == Qt::LeftButton) dragging_ = false;
+    if (e->button() != Qt::LeftButton || !dragging_) return;
+    dragging_ = false;
+    if (!selecting_) return;
+    selecting_ = false;
+    if (dragMoved_ && hasSelection()) {
+      if (onRangeSelected) onRangeSelected(selBegin_, selEnd_);
+    } else if (hasSelection()) {
+      clearSelection();
+    }
+  }
+  void keyPressEvent(QKeyEvent* e) override {
+    if (e->key() == Qt::Key_Escape && hasSelection()) {
+      clearSelection();
+      e->accept();
+      return;
+    }
+    e->ignore();  // everything else is the main window's
   }
   void wheelEvent(QWheelEvent* e) override {
     const int steps = e->angleDelta().y() / 120;
@@ -208,20 +280,23 @@ class TimelineCanvas : public QWidget {
   void rebuildImages() {
     imageColumns_ = imageColumns();
     images_.clear();
+    compareImages_.clear();
+    for (const auto& b : badness_) images_.push_back(stripImage(b));
+    for (const auto& c : compare_) compareImages_.push_back(c.empty() ? QImage() : stripImage(c));
+  }
+  QImage stripImage(const std::vector<float>& b) const {
     const int cols = imageColumns_;
-    for (const auto& b : badness_) {
-      QImage image(cols, 1, QImage::Format_ARGB32_Premultiplied);
-      image.fill(Qt::transparent);
-      auto* line = reinterpret_cast<QRgb*>(image.scanLine(0));
-      for (int c = 0; c < cols && numFrames_ > 0; ++c) {
-        const auto begin = static_cast<int>(static_cast<long long>(c) * numFrames_ / cols);
-        const auto end = std::max(begin + 1, static_cast<int>(static_cast<long long>(c + 1) * numFrames_ / cols));
-        float worst = -1;
-        for (int f = begin; f < end; ++f) worst = std::max(worst, b[static_cast<std::size_t>(f)]);
-        if (worst >= 0) line[c] = heatColour(worst);
-      }
-      images_.push_back(std::move(image));
+    QImage image(cols, 1, QImage::Format_ARGB32_Premultiplied);
+    image.fill(Qt::transparent);
+    auto* line = reinterpret_cast<QRgb*>(image.scanLine(0));
+    for (int c = 0; c < cols && numFrames_ > 0; ++c) {
+      const auto begin = static_cast<int>(static_cast<long long>(c) * numFrames_ / cols);
+      const auto end = std::max(begin + 1, static_cast<int>(static_cast<long long>(c + 1) * numFrames_ / cols));
+      float worst = -1;
+      for (int f = begin; f < end; ++f) worst = std::max(worst, b[static_cast<std::size_t>(f)]);
+      if (worst >= 0) line[c] = heatColour(worst);
     }
+    return image;
   }
 
   void request(int x) {
@@ -256,7 +331,7 @@ class TimelineCanvas : public QWidget {
     p.setRenderHint(QPainter::SmoothPixmapTransform, false);
     const int last = std::min(rowCount(), rowOffset_ + visibleRowCapacity());
     for (int row = rowOffset_; row < last; ++row) {
-      const int y = kRulerHeight + (row - rowOffset_) * kRowPitch + 1;
+      const int y = kRulerHeight + (row - rowOffset_) * rowPitch() + 1;
       const QRect labelRect(4, y, labelWidth_ - 8, kRowHeight);
       p.setPen(pal.color(QPalette::WindowText));
       p.drawText(labelRect, Qt::AlignLeft | Qt::AlignVCenter,
@@ -265,13 +340,54 @@ class TimelineCanvas : public QWidget {
       p.fillRect(strip, noValueFill);
       p.fillRect(strip, noValueHatch);
       p.drawImage(strip, images_[static_cast<std::size_t>(row)]);
+      if (comparing_) {
+        const QRect below(frames.left(), y + kRowHeight + 1, frames.width(), kCompareHeight);
+        const QImage& old = compareImages_[static_cast<std::size_t>(row)];
+        if (old.isNull()) {
+          p.fillRect(below, noValueFill);  // this track did not exist before
+        } else {
+          p.fillRect(below, noValueFill);
+          p.drawImage(below, old);
+        }
+      }
     }
+  }
+
+  // A translucent band over the selected frames with its two ends marked on the ruler.
+  void paintSelection(QPainter& p, const QRect& frames) {
+    if (!hasSelection() || numFrames_ <= 0) return;
+    const int x0 = static_cast<int>(std::lround(xOf(selBegin_)));
+    const int x1 = std::max(x0 + 1, static_cast<int>(std::lround(xOf(selEnd_))));
+    const int bottom = std::max(kRulerHeight, std::min(frames.bottom(), kRulerHeight + (rowCount() - rowOffset_) * rowPitch()));
+    QColor fill = kSelection;
+    fill.setAlpha(48);
+    p.fillRect(QRect(x0, kRulerHeight, x1 - x0, bottom - kRulerHeight), fill);
+    QColor ruler = kSelection;
+    ruler.setAlpha(110);
+    p.fillRect(QRect(x0, kRulerHeight - 6, x1 - x0, 6), ruler);
+    p.setPen(QPen(kSelection, 1));
+    p.drawLine(x0, 0, x0, bottom);
+    p.drawLine(x1 - 1, 0, x1 - 1, bottom);
+    // The range in the CLI's words (half-open A:B), on a chip so the ruler's numbers stay legible.
+    const QString text = QStringLiteral("%1:%2  (%3 frames)").arg(selBegin_).arg(selEnd_).arg(selEnd_ - selBegin_);
+    QFont f = p.font();
+    f.setBold(true);
+    p.setFont(f);
+    const QFontMetrics fm(f);
+    const int w = fm.horizontalAdvance(text) + 10, h = kRulerHeight - 8;
+    int cx = x0 + 3;
+    if (cx + w > width() - kRightMargin) cx = std::max(labelWidth_, x1 - 3 - w);
+    const QRect chip(cx, 1, w, h);
+    p.fillRect(chip, kSelection);
+    p.setPen(Qt::white);
+    p.drawText(chip, Qt::AlignCenter, text);
+    p.setFont(font());
   }
 
   void paintCursor(QPainter& p, const QRect& frames) {
     if (numFrames_ <= 0) return;
     const double x = xOf(frame_ + 0.5);
-    const int bottom = std::min(frames.bottom(), kRulerHeight + (rowCount() - rowOffset_) * kRowPitch);
+    const int bottom = std::min(frames.bottom(), kRulerHeight + (rowCount() - rowOffset_) * rowPitch());
     p.setRenderHint(QPainter::Antialiasing, true);
     p.setPen(QPen(QColor(20, 90, 220), 2));
     p.drawLine(QPointF(x, 0), QPointF(x, std::max(bottom, kRulerHeight)));
@@ -306,6 +422,15 @@ class TimelineCanvas : public QWidget {
     x += 30;
     const QString none = QStringLiteral("no value");
     p.drawText(x, y - 2, fm.horizontalAdvance(none) + 2, h + 4, Qt::AlignVCenter, none);
+    x += fm.horizontalAdvance(none) + 18;
+    if (comparing_) {
+      // A miniature of a compared row: the current strip over the thin "before" one.
+      p.fillRect(QRect(x, y - 1, 24, h - 4), QColor(heatColour(0.1f)));
+      p.fillRect(QRect(x, y + h - 4, 24, 3), QColor(heatColour(0.9f)));
+      x += 30;
+      const QString cmp = QStringLiteral("now / before the re-run (thin)");
+      p.drawText(x, y - 2, fm.horizontalAdvance(cmp) + 2, h + 4, Qt::AlignVCenter, cmp);
+    }
     if (maxRowOffset() > 0) {
       const QString more = QStringLiteral("rows %1-%2 of %3 (scroll)")
                                .arg(rowOffset_ + 1)
@@ -321,8 +446,15 @@ class TimelineCanvas : public QWidget {
   int rowOffset_ = 0;
   int imageColumns_ = 0;
   bool dragging_ = false;
+  bool selecting_ = false;  // the drag started on the strips, not the ruler
+  bool dragMoved_ = false;  // it left the frame it started on: a selection, not a click
+  int pressFrame_ = -1;
   int lastRequested_ = -1;
+  int selBegin_ = 0, selEnd_ = 0;
+  bool comparing_ = false;
   std::vector<std::vector<float>> badness_;
+  std::vector<std::vector<float>> compare_;  // per row; empty where the track had no "before"
+  std::vector<QImage> compareImages_;
   std::vector<QString> labels_;
   std::vector<QImage> images_;
 };
@@ -388,6 +520,16 @@ Timeline::Timeline(QWidget* parent) : QWidget(parent) {
   transport->addWidget(nextWorst_);
   transport->addStretch(1);
 
+  range_ = new QLabel(this);
+  range_->setObjectName(QStringLiteral("range"));
+  range_->hide();
+  clearRange_ = makeButton(this, QStringLiteral("clearRange"), QStringLiteral("\u2715"), tr("Clear the selected frames (Esc)"));
+  clearRange_->hide();
+  connect(clearRange_, &QToolButton::clicked, this, &Timeline::clearRange);
+  transport->addWidget(range_);
+  transport->addWidget(clearRange_);
+  transport->addSpacing(8);
+
   problems_ = new QLabel(this);
   problems_->setObjectName(QStringLiteral("qualityProblems"));
   problems_->hide();
@@ -399,6 +541,14 @@ Timeline::Timeline(QWidget* parent) : QWidget(parent) {
   rowScroll_->hide();
   canvas_->onFrameRequested = [this](int f) { requestFrame(f); };
   canvas_->toolTipAt = [this](const QPoint& pos) { return toolTipAt(pos); };
+  canvas_->onRangeSelected = [this](int first, int last) {
+    updateRangeLabel();
+    emit rangeSelected(first, last);
+  };
+  canvas_->onRangeCleared = [this] {
+    updateRangeLabel();
+    emit rangeCleared();
+  };
   canvas_->onScrollBy = [this](int rows) {
     rowScroll_->setRange(0, canvas_->maxRowOffset());
     rowScroll_->setPageStep(canvas_->visibleRowCapacity());
@@ -425,9 +575,13 @@ Timeline::~Timeline() = default;
 
 void Timeline::setNumFrames(int n) {
   numFrames_ = std::max(0, n);
+  if (canvas_->selectionEnd() > numFrames_) {
+    canvas_->setSelection(0, 0);  // a new recording: the old frames mean nothing here
+    updateRangeLabel();
+  }
   frame_ = std::clamp(frame_, 0, std::max(0, numFrames_ - 1));
   lastWorst_ = -1;
-  canvas_->setTracks(tracks_, numFrames_);
+  canvas_->setTracks(tracks_, numFrames_, comparison_ ? &*comparison_ : nullptr);
   canvas_->setFrame(frame_);
   canvas_->onScrollBy(0);
   updateTransport();
@@ -442,7 +596,7 @@ void Timeline::setTracks(const review::QualityTracks& tracks) {
     setNumFrames(tracks.num_frames);  // rebuilds the strips
   } else {
     lastWorst_ = -1;
-    canvas_->setTracks(tracks_, numFrames_);
+    canvas_->setTracks(tracks_, numFrames_, comparison_ ? &*comparison_ : nullptr);
     canvas_->onScrollBy(0);
     updateTransport();
   }
@@ -473,8 +627,52 @@ QString Timeline::toolTipAt(const QPoint& pos) const {
   if (f < 0) return {};
   QString text = trackLabel(t) + QLatin1Char('\n') + tr("frame %1: ").arg(f);
   const auto& v = f < static_cast<int>(t.values.size()) ? t.values[static_cast<std::size_t>(f)] : std::nullopt;
-  if (!v) return text + tr("no value");
-  return text + formatValue(*v, t.unit) + tr(" (badness %1)").arg(static_cast<double>(*t.badness(f)), 0, 'f', 2);
+  text += v ? formatValue(*v, t.unit) + tr(" (badness %1)").arg(static_cast<double>(*t.badness(f)), 0, 'f', 2) : tr("no value");
+  if (comparison_)
+    for (const auto& old : comparison_->tracks)
+      if (old.stage == t.stage && old.subject == t.subject && old.metric == t.metric) {
+        const auto& o = f < static_cast<int>(old.values.size()) ? old.values[static_cast<std::size_t>(f)] : std::nullopt;
+        text += QLatin1Char('\n') + tr("before: ") + (o ? formatValue(*o, t.unit) : tr("no value"));
+        break;
+      }
+  return text;
+}
+
+bool Timeline::hasRange() const { return canvas_->hasSelection(); }
+int Timeline::rangeBegin() const { return canvas_->selectionBegin(); }
+int Timeline::rangeEnd() const { return canvas_->selectionEnd(); }
+
+void Timeline::setRange(int begin, int end) {
+  begin = std::clamp(begin, 0, numFrames_);
+  end = std::clamp(end, begin, numFrames_);
+  canvas_->setSelection(begin, end);
+  updateRangeLabel();
+}
+
+void Timeline::clearRange() {
+  if (!canvas_->hasSelection()) return;
+  canvas_->clearSelection();  // emits rangeCleared through the canvas's hook
+}
+
+void Timeline::setComparison(const review::QualityTracks& before) {
+  comparison_ = before;
+  canvas_->setTracks(tracks_, numFrames_, &*comparison_);
+  canvas_->onScrollBy(0);
+}
+
+void Timeline::clearComparison() {
+  if (!comparison_) return;
+  comparison_.reset();
+  canvas_->setTracks(tracks_, numFrames_, nullptr);
+  canvas_->onScrollBy(0);
+}
+
+void Timeline::updateRangeLabel() {
+  const bool on = canvas_->hasSelection();
+  range_->setVisible(on);
+  clearRange_->setVisible(on);
+  if (on)
+    range_->setText(tr("Selected %1:%2 (%3 frames)").arg(rangeBegin()).arg(rangeEnd()).arg(rangeEnd() - rangeBegin()));
 }
 
 void Timeline::setFrame(int f) {

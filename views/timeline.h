@@ -5,6 +5,7 @@
 // into images when tracks or the width change; painting only scales those images, so 10,000
 // frames stay fluid. Keyboard shortcuts belong to the main window, not here.
 #include <QWidget>
+#include <optional>
 
 #include "review/quality_tracks.h"
 
@@ -38,21 +39,38 @@ class Timeline : public QWidget {
   // The hover text at `pos` of the strip area ("" over no strip).
   QString toolTipAt(const QPoint& pos) const;
 
+  // The frames selected by a drag across the strips, [rangeBegin, rangeEnd) as `--frames A:B`.
+  bool hasRange() const;
+  int rangeBegin() const;
+  int rangeEnd() const;
+
+  // The tracks as they were before a re-run, drawn as a thin strip under each current track
+  // (on the current track's colour scale; matched by stage, subject and metric) until cleared.
+  void setComparison(const review::QualityTracks& before);
+  void clearComparison();
+  bool hasComparison() const { return comparison_.has_value(); }
+
  public slots:
   void setFrame(int f);      // moves the cursor, no frameRequested signal (the app calls it when it shows a frame)
   void setPlaying(bool on);  // updates the play button
   void stepBy(int delta);    // emits frameRequested(clamped frame + delta)
   void jumpToNextWorst();    // emits frameRequested(nextWorstFrame(...))
+  void setRange(int begin, int end);  // selects frames [begin, end) without rangeSelected
+  void clearRange();                  // emits rangeCleared if there was a selection
 
  signals:
   void frameRequested(int frame);  // click/drag on the strips or scrubber, buttons, spin box
   void playToggled(bool play);
+  void rangeSelected(int begin, int end);  // a drag across the strips ended: frames [begin, end)
+  void rangeCleared();                     // a click on the strips, Esc, or the clear button
 
  private:
   void requestFrame(int f);
   void updateTransport();
+  void updateRangeLabel();
 
   review::QualityTracks tracks_;
+  std::optional<review::QualityTracks> comparison_;
   int numFrames_ = 0;
   int frame_ = 0;
   bool playing_ = false;
@@ -64,6 +82,8 @@ class Timeline : public QWidget {
   QSpinBox* spin_ = nullptr;
   QToolButton* nextWorst_ = nullptr;
   QLabel* problems_ = nullptr;
+  QLabel* range_ = nullptr;
+  QToolButton* clearRange_ = nullptr;
   TimelineCanvas* canvas_ = nullptr;
   QScrollBar* rowScroll_ = nullptr;
 };

@@ -3,6 +3,7 @@
 // painted strips are red where the frames are bad.
 #include <QtTest>
 #include <QElapsedTimer>
+#include <QLabel>
 #include <QScrollBar>
 #include <QSpinBox>
 #include <QToolButton>
@@ -26,6 +27,9 @@ class TestTimeline : public QObject {
   void toolTipNamesTrackFrameAndValue();
   void manyRowsScroll();
   void longFileRepaintsFastAndShowsRed();
+  void dragAcrossStripsSelectsARange();
+  void clickEscAndButtonClearTheRange();
+  void comparisonShowsBeforeUnderEachTrack();
 };
 
 namespace {
@@ -392,6 +396,156 @@ void TestTimeline::longFileRepaintsFastAndShowsRed() {
   for (int y = 0; y < image.height(); y += 3)
     for (int x = 0; x < image.width(); x += 7) colours.insert(image.pixel(x, y));
   QVERIFY(colours.size() > 20);
+}
+
+namespace {
+
+// The first and last y of track row `row` (its strip and, while comparing, the "before" strip).
+std::pair<int, int> rowSpan(const views::Timeline& t, int row) {
+  const auto& track = t.tracks().tracks[static_cast<std::size_t>(row)];
+  const QString label = QString::fromStdString(track.stage + " \u00b7 " + track.subject + " \u00b7 " + track.metric);
+  int first = -1, last = -1;
+  for (int y = 0; y < t.stripArea()->height(); ++y)
+    if (t.toolTipAt({xOfFrame(t, 0), y}).startsWith(label)) {
+      if (first < 0) first = y;
+      last = y;
+    }
+  return {first, last};
+}
+
+void saveScreenshot(QWidget& w, const QString& name) {
+  if (const QString dir = qEnvironmentVariable("HOCAP_SCREENSHOT_DIR"); !dir.isEmpty()) w.grab().save(dir + "/" + name);
+}
+
+}  // namespace
+
+void TestTimeline::dragAcrossStripsSelectsARange() {
+  views::Timeline t;
+  t.setTracks(threeTracks(100));
+  show(t, {1000, 260});
+  QSignalSpy selected(&t, &views::Timeline::rangeSelected);
+  QSignalSpy frames(&t, &views::Timeline::frameRequested);
+  const int y = yOfRow(t, 1);
+  sendMouse(t.stripArea(), QEvent::MouseButtonPress, {xOfFrame(t, 20), y}, Qt::LeftButton);
+  for (int k = 21; k <= 40; ++k) sendMouse(t.stripArea(), QEvent::MouseMove, {xOfFrame(t, k), y}, Qt::LeftButton);
+  QCOMPARE(selected.count(), 0);  // only when the drag ends
+  QVERIFY(t.hasRange());          // but the band follows the drag
+  sendMouse(t.stripArea(), QEvent::MouseButtonRelease, {xOfFrame(t, 40), y}, Qt::NoButton);
+  QCOMPARE(selected.count(), 1);
+  QCOMPARE(selected.last().at(0).toInt(), 20);
+  QCOMPARE(selected.last().at(1).toInt(), 41);  // half-open: frames 20..40
+  QCOMPARE(t.rangeBegin(), 20);
+  QCOMPARE(t.rangeEnd(), 41);
+  QCOMPARE(frames.last().at(0).toInt(), 40);  // the cursor followed the drag's end
+  auto* label = t.findChild<QLabel*>(QStringLiteral("range"));
+  QVERIFY(label && label->isVisible() && label->text().contains(QStringLiteral("20:41")));
+
+  // Painted: a blue band over the range, not outside it (all three rows are green there).
+  QCoreApplication::processEvents();
+  const QImage image = t.stripArea()->grab().toImage();
+  const QRgb inside = image.pixel(xOfFrame(t, 30), yOfRow(t, 2)), outside = image.pixel(xOfFrame(t, 70), yOfRow(t, 2));
+  QVERIFY2(qBlue(inside) > qBlue(outside) + 15, qPrintable(QString("%1 vs %2").arg(qBlue(inside)).arg(qBlue(outside))));
+  t.setFrame(40);
+  saveScreenshot(t, QStringLiteral("timeline_selection.png"));
+
+  // Right to left selects the same way.
+  sendMouse(t.stripArea(), QEvent::MouseButtonPress, {xOfFrame(t, 60), y}, Qt::LeftButton);
+  sendMouse(t.stripArea(), QEvent::MouseMove, {xOfFrame(t, 55), y}, Qt::LeftButton);
+  sendMouse(t.stripArea(), QEvent::MouseButtonRelease, {xOfFrame(t, 55), y}, Qt::NoButton);
+  QCOMPARE(selected.last().at(0).toInt(), 55);
+  QCOMPARE(selected.last().at(1).toInt(), 61);
+
+  // A drag on the ruler scrubs only.
+  const auto before = selected.count();
+  sendMouse(t.stripArea(), QEvent::MouseButtonPress, {xOfFrame(t, 5), 4}, Qt::LeftButton);
+  sendMouse(t.stripArea(), QEvent::MouseMove, {xOfFrame(t, 15), 4}, Qt::LeftButton);
+  sendMouse(t.stripArea(), QEvent::MouseButtonRelease, {xOfFrame(t, 15), 4}, Qt::NoButton);
+  QCOMPARE(selected.count(), before);
+  QCOMPARE(frames.last().at(0).toInt(), 15);
+  QCOMPARE(t.rangeBegin(), 55);
+
+  // The app may set a range itself (no signal back).
+  t.setRange(10, 500);
+  QCOMPARE(t.rangeEnd(), 100);  // clamped to the recording
+  QCOMPARE(selected.count(), before);
+}
+
+void TestTimeline::clickEscAndButtonClearTheRange() {
+  views::Timeline t;
+  t.setTracks(threeTracks(100));
+  show(t, {1000, 260});
+  QSignalSpy cleared(&t, &views::Timeline::rangeCleared);
+  QSignalSpy frames(&t, &views::Timeline::frameRequested);
+  const int y = yOfRow(t, 0);
+  const auto select = [&] {
+    sendMouse(t.stripArea(), QEvent::MouseButtonPress, {xOfFrame(t, 30), y}, Qt::LeftButton);
+    sendMouse(t.stripArea(), QEvent::MouseMove, {xOfFrame(t, 35), y}, Qt::LeftButton);
+    sendMouse(t.stripArea(), QEvent::MouseButtonRelease, {xOfFrame(t, 35), y}, Qt::NoButton);
+    return t.hasRange();
+  };
+  QVERIFY(select());
+  // A plain click clears it and still moves the cursor.
+  QTest::mouseClick(t.stripArea(), Qt::LeftButton, {}, QPoint(xOfFrame(t, 70), y));
+  QVERIFY(!t.hasRange());
+  QCOMPARE(cleared.count(), 1);
+  QCOMPARE(frames.last().at(0).toInt(), 70);
+  // Esc.
+  QVERIFY(select());
+  QTest::keyClick(t.stripArea(), Qt::Key_Escape);
+  QVERIFY(!t.hasRange());
+  QCOMPARE(cleared.count(), 2);
+  // Esc without a range is not taken (the main window may use it).
+  QKeyEvent esc(QEvent::KeyPress, Qt::Key_Escape, Qt::NoModifier);
+  QCoreApplication::sendEvent(t.stripArea(), &esc);
+  QVERIFY(!esc.isAccepted());
+  QCOMPARE(cleared.count(), 2);
+  // The clear button beside the range's label.
+  QVERIFY(select());
+  auto* button = t.findChild<QToolButton*>(QStringLiteral("clearRange"));
+  QVERIFY(button && button->isVisible());
+  QTest::mouseClick(button, Qt::LeftButton);
+  QVERIFY(!t.hasRange());
+  QCOMPARE(cleared.count(), 3);
+  QVERIFY(!button->isVisible());
+}
+
+void TestTimeline::comparisonShowsBeforeUnderEachTrack() {
+  // Before a range re-run, frames 40..49 of the first track were bad; after it, good.
+  const int n = 100;
+  review::QualityTracks before = threeTracks(n);
+  before.tracks[0] = generatedTrack("rms_sdf", "mm", n, 1.5f, 0.2f, 12.f, 40, 50);
+  review::QualityTracks after = threeTracks(n);
+  after.tracks[0] = generatedTrack("rms_sdf", "mm", n, 1.5f, 0.2f, 12.f, 0, 0);
+  after.tracks[0].values[45] = 1.55f;
+  views::Timeline t;
+  t.setTracks(after);
+  show(t, {1000, 300});
+  const auto [plainFirst, plainLast] = rowSpan(t, 0);
+  t.setComparison(before);
+  QVERIFY(t.hasComparison());
+  t.setRange(40, 50);
+  QCoreApplication::processEvents();
+  const auto [first, last] = rowSpan(t, 0);
+  QVERIFY2(last - first > plainLast - plainFirst + 3, "rows grow to hold the before strip");
+  const QString tip = t.toolTipAt({xOfFrame(t, 45), first + 2});
+  QVERIFY2(tip.contains(QStringLiteral("1.55 mm")) && tip.contains(QStringLiteral("before: 12 mm")), qPrintable(tip));
+
+  const QImage image = t.stripArea()->grab().toImage();
+  saveScreenshot(t, QStringLiteral("timeline_comparison.png"));
+  const auto at = [&](int frame, int y) { return image.pixel(xOfFrame(t, frame), y); };
+  const int mainY = first + 5, beforeY = last - 2;
+  // Now: green over the re-run frames (under the selection's light tint) and elsewhere.
+  QVERIFY(isGreen(at(20, mainY)));
+  QVERIFY2(qGreen(at(45, mainY)) > qRed(at(45, mainY)), "re-run frames are good now");
+  // Before: red where they were bad, green elsewhere.
+  QVERIFY2(qRed(at(45, beforeY)) > qGreen(at(45, beforeY)) + 60, qPrintable(QString::number(at(45, beforeY), 16)));
+  QVERIFY(isGreen(at(20, beforeY)));
+
+  t.clearComparison();
+  QVERIFY(!t.hasComparison());
+  const auto [againFirst, againLast] = rowSpan(t, 0);
+  QCOMPARE(againLast - againFirst, plainLast - plainFirst);
+  QVERIFY(!t.toolTipAt({xOfFrame(t, 45), againFirst + 2}).contains(QStringLiteral("before")));
 }
 
 QTEST_MAIN(TestTimeline)

@@ -121,6 +121,49 @@ QualityTable MaskCoverage::table(FrameRange frames) const {
   return q;
 }
 
+detect::MultiViewSegmenter::Frame readSegmenterFrame(const io::Sequence& seq, const std::vector<ObjectPrompt>& prompts, const std::vector<int>& used,
+                                                     int f, int threads, std::vector<FrameFailure>& failures) {
+  const int U = static_cast<int>(used.size());
+  const int K = static_cast<int>(seq.objects.size());
+  // The frame's images, decoded in parallel; an unreadable view is reported and sits this
+  // frame out.
+  detect::MultiViewSegmenter::Frame frame;
+  frame.bgr.resize(static_cast<std::size_t>(U));
+  frame.depth.resize(static_cast<std::size_t>(U));
+  frame.seeds.resize(static_cast<std::size_t>(U));
+  frame.clicked.resize(static_cast<std::size_t>(K));
+  for (const auto& p : prompts)
+    if (p.frame == f)
+      if (const auto it = std::find(used.begin(), used.end(), p.view); it != used.end())
+        frame.clicked[static_cast<std::size_t>(p.object)].push_back(static_cast<int>(it - used.begin()));
+  std::mutex mutex;
+  std::atomic<int> nextView{0};
+  std::vector<std::thread> pool;
+  for (int t = 0; t < std::max(1, std::min(threads, U)); ++t)
+    pool.emplace_back([&] {
+      for (int i = nextView++; i < U; i = nextView++) {
+        const auto u = static_cast<std::size_t>(i);
+        const auto& cam = seq.realsense[static_cast<std::size_t>(used[u])];
+        try {
+          frame.bgr[u] = io::readColorImage(seq.colorPath(cam.serial, f));
+          frame.depth[u] = io::readDepthImage(seq.depthPath(cam.serial, f));
+          if (frame.bgr[u].size() != frame.depth[u].size() || frame.bgr[u].cols != cam.width || frame.bgr[u].rows != cam.height)
+            throw io::FormatError(seq.colorPath(cam.serial, f), "colour and depth sizes differ from each other or from the camera's");
+          std::vector<std::string> problems;
+          frame.seeds[u] = promptSeeds(seq, prompts, used[u], f, frame.depth[u], &problems);
+          std::lock_guard lock(mutex);
+          for (const auto& pr : problems) failures.push_back({f, "", cam.serial + ": " + pr});
+        } catch (const io::FormatError& e) {
+          frame.bgr[u] = cv::Mat(), frame.depth[u] = cv::Mat();
+          std::lock_guard lock(mutex);
+          failures.push_back({f, "", cam.serial + ": " + e.what()});
+        }
+      }
+    });
+  for (auto& t : pool) t.join();
+  return frame;
+}
+
 StageReport runBuiltinSegmentation(const StageContext& ctx) {
   const auto& seq = *ctx.sequence;
   const fs::path promptsFile = ctx.input("processed/studio/prompts.json");
@@ -162,42 +205,7 @@ StageReport runBuiltinSegmentation(const StageContext& ctx) {
   int done = 0;
   for (int f = first; f < ctx.frames.end; ++f) {
     if (ctx.cancelled()) break;
-    // The frame's images, decoded in parallel; an unreadable view is reported and sits this
-    // frame out.
-    detect::MultiViewSegmenter::Frame frame;
-    frame.bgr.resize(static_cast<std::size_t>(U));
-    frame.depth.resize(static_cast<std::size_t>(U));
-    frame.seeds.resize(static_cast<std::size_t>(U));
-    frame.clicked.resize(static_cast<std::size_t>(K));
-    for (const auto& p : prompts)
-      if (p.frame == f)
-        if (const auto it = std::find(used.begin(), used.end(), p.view); it != used.end())
-          frame.clicked[static_cast<std::size_t>(p.object)].push_back(static_cast<int>(it - used.begin()));
-    std::mutex mutex;
-    std::atomic<int> nextView{0};
-    std::vector<std::thread> pool;
-    for (int t = 0; t < std::max(1, std::min(ctx.threads, U)); ++t)
-      pool.emplace_back([&] {
-        for (int i = nextView++; i < U; i = nextView++) {
-          const auto u = static_cast<std::size_t>(i);
-          const auto& cam = seq.realsense[static_cast<std::size_t>(used[u])];
-          try {
-            frame.bgr[u] = io::readColorImage(seq.colorPath(cam.serial, f));
-            frame.depth[u] = io::readDepthImage(seq.depthPath(cam.serial, f));
-            if (frame.bgr[u].size() != frame.depth[u].size() || frame.bgr[u].cols != cam.width || frame.bgr[u].rows != cam.height)
-              throw io::FormatError(seq.colorPath(cam.serial, f), "colour and depth sizes differ from each other or from the camera's");
-            std::vector<std::string> problems;
-            frame.seeds[u] = promptSeeds(seq, prompts, used[u], f, frame.depth[u], &problems);
-            std::lock_guard lock(mutex);
-            for (const auto& pr : problems) report.failures.push_back({f, "", cam.serial + ": " + pr});
-          } catch (const io::FormatError& e) {
-            frame.bgr[u] = cv::Mat(), frame.depth[u] = cv::Mat();
-            std::lock_guard lock(mutex);
-            report.failures.push_back({f, "", cam.serial + ": " + e.what()});
-          }
-        }
-      });
-    for (auto& t : pool) t.join();
+    const auto frame = readSegmenterFrame(seq, prompts, used, f, ctx.threads, report.failures);
     segmenter.step(frame, ctx.threads);
     for (int i = 0; i < U; ++i) {
       if (!segmenter.error(i).empty())

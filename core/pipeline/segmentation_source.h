@@ -7,6 +7,7 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
+#include "detect/multi_view_segmenter.h"
 #include "geometry/pinhole_camera.h"
 #include "pipeline/stage.h"
 
@@ -29,6 +30,10 @@ std::vector<ObjectPrompt> readPrompts(const std::filesystem::path& file, const i
 // view whose depth cannot be read is skipped, with a line in `problems`.
 std::vector<std::vector<Eigen::Vector2d>> promptSeeds(const io::Sequence& seq, const std::vector<ObjectPrompt>& prompts, int v, int f,
                                                       const cv::Mat& depth, std::vector<std::string>* problems = nullptr);
+// The images and prompt seeds of frame f for the RealSense views `used`, decoded on up to
+// `threads` threads; an unreadable view is left empty with a line in `failures`.
+detect::MultiViewSegmenter::Frame readSegmenterFrame(const io::Sequence& seq, const std::vector<ObjectPrompt>& prompts, const std::vector<int>& used,
+                                                     int f, int threads, std::vector<FrameFailure>& failures);
 geometry::PinholeCamera pinhole(const io::Camera& c);
 // Each object's reach from its mesh's box centre (the segmenter bounds its masks by it); throws
 // io::FormatError naming an unreadable mesh.

@@ -1,7 +1,11 @@
 # core/review: what the review window shows, as plain data built off the UI thread.
 target_sources(hocap_core PRIVATE
+  edit_history.cpp
+  prompt_preview.cpp
+  prompt_set.cpp
   quality_tracks.cpp
   review_data.cpp
   scene_builder.cpp
+  studio_session.cpp
   view_frame.cpp
 )

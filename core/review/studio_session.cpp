@@ -1,0 +1,148 @@
+#include "review/studio_session.h"
+
+#include <algorithm>
+#include <fstream>
+#include <opencv2/core.hpp>
+
+#include "io/atomic_write.h"
+#include "io/format_error.h"
+#include "io/image_io.h"
+#include "pipeline/runner.h"
+
+namespace hocap::review {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr const char* kPromptsFile = "processed/studio/prompts.json";
+constexpr const char* kSessionFile = "processed/studio/session.json";
+
+// The files a stage's last run wrote, from its run.json ("outputs"), plus the record itself.
+std::vector<fs::path> lastOutputs(const fs::path& runJson) {
+  std::vector<fs::path> out{runJson, runJson.parent_path() / "quality.json"};
+  std::ifstream in(runJson);
+  if (!in) return out;
+  try {
+    nlohmann::json j;
+    in >> j;
+    for (const auto& p : j.value("outputs", nlohmann::json::array())) out.emplace_back(p.get<std::string>());
+  } catch (const std::exception&) {
+    // An unreadable record: its outputs are not known, the run.json itself is still captured.
+  }
+  return out;
+}
+
+}  // namespace
+
+StudioSession::StudioSession(const io::Sequence& seq, fs::path root) : seq_(seq), root_(std::move(root)), history_(root_) {
+  history_.load(&problems_);
+  reload();
+  std::ifstream in(root_ / kSessionFile);
+  if (in) {
+    try {
+      in >> state_;
+      if (!state_.is_object()) throw std::runtime_error("not a JSON object");
+    } catch (const std::exception& e) {
+      problems_.push_back((root_ / kSessionFile).string() + ": unreadable review state (" + e.what() + "), starting fresh");
+      state_ = nlohmann::json::object();
+    }
+  }
+}
+
+void StudioSession::reload() {
+  try {
+    prompts_ = PromptSet::read(root_ / kPromptsFile);
+  } catch (const io::FormatError& e) {
+    problems_.push_back(e.what());
+    broken_.push_back(root_ / kPromptsFile);
+    prompts_ = {};
+  }
+  try {
+    constraints_ = pipeline::readConstraints(root_ / pipeline::kConstraintsFile);
+  } catch (const io::FormatError& e) {
+    problems_.push_back(e.what());
+    broken_.push_back(root_ / pipeline::kConstraintsFile);
+    constraints_ = {};
+  }
+}
+
+void StudioSession::setAsideBroken(const fs::path& file) {
+  const auto it = std::find(broken_.begin(), broken_.end(), file);
+  if (it == broken_.end()) return;
+  std::error_code ec;
+  fs::rename(file, fs::path(file.string() + ".bad"), ec);
+  broken_.erase(it);
+}
+
+fs::path StudioSession::rel(const fs::path& p) const { return p.is_absolute() ? p.lexically_relative(root_) : p; }
+
+void StudioSession::editPrompts(const std::string& description, const std::function<void(PromptSet&)>& change) {
+  PromptSet next = prompts_;
+  change(next);
+  if (next == prompts_) return;
+  setAsideBroken(root_ / kPromptsFile);
+  const int id = history_.begin(description, {kPromptsFile});
+  next.write(root_ / kPromptsFile);
+  history_.commit(id);
+  prompts_ = std::move(next);
+}
+
+void StudioSession::editConstraints(const std::string& description, const std::function<void(pipeline::Constraints&)>& change) {
+  pipeline::Constraints next = constraints_;
+  change(next);
+  setAsideBroken(root_ / pipeline::kConstraintsFile);
+  const int id = history_.begin(description, {pipeline::kConstraintsFile});
+  pipeline::writeConstraints(root_ / pipeline::kConstraintsFile, next);
+  history_.commit(id);
+  constraints_ = std::move(next);
+}
+
+void StudioSession::editMask(const std::string& description, const fs::path& maskFile, const cv::Mat& labels) {
+  const int id = history_.begin(description, {rel(maskFile)});
+  try {
+    io::writeMaskPng(maskFile, labels);
+  } catch (...) {
+    history_.abort(id);
+    throw;
+  }
+  history_.commit(id);
+}
+
+std::vector<fs::path> StudioSession::stageFiles(const std::vector<std::string>& stages) const {
+  std::vector<fs::path> out;
+  for (const auto& stage : stages) {
+    const auto s = pipeline::makeStage(stage);
+    if (!s) continue;
+    for (const auto& p : lastOutputs(root_ / "processed" / s->recordFolder() / "run.json")) out.push_back(rel(p));
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+int StudioSession::beginStageRun(const std::vector<std::string>& stages, const std::string& description) {
+  return history_.begin(description, stageFiles(stages));
+}
+
+void StudioSession::finishStageRun(int token, const std::vector<std::string>& stages, bool committed) {
+  if (committed) history_.commit(token, stageFiles(stages));
+  else history_.abort(token);
+}
+
+std::vector<fs::path> StudioSession::undo() {
+  auto files = history_.undo();
+  reload();
+  return files;
+}
+
+std::vector<fs::path> StudioSession::redo() {
+  auto files = history_.redo();
+  reload();
+  return files;
+}
+
+void StudioSession::autosave() const {
+  fs::create_directories(studioDir());
+  io::writeFileAtomic(root_ / kSessionFile, state_.dump(1) + "\n");
+}
+
+}  // namespace hocap::review

@@ -1,0 +1,92 @@
+// PromptSet: the contracts' prompts.json read and written back, clicks added, moved and
+// removed, absent ranges merged and cut.
+#include <QtTest>
+
+#include "io/format_error.h"
+#include "review/prompt_set.h"
+#include "test_support.h"
+
+using namespace hocap;
+namespace fs = std::filesystem;
+
+class TestPromptSet : public QObject {
+  Q_OBJECT
+ private slots:
+  void readsTheContractShapeAndWritesItBack();
+  void clicksAreAddedMovedAndRemoved();
+  void absentRangesMergeAndCut();
+  void malformedFileNamesItself();
+};
+
+void TestPromptSet::readsTheContractShapeAndWritesItBack() {
+  test::TempDir dir("prompt-set");
+  const fs::path file = dir.path() / "prompts.json";
+  test::writeText(file, R"({"objects": {"G01_1": [{"serial": "105322251564", "frame": 0, "points": [[320.5, 240, 1], [300, 200, 0]]}]}})");
+  auto s = review::PromptSet::read(file);
+  QCOMPARE(s.pointCount(), 2);
+  const auto* e = s.entry("G01_1", "105322251564", 0);
+  QVERIFY(e);
+  QCOMPARE(e->points[0].u, 320.5);
+  QVERIFY(e->points[0].positive);
+  QVERIFY(!e->points[1].positive);
+  s.markAbsent("G01_1", {40, 50});
+  s.write(file);
+  const auto back = review::PromptSet::read(file);
+  QVERIFY(back == s);
+  // The contract's reader keys stay as they were: objects/<id>/[serial, frame, points].
+  const auto j = nlohmann::json::parse(test::readText(file));
+  QCOMPARE(j["objects"]["G01_1"][0]["points"][1][2].get<int>(), 0);
+  QCOMPARE(j["absent"]["G01_1"][0][1].get<int>(), 50);
+  QVERIFY(review::PromptSet::read(dir.path() / "none.json").pointCount() == 0);
+}
+
+void TestPromptSet::clicksAreAddedMovedAndRemoved() {
+  review::PromptSet s;
+  s.addPoint("A", "cam1", 0, {10, 10, true});
+  s.addPoint("A", "cam1", 0, {50, 50, true});
+  s.addPoint("B", "cam1", 0, {100, 100, false});
+  const auto near = s.pointNear("cam1", 0, 52, 49, 8);
+  QVERIFY(near);
+  QCOMPARE(near->first, std::string("A"));
+  QCOMPARE(near->second, 1);
+  QVERIFY(!s.pointNear("cam1", 0, 200, 200, 8));
+  QVERIFY(!s.pointNear("cam1", 1, 52, 49, 8));  // another frame
+  s.movePoint("A", "cam1", 0, 1, 60, 61);
+  QCOMPARE(s.entry("A", "cam1", 0)->points[1].v, 61.0);
+  s.removePoint("B", "cam1", 0, 0);
+  QCOMPARE(s.objects(), std::vector<std::string>{"A"});
+  QVERIFY(!s.entry("B", "cam1", 0));
+}
+
+void TestPromptSet::absentRangesMergeAndCut() {
+  review::PromptSet s;
+  s.markAbsent("A", {10, 20});
+  s.markAbsent("A", {20, 25});  // touching: one range
+  s.markAbsent("A", {40, 45});
+  QCOMPARE(s.absent("A").size(), std::size_t(2));
+  QCOMPARE(s.absent("A")[0], (pipeline::FrameRange{10, 25}));
+  s.markAbsent("A", {12, 14}, true);
+  QCOMPARE(s.absent("A").size(), std::size_t(3));
+  QVERIFY(s.isAbsent("A", 11) && !s.isAbsent("A", 12) && !s.isAbsent("A", 13) && s.isAbsent("A", 14));
+  QVERIFY(!s.isAbsent("A", 25) && !s.isAbsent("B", 11));
+  s.markAbsent("A", {0, 100}, true);
+  QVERIFY(s.absent("A").empty());
+}
+
+void TestPromptSet::malformedFileNamesItself() {
+  test::TempDir dir("prompt-set-bad");
+  const fs::path file = dir.path() / "prompts.json";
+  for (const char* text : {"{ not json", R"({"objects": []})", R"({"objects": {"A": [{"serial": "x", "points": [[1]]}]}})",
+                           R"({"objects": {}, "absent": {"A": [[5, 2]]}})"}) {
+    test::writeText(file, text);
+    try {
+      review::PromptSet::read(file);
+      QFAIL(text);
+    } catch (const io::FormatError& e) {
+      QVERIFY2(QString(e.what()).contains(test::qs(file)), e.what());
+    }
+  }
+}
+
+QTEST_APPLESS_MAIN(TestPromptSet)
+#include "test_prompt_set.moc"

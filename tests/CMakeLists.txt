@@ -55,6 +55,7 @@ hocap_add_qtest(test_run_labels SOURCES app/test_run_labels.cpp FIXTURES synth L
 hocap_add_qtest(test_run_segment SOURCES app/test_run_segment.cpp FIXTURES synth)
 hocap_add_qtest(test_run_hand_detect SOURCES app/test_run_hand_detect.cpp FIXTURES synth)
 hocap_add_qtest(test_run_workers SOURCES app/test_run_workers.cpp FIXTURES synth)
+hocap_add_qtest(test_run_constraints SOURCES app/test_run_constraints.cpp FIXTURES synth)
 # The synthetic recording through every stage, once per run and shared (the exports and the
 # evaluation read it): synth_a copied to annotated_a, then `hocap run --stages all`.
 add_test(NAME fixture_annotated
@@ -74,7 +75,19 @@ hocap_add_qtest(test_export_command SOURCES app/test_export_command.cpp FIXTURES
 hocap_add_qtest(test_problem_table_model SOURCES views/test_problem_table_model.cpp LIBS hocap_views)
 hocap_add_qtest(test_scene_view SOURCES views/test_scene_view.cpp LIBS hocap_views LABELS gui)
 hocap_add_qtest(test_timeline SOURCES views/test_timeline.cpp LIBS hocap_views LABELS gui)
+hocap_add_qtest(test_pipeline_panel SOURCES views/test_pipeline_panel.cpp LIBS hocap_views FIXTURES synth LABELS gui)
+hocap_add_qtest(test_object_picker SOURCES views/test_object_picker.cpp LIBS hocap_views LABELS gui)
 hocap_add_qtest(test_frame_prefetcher SOURCES views/test_frame_prefetcher.cpp LIBS hocap_views FIXTURES annotated)
+# The annotation story's recording: 40 frames whose detectors fail in 20..27, without SAM2
+# masks or prompts (the story clicks the prompts and the built-in segmenter uses them).
+add_test(NAME fixture_story
+  COMMAND bash -c "set -e; rm -rf story_a story_run story_cli; $<TARGET_FILE:hocap> synth --out story_a --frames 40 --seed 7 --objects 2 --bad-stretch 20:28 --threads 2; \
+seq=$(ls -d story_a/subject_*/*/ | head -n1); rm -rf \"$seq/processed/segmentation/sam2\" \"$seq/processed/studio/prompts.json\""
+  WORKING_DIRECTORY ${HOCAP_TEST_DATA})
+set_tests_properties(fixture_story PROPERTIES FIXTURES_SETUP story TIMEOUT 900)
+hocap_add_qtest(test_annotation_story SOURCES app/test_annotation_story.cpp LIBS hocap_studio_window opencv_imgproc FIXTURES story LABELS gui)
+target_compile_definitions(test_annotation_story PRIVATE HOCAP_STUDIO="$<TARGET_FILE:hocap-studio>")
+set_tests_properties(test_annotation_story PROPERTIES TIMEOUT 2400)
 # The review window on the annotated fixture, in-process and through the hocap-studio binary.
 hocap_add_qtest(test_studio_window SOURCES app/test_studio_window.cpp LIBS hocap_studio_window FIXTURES annotated LABELS gui)
 target_compile_definitions(test_studio_window PRIVATE HOCAP_STUDIO="$<TARGET_FILE:hocap-studio>")

@@ -1,9 +1,12 @@
 # hocap-studio: the review window. The window's wiring is a library so the GUI tests drive the
 # same MainWindow the executable shows.
 add_library(hocap_studio_window STATIC
+  annotation_controller.cpp
   demo_sequence.cpp
   main_window.cpp
+  main_window_annotate.cpp
   playback_benchmark.cpp
+  run_on_open.cpp
   scene_feeder.cpp
   shortcuts.cpp
   window_capture.cpp

@@ -1,5 +1,5 @@
 // hocap-studio: the review window. hocap-studio [SEQ] [--demo] [--screenshot FILE]
-// [--benchmark-playback [--benchmark-frames N] [--json]]
+// [--benchmark-playback [--benchmark-frames N] [--json]] [--run STAGES [--frames A:B]]
 #include <QApplication>
 #include <QCommandLineParser>
 #include <QDir>
@@ -7,7 +7,9 @@
 #include <QTimer>
 #include <cstdio>
 
+#include "annotation_controller.h"
 #include "main_window.h"
+#include "run_on_open.h"
 #include "playback_benchmark.h"
 #include "scene_view.h"
 #include "version.h"
@@ -31,7 +33,12 @@ int main(int argc, char** argv) {
   const QCommandLineOption bench(QStringLiteral("benchmark-playback"), QStringLiteral("measure playback and jump times, print them, quit"));
   const QCommandLineOption benchFrames(QStringLiteral("benchmark-frames"), QStringLiteral("displayed frames per measurement (default 300)"), QStringLiteral("N"), QStringLiteral("300"));
   const QCommandLineOption json(QStringLiteral("json"), QStringLiteral("with --benchmark-playback: also print the figures as JSON"));
-  cli.addOptions({demo, shot, bench, benchFrames, json});
+  const QCommandLineOption run(QStringLiteral("run"), QStringLiteral("start these stages (all, or a comma-separated list) in the pipeline panel once SEQ shows"),
+                               QStringLiteral("STAGES"));
+  const QCommandLineOption frames(QStringLiteral("frames"), QStringLiteral("with --run: the half-open frame range A:B"), QStringLiteral("A:B"));
+  const QCommandLineOption autosave(QStringLiteral("autosave-seconds"), QStringLiteral("seconds between autosaves of the review state (default 30)"),
+                                    QStringLiteral("S"), QStringLiteral("30"));
+  cli.addOptions({demo, shot, bench, benchFrames, json, run, frames, autosave});
   cli.process(app);
 
   const QStringList args = cli.positionalArguments();
@@ -56,6 +63,14 @@ int main(int argc, char** argv) {
     o.frames = std::max(30, cli.value(benchFrames).toInt());
     o.json = cli.isSet(json);
     hocap::studio::runPlaybackBenchmarkWhenOpen(window, o);
+  }
+  window.annotation()->setAutosaveInterval(static_cast<int>(std::max(0.1, cli.value(autosave).toDouble()) * 1000));
+  if (cli.isSet(run)) {
+    if (args.isEmpty()) {
+      std::fprintf(stderr, "hocap-studio: --run needs SEQ\n");
+      return 2;
+    }
+    if (!hocap::studio::runWhenOpen(window, cli.value(run), cli.value(frames))) return 2;
   }
   window.show();
   if (cli.isSet(demo)) QTimer::singleShot(0, &window, [&window] { window.openDemo(); });

@@ -3,6 +3,7 @@
 #include <QAction>
 #include <QActionGroup>
 #include <QApplication>
+#include <QComboBox>
 #include <QCloseEvent>
 #include <QDialog>
 #include <QDockWidget>
@@ -22,7 +23,9 @@
 #include <QtConcurrent>
 #include <atomic>
 
+#include "annotation_controller.h"
 #include "camera_grid.h"
+#include "pipeline_panel.h"
 #include "demo_sequence.h"
 #include "frame_prefetcher.h"
 #include "problem_table_model.h"
@@ -96,6 +99,7 @@ MainWindow::MainWindow(QWidget* parent, bool restoreLayout) : QMainWindow(parent
   connect(&playTimer_, &QTimer::timeout, this, &MainWindow::tick);
 
   buildMenus();
+  buildAnnotation();
   QSettings s;
   const bool restore = restoreLayout && s.contains("window/geometry");
   if (restore) {
@@ -255,7 +259,11 @@ void MainWindow::adopt(OpenedSequence o) {
   pendingScene_.reset();
   delete feeder_;
   delete prefetcher_;
+  const bool reload = reloading_ && o.folder == folder_;
+  reloading_ = false;
+  const int keepFrame = shown_;
   data_ = o.data;
+  quality_ = o.quality;
   folder_ = o.folder;
   problems_ = o.problems;
   prefetcher_ = new views::FramePrefetcher(data_, 2);
@@ -275,24 +283,39 @@ void MainWindow::adopt(OpenedSequence o) {
       Qt::QueuedConnection);
   grid_->setViews(*data_);
   scene_->setSetup(o.setup);
-  scene_->resetView();
+  if (!reload) scene_->resetView();
   lookMenu_->clear();
   for (int i = 0; i < static_cast<int>(o.setup.cameras.size()); ++i)
     lookMenu_->addAction(QString::fromStdString(o.setup.cameras[static_cast<std::size_t>(i)].serial), this,
                          [this, i] { scene_->lookThroughCamera(i); });
   timeline_->setNumFrames(data_->numFrames());
   timeline_->setTracks(o.quality);
+  if (reload && beforeRun_) timeline_->setComparison(*beforeRun_);
+  else timeline_->clearComparison();
+  beforeRun_.reset();
   problemModel_->setProblems(problems_);
   problemDock_->setVisible(!problems_.empty());
   // A few rows are enough to see what is broken; the feeds keep the room.
   if (!problems_.empty()) resizeDocks({problemDock_}, {std::min(200, 60 + 26 * static_cast<int>(problems_.size()))}, Qt::Vertical);
   setWindowTitle(QStringLiteral("HO-Cap Studio - %1").arg(QString::fromStdString(data_->sequence().folder.filename().string())));
-  addRecent(folder_);
+  if (!reload) {
+    const QSignalBlocker b(objectBox_);
+    objectBox_->clear();
+    for (const auto& obj : data_->sequence().objects)
+      objectBox_->addItem(QString::fromStdString(obj.id + "  " + obj.name));
+    annotation_->setData(data_);
+  } else {
+    annotation_->refreshData(data_);
+  }
+  pipelinePanel_->setSequence(&data_->sequence(), data_->sequence().folder);
+  if (!reload) addRecent(folder_);
   shown_ = target_ = sceneShown_ = -1;
   stale_ = false;
-  requestFrame(0);
+  const int start = reload ? keepFrame : (annotation_->session() ? annotation_->session()->state().value("frame", 0) : 0);
+  requestFrame(std::clamp(start, 0, std::max(0, numFrames() - 1)));
   grid_->setFocus();
-  emit sequenceOpened(folder_);
+  if (reload) emit sequenceReloaded();
+  else emit sequenceOpened(folder_);
 }
 
 void MainWindow::openDemo() {

@@ -7,6 +7,7 @@
 #include <QMainWindow>
 #include <QTimer>
 #include <memory>
+#include <optional>
 
 #include "review/quality_tracks.h"
 #include "review/review_data.h"
@@ -15,7 +16,10 @@
 #include "review/view_frame.h"
 
 class QAction;
+class QActionGroup;
+class QComboBox;
 class QDockWidget;
+class QToolBar;
 class QLabel;
 class QMenu;
 class QSplitter;
@@ -23,6 +27,7 @@ class QSplitter;
 namespace hocap::views {
 class CameraGrid;
 class FramePrefetcher;
+class PipelinePanel;
 class ProblemTableModel;
 class SceneView;
 class Timeline;
@@ -30,6 +35,7 @@ class Timeline;
 
 namespace hocap::studio {
 
+class AnnotationController;
 class SceneFeeder;
 
 // What opening a sequence produces off the UI thread.
@@ -61,6 +67,14 @@ class MainWindow : public QMainWindow {
   views::SceneView* scene() const { return scene_; }
   views::Timeline* timeline() const { return timeline_; }
   views::FramePrefetcher* prefetcher() const { return prefetcher_; }
+  AnnotationController* annotation() const { return annotation_; }
+  views::PipelinePanel* pipelinePanel() const { return pipelinePanel_; }
+  // The range dragged on the timeline, [begin, end); empty when none.
+  std::pair<int, int> selection() const { return selection_; }
+  // Reads the sequence again (after a run or an undo), staying on the frame shown.
+  void reloadSequence();
+  // The stages re-run on [frame - n, frame + n] holding the fixes made there (Ctrl+R).
+  void reoptimiseAround(int frame, int n = 8);
   SceneFeeder* feeder() const { return feeder_; }
   review::Layers layers() const { return layers_; }
   void setLayers(review::Layers layers);
@@ -77,6 +91,7 @@ class MainWindow : public QMainWindow {
 
  signals:
   void sequenceOpened(const QString& folder);
+  void sequenceReloaded();
   void openFailed(const QString& message);
   void frameShown(int frame);         // the grid shows `frame` in every feed
   void sceneShown(int frame);         // the 3D view rendered `frame`
@@ -86,6 +101,10 @@ class MainWindow : public QMainWindow {
 
  private:
   void buildMenus();
+  void buildAnnotation();  // main_window_annotate.cpp
+  void openRegistry();
+  void onJobStarting(const std::vector<std::string>& stages, int begin, int end);
+  void onJobFinished(bool ok, bool cancelled);
   void adopt(OpenedSequence opened);
   void displayFrame(int frame);
   void onFrameReady(int frame);
@@ -109,6 +128,22 @@ class MainWindow : public QMainWindow {
   QMenu* lookMenu_ = nullptr;
   QLabel* status_ = nullptr;
   std::vector<QAction*> layerActions_;
+  AnnotationController* annotation_ = nullptr;
+  views::PipelinePanel* pipelinePanel_ = nullptr;
+  QDockWidget* pipelineDock_ = nullptr;
+  QToolBar* annotateBar_ = nullptr;
+  QComboBox* objectBox_ = nullptr;
+  QActionGroup* modeGroup_ = nullptr;
+  QAction* undoAction_ = nullptr;
+  QAction* redoAction_ = nullptr;
+  std::pair<int, int> selection_{0, 0};
+  bool reloading_ = false;   // the next adopt keeps frame, mode and session
+  int runToken_ = -1;        // the undo step a running job will become
+  std::vector<std::string> runStages_;
+  std::pair<int, int> runRange_{0, 0};
+  std::shared_ptr<const review::ReviewData> runData_;  // the sequence a running job reads, kept alive
+  std::optional<review::QualityTracks> beforeRun_;  // the quality tracks a range run started from
+  review::QualityTracks quality_;
 
   std::shared_ptr<const review::ReviewData> data_;
   views::FramePrefetcher* prefetcher_ = nullptr;

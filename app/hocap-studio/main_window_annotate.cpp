@@ -1,0 +1,255 @@
+// The annotation half of the main window: the Annotate toolbar and menu (modes, the object,
+// fixes), Edit > Undo/Redo, the pipeline dock, and what happens around a run (one undo step per
+// run, the quality before a range run kept for comparison, the sequence read again after).
+#include <QActionGroup>
+#include <QComboBox>
+#include <QDockWidget>
+#include <QDialog>
+#include <QLabel>
+#include <QMessageBox>
+#include <QVBoxLayout>
+#include <QMenuBar>
+#include <QStatusBar>
+#include <QToolBar>
+
+#include "annotation_controller.h"
+#include "camera_grid.h"
+#include "frame_prefetcher.h"
+#include "main_window.h"
+#include "object_picker.h"
+#include "objects/object_registry.h"
+#include "pipeline_panel.h"
+#include "timeline.h"
+
+namespace hocap::studio {
+
+using Mode = AnnotationController::Mode;
+
+void MainWindow::buildAnnotation() {
+  annotation_ = new AnnotationController(grid_, this);
+  connect(this, &MainWindow::frameShown, annotation_, &AnnotationController::onFrameShown);
+  connect(annotation_, &AnnotationController::message, this, [this](const QString& m) { statusBar()->showMessage(m, 8000); });
+  connect(annotation_, &AnnotationController::filesChanged, this, [this](bool results) {
+    if (results) return reloadSequence();
+    if (!prefetcher_) return;
+    prefetcher_->clear();  // a painted mask: the feeds decode again
+    stale_ = true;
+    requestFrame(shown_);
+  });
+
+  pipelinePanel_ = new views::PipelinePanel;
+  pipelineDock_ = new QDockWidget(QStringLiteral("Pipeline"), this);
+  pipelineDock_->setObjectName(QStringLiteral("pipeline"));
+  pipelineDock_->setWidget(pipelinePanel_);
+  addDockWidget(Qt::RightDockWidgetArea, pipelineDock_);
+  pipelineDock_->hide();
+  connect(pipelinePanel_, &views::PipelinePanel::aboutToRun, this, &MainWindow::onJobStarting);
+  connect(pipelinePanel_, &views::PipelinePanel::jobFinished, this, &MainWindow::onJobFinished);
+  connect(timeline_, &views::Timeline::rangeSelected, this, [this](int b, int e) {
+    selection_ = {b, e};
+    pipelinePanel_->setRange(b, e);
+    statusBar()->showMessage(QStringLiteral("Frames %1:%2 selected (%3 frames): Pipeline > Run on range, A marks the object absent, S swaps the hands")
+                                 .arg(b).arg(e).arg(e - b), 8000);
+  });
+  connect(timeline_, &views::Timeline::rangeCleared, this, [this] {
+    selection_ = {0, 0};
+    pipelinePanel_->clearRange();
+  });
+
+  auto* edit = menuBar()->addMenu(QStringLiteral("&Edit"));
+  // The Edit menu sits after File, as everywhere.
+  menuBar()->insertMenu(menuBar()->actions().at(1), edit);
+  undoAction_ = edit->addAction(QStringLiteral("&Undo"), QKeySequence::Undo, annotation_, &AnnotationController::undo);
+  redoAction_ = edit->addAction(QStringLiteral("&Redo"), QKeySequence(QStringLiteral("Ctrl+Shift+Z")), annotation_, &AnnotationController::redo);
+  auto updateHistory = [this] {
+    auto* s = annotation_->session();
+    const bool busy = pipelinePanel_->isRunning();
+    undoAction_->setEnabled(s && s->canUndo() && !busy);
+    redoAction_->setEnabled(s && s->canRedo() && !busy);
+    undoAction_->setText(s && s->canUndo() ? QStringLiteral("&Undo %1").arg(QString::fromStdString(s->undoText())) : QStringLiteral("&Undo"));
+    redoAction_->setText(s && s->canRedo() ? QStringLiteral("&Redo %1").arg(QString::fromStdString(s->redoText())) : QStringLiteral("&Redo"));
+  };
+  connect(annotation_, &AnnotationController::historyChanged, this, updateHistory);
+  connect(pipelinePanel_, &views::PipelinePanel::jobStarted, this, updateHistory);
+  connect(pipelinePanel_, &views::PipelinePanel::jobFinished, this, updateHistory);
+  updateHistory();
+
+  auto* menu = menuBar()->addMenu(QStringLiteral("&Annotate"));
+  menuBar()->insertMenu(menuBar()->actions().at(menuBar()->actions().size() - 2), menu);
+  annotateBar_ = addToolBar(QStringLiteral("Annotate"));
+  annotateBar_->setObjectName(QStringLiteral("annotate"));
+  modeGroup_ = new QActionGroup(this);
+  auto addMode = [&](const QString& name, const QString& key, Mode mode, const QString& tip) {
+    auto* a = menu->addAction(name);
+    a->setShortcut(QKeySequence(key));
+    a->setCheckable(true);
+    a->setToolTip(QStringLiteral("%1 (%2): %3").arg(QString(name).remove('&'), key, tip));
+    a->setData(static_cast<int>(mode));
+    modeGroup_->addAction(a);
+    annotateBar_->addAction(a);
+    connect(a, &QAction::triggered, this, [this, mode] { annotation_->setMode(mode); });
+    return a;
+  };
+  addMode(QStringLiteral("&View"), QStringLiteral("V"), Mode::Review, QStringLiteral("click a feed to enlarge it"))->setChecked(true);
+  addMode(QStringLiteral("&Prompt"), QStringLiteral("P"), Mode::Prompt,
+          QStringLiteral("left click: positive point, right click: negative, drag a point to move it, double-click removes it"));
+  addMode(QStringLiteral("&Brush"), QStringLiteral("B"), Mode::Brush, QStringLiteral("paint the object into this frame's mask"));
+  addMode(QStringLiteral("&Erase"), QStringLiteral("E"), Mode::Erase, QStringLiteral("erase the object from this frame's mask"));
+  addMode(QStringLiteral("&Joints"), QStringLiteral("J"), Mode::Joints, QStringLiteral("drag a hand joint to where it is; it is held when hand-fit runs again"));
+  connect(annotation_, &AnnotationController::modeChanged, this, [this](Mode m) {
+    for (auto* a : modeGroup_->actions())
+      if (a->data().toInt() == static_cast<int>(m)) a->setChecked(true);
+  });
+  annotateBar_->addSeparator();
+  annotateBar_->addWidget(new QLabel(QStringLiteral(" Object ")));
+  objectBox_ = new QComboBox;
+  objectBox_->setMinimumContentsLength(22);
+  objectBox_->setEditable(true);  // type to search by id or name
+  objectBox_->setInsertPolicy(QComboBox::NoInsert);
+  annotateBar_->addWidget(objectBox_);
+  connect(objectBox_, &QComboBox::activated, this, [this](int i) { annotation_->setObject(i); });
+  connect(annotation_, &AnnotationController::objectChanged, this, [this](int k) {
+    const QSignalBlocker b(objectBox_);
+    objectBox_->setCurrentIndex(k);
+  });
+  auto* handBox = new QComboBox;
+  handBox->addItems({QStringLiteral("right hand"), QStringLiteral("left hand")});
+  annotateBar_->addWidget(handBox);
+  connect(handBox, &QComboBox::activated, annotation_, &AnnotationController::setHand);
+
+  menu->addSeparator();
+  menu->addAction(QStringLiteral("Next object"), QKeySequence(QStringLiteral("]")), this, [this] {
+    if (objectBox_->count()) annotation_->setObject((annotation_->object() + 1) % objectBox_->count());
+  });
+  menu->addAction(QStringLiteral("Previous object"), QKeySequence(QStringLiteral("[")), this, [this] {
+    if (objectBox_->count()) annotation_->setObject((annotation_->object() + objectBox_->count() - 1) % objectBox_->count());
+  });
+  menu->addAction(QStringLiteral("Other hand"), QKeySequence(QStringLiteral("H")), this, [this, handBox] {
+    annotation_->setHand(1 - annotation_->hand());
+    handBox->setCurrentIndex(annotation_->hand());
+  });
+  menu->addSeparator();
+  auto needSelection = [this](const char* what) {
+    if (selection_.second > selection_.first) return true;
+    statusBar()->showMessage(QStringLiteral("Drag across the timeline first to select the frames to %1").arg(what), 8000);
+    return false;
+  };
+  menu->addAction(QStringLiteral("Object &absent in the selection"), QKeySequence(QStringLiteral("A")), this, [this, needSelection] {
+    if (needSelection("mark")) annotation_->markAbsent(selection_.first, selection_.second);
+  });
+  menu->addAction(QStringLiteral("Object present again in the selection"), QKeySequence(QStringLiteral("Shift+A")), this, [this, needSelection] {
+    if (needSelection("mark")) annotation_->markAbsent(selection_.first, selection_.second, true);
+  });
+  menu->addAction(QStringLiteral("&Swap left and right in the selection"), QKeySequence(QStringLiteral("S")), this, [this, needSelection] {
+    if (needSelection("swap")) annotation_->swapHands(selection_.first, selection_.second);
+  });
+  menu->addSeparator();
+  // Nudges of the current object's pose on this frame (held as a fix): 1 mm and 1 degree steps.
+  auto nudge = [&](const QString& name, const QString& key, double dx, double dy, double dz, double deg) {
+    menu->addAction(name, QKeySequence(key), this, [this, dx, dy, dz, deg] { annotation_->nudgeObject(dx, dy, dz, deg); });
+  };
+  nudge(QStringLiteral("Move object -x 1 mm"), QStringLiteral("Alt+Left"), -0.001, 0, 0, 0);
+  nudge(QStringLiteral("Move object +x 1 mm"), QStringLiteral("Alt+Right"), 0.001, 0, 0, 0);
+  nudge(QStringLiteral("Move object +y 1 mm"), QStringLiteral("Alt+Up"), 0, 0.001, 0, 0);
+  nudge(QStringLiteral("Move object -y 1 mm"), QStringLiteral("Alt+Down"), 0, -0.001, 0, 0);
+  nudge(QStringLiteral("Move object +z 1 mm"), QStringLiteral("Alt+PgUp"), 0, 0, 0.001, 0);
+  nudge(QStringLiteral("Move object -z 1 mm"), QStringLiteral("Alt+PgDown"), 0, 0, -0.001, 0);
+  nudge(QStringLiteral("Turn object +1 degree about z"), QStringLiteral("Alt+]"), 0, 0, 0, 1);
+  nudge(QStringLiteral("Turn object -1 degree about z"), QStringLiteral("Alt+["), 0, 0, 0, -1);
+  menu->addAction(QStringLiteral("Release the fixes on this frame"), this, [this] { annotation_->releaseHeld(); });
+  menu->addAction(QStringLiteral("&Re-optimise around this frame"), QKeySequence(QStringLiteral("Ctrl+R")), this, [this] { reoptimiseAround(shown_); });
+  menu->addAction(QStringLiteral("Object &registry..."), QKeySequence(QStringLiteral("Ctrl+Shift+O")), this, &MainWindow::openRegistry);
+  menu->addSeparator();
+  menu->addAction(pipelineDock_->toggleViewAction());
+  pipelineDock_->toggleViewAction()->setShortcut(QKeySequence(QStringLiteral("F4")));
+}
+
+// The objects every lab shares (HO-Cap's 64 and its own): search, add a mesh, choose. The
+// registry is opened per use, so two windows never hold a write lock for long.
+void MainWindow::openRegistry() {
+  std::unique_ptr<objects::ObjectRegistry> registry;
+  try {
+    registry = std::make_unique<objects::ObjectRegistry>(objects::ObjectRegistry::defaultPath());
+  } catch (const std::exception& e) {
+    QMessageBox::warning(this, QStringLiteral("Object registry"), QString::fromUtf8(e.what()));
+    return;
+  }
+  QDialog d(this);
+  d.setWindowTitle(QStringLiteral("Object registry - %1").arg(QString::fromStdString(registry->file().string())));
+  auto* picker = new views::ObjectPicker(*registry, &d);
+  auto* l = new QVBoxLayout(&d);
+  l->addWidget(picker);
+  d.resize(520, 560);
+  connect(picker, &views::ObjectPicker::objectChosen, &d, [this, &d](const QString& id) {
+    if (!data_) return d.accept();
+    const auto& objects = data_->sequence().objects;
+    for (std::size_t k = 0; k < objects.size(); ++k)
+      if (objects[k].id == id.toStdString()) {
+        annotation_->setObject(static_cast<int>(k));
+        return d.accept();
+      }
+    QMessageBox::information(&d, QStringLiteral("Object registry"),
+                             QStringLiteral("%1 is not one of this recording's objects (object_ids in %2); it can be prompted in a recording that holds it.")
+                                 .arg(id, QString::fromStdString((data_->sequence().folder / "meta.yaml").string())));
+  });
+  d.exec();
+}
+
+void MainWindow::reloadSequence() {
+  if (folder_.isEmpty()) return;
+  reloading_ = true;
+  openSequence(folder_);
+}
+
+// The fixes of this frame decide what runs: a held object pose re-tracks the objects, a held
+// joint re-fits the hands, both run both; then the joint refinement and the labels follow.
+void MainWindow::reoptimiseAround(int frame, int n) {
+  if (!data_ || !annotation_->session() || frame < 0) return;
+  const auto& c = annotation_->session()->constraints();
+  bool object = false, hand = false;
+  for (const auto& [id, list] : c.objects)
+    for (const auto& h : list) object |= h.frame == frame;
+  for (const auto& [side, list] : c.hands)
+    for (const auto& h : list) hand |= h.frame == frame;
+  if (!object && !hand) {
+    statusBar()->showMessage(QStringLiteral("No fix on frame %1: nudge the object (Alt+arrows) or drag a joint (J) first").arg(frame), 8000);
+    return;
+  }
+  std::vector<std::string> stages;
+  if (object) stages.push_back("object-track");
+  if (hand) stages.push_back("hand-fit");
+  stages.push_back("joint");  // the window shows the joint refinement's poses: it follows the fix
+  const int b = std::max(0, frame - n), e = std::min(numFrames(), frame + n + 1);
+  pipelineDock_->show();
+  pipelinePanel_->runStages(stages, b, e);
+}
+
+void MainWindow::onJobStarting(const std::vector<std::string>& stages, int begin, int end) {
+  runStages_ = stages;
+  runRange_ = {begin, end};
+  // The quality before a range run, drawn under the new one afterwards.
+  if (end - begin < numFrames()) beforeRun_ = quality_;
+  else beforeRun_.reset();
+  runData_ = data_;
+  if (auto* s = annotation_->session()) {
+    QString what = QStringLiteral("run ");
+    for (std::size_t i = 0; i < stages.size(); ++i) what += (i ? QStringLiteral(",") : QString()) + QString::fromStdString(stages[i]);
+    what += QStringLiteral(" %1:%2").arg(begin).arg(end);
+    runToken_ = s->beginStageRun(stages, what.toStdString());
+  }
+}
+
+void MainWindow::onJobFinished(bool ok, bool cancelled) {
+  bool committed = false;
+  if (const auto* job = pipelinePanel_->job())
+    for (const auto& st : job->snapshot().stages) committed |= st.state == pipeline::StageState::Done;
+  if (auto* s = annotation_->session(); s && runToken_ >= 0) s->finishStageRun(runToken_, runStages_, committed);
+  runToken_ = -1;
+  runData_.reset();
+  emit annotation_->historyChanged();
+  statusBar()->showMessage(ok ? QStringLiteral("Run finished") : cancelled ? QStringLiteral("Run cancelled: earlier results kept") : QStringLiteral("Run failed: see the pipeline log"), 10000);
+  if (committed) reloadSequence();
+  else beforeRun_.reset();
+}
+
+}  // namespace hocap::studio

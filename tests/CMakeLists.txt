@@ -29,6 +29,11 @@ function(hocap_add_qtest name)
   if(T_FIXTURES)
     set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED "${T_FIXTURES}")
   endif()
+  # GUI suites share one X server under ctest -j: one at a time, so keyboard focus stays with
+  # the window a suite types into.
+  if("gui" IN_LIST T_LABELS)
+    set_tests_properties(${name} PROPERTIES RESOURCE_LOCK x_display)
+  endif()
 endfunction()
 
 # The HO-Cap trees, written once per run by an independent Python writer and shared.

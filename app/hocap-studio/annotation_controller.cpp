@@ -57,11 +57,13 @@ QString modeName(AnnotationController::Mode m) {
   return {};
 }
 
-// Only files outside the studio folder and the masks are stage results the window must read again.
+// Prompts, fixes and painted masks are drawn from their files; anything else a step changed is a
+// stage result (a segment run's quality.json too) that the window must read again.
 bool touchesResults(const std::vector<fs::path>& files) {
   for (const auto& f : files) {
     const std::string s = f.generic_string();
-    if (s.rfind("processed/studio/", 0) != 0 && s.rfind("processed/segmentation/", 0) != 0) return true;
+    const bool mask = s.rfind("processed/segmentation/", 0) == 0 && f.extension() == ".png";
+    if (s.rfind("processed/studio/", 0) != 0 && !mask) return true;
   }
   return false;
 }
@@ -73,7 +75,7 @@ AnnotationController::AnnotationController(views::CameraGrid* grid, QObject* par
   connect(&autosave_, &QTimer::timeout, this, &AnnotationController::autosaveNow);
 }
 
-AnnotationController::~AnnotationController() { autosaveNow(); }
+AnnotationController::~AnnotationController() = default;  // the window autosaves on close
 
 void AnnotationController::setAutosaveInterval(int ms) { autosave_.setInterval(std::max(100, ms)); }
 
@@ -82,6 +84,8 @@ void AnnotationController::setData(std::shared_ptr<const review::ReviewData> dat
   data_ = std::move(data);
   session_.reset();
   preview_ = {};
+  ++previewSerial_;  // a preview still being made belongs to the last sequence
+  maskOverlays_.clear();
   radii_.clear();
   object_ = 0;
   if (!data_) return;
@@ -104,6 +108,7 @@ void AnnotationController::setData(std::shared_ptr<const review::ReviewData> dat
 
 void AnnotationController::refreshData(std::shared_ptr<const review::ReviewData> data) {
   data_ = std::move(data);
+  maskOverlays_.clear();
   connectTiles();  // the grid made its tiles again
   setMode(mode_);
 }
@@ -167,10 +172,55 @@ Eigen::Vector2d AnnotationController::toPixels(int view, QPointF at) const {
   return {at.x() * c.width, at.y() * c.height};
 }
 
+// --- edits ----------------------------------------------------------------------------------
+
+// Every edit goes through here: none while a run reads the files (its undo step would swallow
+// the edit), and a file that cannot be written (a read-only dataset, a full disk) is said in
+// the status bar rather than taking the window down.
+bool AnnotationController::editable() {
+  if (!session_) return false;
+  if (busy_) {
+    emit message(QStringLiteral("A run is going: edits wait until it ends (or cancel it)"));
+    return false;
+  }
+  return true;
+}
+
+bool AnnotationController::editPrompts(const std::string& description, const std::function<void(review::PromptSet&)>& change) {
+  if (!editable()) return false;
+  try {
+    session_->editPrompts(description, change);
+    return true;
+  } catch (const std::exception& e) {
+    emit message(QStringLiteral("Not saved: ") + QString::fromUtf8(e.what()));
+    return false;
+  }
+}
+
+bool AnnotationController::editConstraints(const std::string& description, const std::function<void(pipeline::Constraints&)>& change) {
+  if (!editable()) return false;
+  try {
+    session_->editConstraints(description, change);
+    return true;
+  } catch (const std::exception& e) {
+    emit message(QStringLiteral("Not saved: ") + QString::fromUtf8(e.what()));
+    return false;
+  }
+}
+
+void AnnotationController::setBusy(bool on) {
+  busy_ = on;
+  if (on) {
+    stroke_.release();
+    dragging_.reset();
+    dragJoint_ = -1;
+  }
+}
+
 // --- mouse -----------------------------------------------------------------------------------
 
 void AnnotationController::onPressed(int view, QPointF at, Qt::MouseButton button, Qt::KeyboardModifiers) {
-  if (!session_ || mode_ == Mode::Review) return;
+  if (!session_ || mode_ == Mode::Review || !editable()) return;
   if (!isRealSense(view)) {
     emit message(QStringLiteral("Prompts, masks and joints are edited in the RealSense feeds (1-8)"));
     return;
@@ -178,8 +228,8 @@ void AnnotationController::onPressed(int view, QPointF at, Qt::MouseButton butto
   if (at.x() < 0 || at.y() < 0 || at.x() > 1 || at.y() > 1) return;
   const Eigen::Vector2d px = toPixels(view, at);
   const auto& objects = data_->sequence().objects;
+  if (objects.empty()) return;  // nothing to prompt, paint or fix
   if (mode_ == Mode::Prompt) {
-    if (objects.empty()) return;
     if (button == Qt::LeftButton) {
       if (auto near = session_->prompts().pointNear(serial(view), frame_, px.x(), px.y(), kPickRadiusPx)) {
         dragging_ = near;  // moved on release, as one step
@@ -190,7 +240,7 @@ void AnnotationController::onPressed(int view, QPointF at, Qt::MouseButton butto
     if (button != Qt::LeftButton && button != Qt::RightButton) return;
     const bool positive = button == Qt::LeftButton;
     const std::string id = objects[static_cast<std::size_t>(object_)].id;
-    session_->editPrompts(QStringLiteral("%1 click on %2").arg(positive ? "positive" : "negative", QString::fromStdString(id)).toStdString(),
+    editPrompts(QStringLiteral("%1 click on %2").arg(positive ? "positive" : "negative", QString::fromStdString(id)).toStdString(),
                           [&](review::PromptSet& p) { p.addPoint(id, serial(view), frame_, {px.x(), px.y(), positive}); });
     emit historyChanged();
     requestPreview();
@@ -248,7 +298,7 @@ void AnnotationController::onReleased(int view, QPointF at, Qt::MouseButton butt
     const auto* e = session_->prompts().entry(id, serial(view), frame_);
     if (e && index < static_cast<int>(e->points.size()) &&
         std::hypot(e->points[static_cast<std::size_t>(index)].u - px.x(), e->points[static_cast<std::size_t>(index)].v - px.y()) > 1.0) {
-      session_->editPrompts("move click on " + id, [&](review::PromptSet& p) { p.movePoint(id, serial(view), frame_, index, px.x(), px.y()); });
+      editPrompts("move click on " + id, [&](review::PromptSet& p) { p.movePoint(id, serial(view), frame_, index, px.x(), px.y()); });
       emit historyChanged();
       requestPreview();
     }
@@ -268,6 +318,7 @@ void AnnotationController::onReleased(int view, QPointF at, Qt::MouseButton butt
     }
     stroke_.release();
     strokeView_ = -1;
+    maskOverlays_.clear();
     emit historyChanged();
     emit filesChanged(false);
     refreshOverlays();
@@ -285,7 +336,7 @@ void AnnotationController::onReleased(int view, QPointF at, Qt::MouseButton butt
     const Eigen::Vector2d px = toPixels(view, at);
     const Eigen::Vector3d world = pin.unprojectWorld(px.x(), px.y(), inCam.z());
     const std::string side = hand_ == 0 ? "right" : "left";
-    session_->editConstraints("hold " + side + " joint " + std::to_string(j) + " at frame " + std::to_string(frame_), [&](pipeline::Constraints& c) {
+    editConstraints("hold " + side + " joint " + std::to_string(j) + " at frame " + std::to_string(frame_), [&](pipeline::Constraints& c) {
       auto& list = c.hands[side];
       std::erase_if(list, [&](const pipeline::HeldHandJoint& h) { return h.frame == frame_ && h.joint == j; });
       list.push_back({frame_, j, world});
@@ -303,7 +354,7 @@ void AnnotationController::onDoubleClicked(int view, QPointF at) {
   // its object, so a misplaced click is undone by double-clicking it.
   if (auto near = session_->prompts().pointNear(serial(view), frame_, px.x(), px.y(), kPickRadiusPx)) {
     const auto [id, index] = *near;
-    session_->editPrompts("remove click on " + id, [&](review::PromptSet& p) { p.removePoint(id, serial(view), frame_, index); });
+    editPrompts("remove click on " + id, [&](review::PromptSet& p) { p.removePoint(id, serial(view), frame_, index); });
     emit historyChanged();
     requestPreview();
     refreshOverlays();
@@ -322,7 +373,8 @@ void AnnotationController::paintAt(int view, QPointF at) {
     cv::circle(disc, cv::Point(static_cast<int>(px.x()), static_cast<int>(px.y())), r, cv::Scalar(255), cv::FILLED);
     stroke_.setTo(0, disc & (stroke_ == label));
   }
-  refreshOverlays();
+  // Only the painted feed changes while the mouse moves: the others keep their overlays.
+  grid_->tile(view)->setAnnotation(labelsOverlay(stroke_, label), {});
 }
 
 fs::path AnnotationController::maskFile(int view, int frame) const {
@@ -370,7 +422,7 @@ void AnnotationController::requestPreview() {
 void AnnotationController::markAbsent(int begin, int end, bool remove) {
   if (!session_ || data_->sequence().objects.empty() || end <= begin) return;
   const std::string id = data_->sequence().objects[static_cast<std::size_t>(object_)].id;
-  session_->editPrompts((remove ? "present again " : "absent ") + id + " " + pipeline::FrameRange{begin, end}.text(),
+  editPrompts((remove ? "present again " : "absent ") + id + " " + pipeline::FrameRange{begin, end}.text(),
                         [&](review::PromptSet& p) { p.markAbsent(id, {begin, end}, remove); });
   emit historyChanged();
   refreshOverlays();
@@ -378,7 +430,7 @@ void AnnotationController::markAbsent(int begin, int end, bool remove) {
 
 void AnnotationController::swapHands(int begin, int end) {
   if (!session_ || end <= begin) return;
-  session_->editConstraints("swap hands " + pipeline::FrameRange{begin, end}.text(), [&](pipeline::Constraints& c) { c.swap_hands.push_back({begin, end}); });
+  editConstraints("swap hands " + pipeline::FrameRange{begin, end}.text(), [&](pipeline::Constraints& c) { c.swap_hands.push_back({begin, end}); });
   emit historyChanged();
   emit message(QStringLiteral("Left and right swapped in %1:%2: re-run from hand-triangulate on that range").arg(begin).arg(end));
 }
@@ -409,7 +461,7 @@ void AnnotationController::nudgeObject(double dx, double dy, double dz, double d
   next.linear() = Eigen::AngleAxisd(degrees * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix() * start->linear();
   next.translation() += Eigen::Vector3d(dx, dy, dz);
   const std::string id = data_->sequence().objects[static_cast<std::size_t>(object_)].id;
-  session_->editConstraints("hold " + id + " pose at frame " + std::to_string(frame_), [&](pipeline::Constraints& c) {
+  editConstraints("hold " + id + " pose at frame " + std::to_string(frame_), [&](pipeline::Constraints& c) {
     auto& list = c.objects[id];
     std::erase_if(list, [&](const pipeline::HeldObjectPose& h) { return h.frame == frame_; });
     list.push_back({frame_, next});
@@ -422,7 +474,7 @@ void AnnotationController::releaseHeld() {
   if (!session_ || data_->sequence().objects.empty()) return;
   const std::string id = data_->sequence().objects[static_cast<std::size_t>(object_)].id;
   const std::string side = hand_ == 0 ? "right" : "left";
-  session_->editConstraints("release fixes at frame " + std::to_string(frame_), [&](pipeline::Constraints& c) {
+  editConstraints("release fixes at frame " + std::to_string(frame_), [&](pipeline::Constraints& c) {
     if (auto it = c.objects.find(id); it != c.objects.end()) {
       std::erase_if(it->second, [&](const pipeline::HeldObjectPose& h) { return h.frame == frame_; });
       if (it->second.empty()) c.objects.erase(it);
@@ -454,10 +506,17 @@ std::array<std::optional<Eigen::Vector3d>, 21> AnnotationController::handJoints(
 // --- undo, autosave ----------------------------------------------------------------------------
 
 void AnnotationController::undo() {
-  if (!session_ || !session_->canUndo()) return;
+  if (!session_ || !session_->canUndo() || !editable()) return;
   const QString what = QString::fromStdString(session_->undoText());
-  const auto files = session_->undo();
+  std::vector<fs::path> files;
+  try {
+    files = session_->undo();
+  } catch (const std::exception& e) {
+    emit message(QStringLiteral("Undo failed: ") + QString::fromUtf8(e.what()));
+    return;
+  }
   emit message(QStringLiteral("Undone: ") + what);
+  maskOverlays_.clear();
   emit historyChanged();
   emit filesChanged(touchesResults(files));
   if (mode_ == Mode::Prompt) requestPreview();
@@ -465,10 +524,17 @@ void AnnotationController::undo() {
 }
 
 void AnnotationController::redo() {
-  if (!session_ || !session_->canRedo()) return;
+  if (!session_ || !session_->canRedo() || !editable()) return;
   const QString what = QString::fromStdString(session_->redoText());
-  const auto files = session_->redo();
+  std::vector<fs::path> files;
+  try {
+    files = session_->redo();
+  } catch (const std::exception& e) {
+    emit message(QStringLiteral("Redo failed: ") + QString::fromUtf8(e.what()));
+    return;
+  }
   emit message(QStringLiteral("Redone: ") + what);
+  maskOverlays_.clear();
   emit historyChanged();
   emit filesChanged(touchesResults(files));
   if (mode_ == Mode::Prompt) requestPreview();
@@ -491,12 +557,16 @@ QImage AnnotationController::overlayFor(int view) const {
   if (!isRealSense(view)) return {};
   if ((mode_ == Mode::Brush || mode_ == Mode::Erase)) {
     if (!stroke_.empty() && view == strokeView_) return labelsOverlay(stroke_, object_ + 1);
+    // Each feed's mask is read once per frame, not on every redraw.
+    if (const auto it = maskOverlays_.find(view); it != maskOverlays_.end()) return it->second;
+    QImage img;
     const auto file = maskFile(view, frame_);
     if (fs::exists(file)) try {
-        return labelsOverlay(io::readMaskImage(file), object_ + 1);
+        img = labelsOverlay(io::readMaskImage(file), object_ + 1);
       } catch (const io::FormatError&) {
       }
-    return {};
+    maskOverlays_[view] = img;
+    return img;
   }
   if (mode_ == Mode::Prompt && preview_.frame == frame_ && view < static_cast<int>(preview_.labels.size()) &&
       !preview_.labels[static_cast<std::size_t>(view)].empty())
@@ -505,6 +575,9 @@ QImage AnnotationController::overlayFor(int view) const {
 }
 
 void AnnotationController::refreshOverlays() {
+  if (maskOverlays_.size() && (maskOverlaysFrame_ != frame_ || maskOverlaysObject_ != object_)) maskOverlays_.clear();
+  maskOverlaysFrame_ = frame_;
+  maskOverlaysObject_ = object_;
   if (!data_ || !session_) {
     for (int t = 0; t < grid_->tileCount(); ++t) grid_->tile(t)->setAnnotation({}, {});
     return;

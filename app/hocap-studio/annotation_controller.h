@@ -8,6 +8,8 @@
 #include <QObject>
 #include <QPointF>
 #include <QTimer>
+#include <functional>
+#include <map>
 #include <memory>
 #include <opencv2/core.hpp>
 #include <optional>
@@ -59,6 +61,8 @@ class AnnotationController : public QObject {
   void undo();
   void redo();
   void autosaveNow();
+  // While a run reads the files, edits are refused (and said so).
+  void setBusy(bool on);
   // The current object is not in the scene over [begin, end) (or is again, with remove).
   void markAbsent(int begin, int end, bool remove = false);
   void swapHands(int begin, int end);
@@ -84,6 +88,9 @@ class AnnotationController : public QObject {
   void onReleased(int view, QPointF at, Qt::MouseButton button);
   void onDoubleClicked(int view, QPointF at);
   void connectTiles();
+  bool editable();
+  bool editPrompts(const std::string& description, const std::function<void(review::PromptSet&)>& change);
+  bool editConstraints(const std::string& description, const std::function<void(pipeline::Constraints&)>& change);
   void requestPreview();
   void refreshOverlays();
   QImage overlayFor(int view) const;
@@ -120,6 +127,9 @@ class AnnotationController : public QObject {
   double brushRadius_ = 0.02;  // of the image width
 
   QTimer autosave_;
+  bool busy_ = false;
+  mutable std::map<int, QImage> maskOverlays_;  // per feed, of maskOverlaysFrame_ (a cache)
+  int maskOverlaysFrame_ = -1, maskOverlaysObject_ = -1;
 };
 
 }  // namespace hocap::studio

@@ -118,6 +118,9 @@ MainWindow::MainWindow(QWidget* parent, bool restoreLayout) : QMainWindow(parent
 }
 
 MainWindow::~MainWindow() {
+  // A run still going reads the sequence: it stops (under a second) before anything is freed.
+  pipelinePanel_->setSequence(nullptr, {});
+  annotation_->autosaveNow();
   if (demoCancel_) *demoCancel_ = true;  // a demo being made stops at its next frame
   playTimer_.stop();
   delete feeder_;  // its thread emits into this window: stop it first
@@ -221,6 +224,12 @@ void MainWindow::addRecent(const QString& folder) {
 }
 
 void MainWindow::openSequence(const QString& folder) {
+  if (pipelinePanel_->isRunning()) {
+    // Its undo step and its results belong to the sequence it runs on.
+    status_->setText(QStringLiteral("A run is going: cancel it (Pipeline > Cancel) before opening another sequence"));
+    emit openFailed(QStringLiteral("a run is going"));
+    return;
+  }
   setPlaying(false);
   status_->setText(QStringLiteral("Opening %1 ...").arg(folder));
   QApplication::setOverrideCursor(Qt::BusyCursor);
@@ -308,6 +317,13 @@ void MainWindow::adopt(OpenedSequence o) {
     annotation_->refreshData(data_);
   }
   pipelinePanel_->setSequence(&data_->sequence(), data_->sequence().folder);
+  if (reload && selection_.second > selection_.first && selection_.second <= numFrames()) {
+    // The selection outlives a re-read: the next range run is one click away.
+    timeline_->setRange(selection_.first, selection_.second);
+    pipelinePanel_->setRange(selection_.first, selection_.second);
+  } else if (!reload) {
+    selection_ = {0, 0};
+  }
   if (!reload) addRecent(folder_);
   shown_ = target_ = sceneShown_ = -1;
   stale_ = false;
@@ -505,6 +521,7 @@ void MainWindow::updateStatus() {
 }
 
 void MainWindow::closeEvent(QCloseEvent* event) {
+  annotation_->autosaveNow();
   QSettings s;
   s.setValue("window/geometry", saveGeometry());
   s.setValue("window/state", saveState());

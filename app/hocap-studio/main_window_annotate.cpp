@@ -231,11 +231,16 @@ void MainWindow::onJobStarting(const std::vector<std::string>& stages, int begin
   if (end - begin < numFrames()) beforeRun_ = quality_;
   else beforeRun_.reset();
   runData_ = data_;
-  if (auto* s = annotation_->session()) {
+  annotation_->setBusy(true);
+  if (auto* s = annotation_->session()) try {
     QString what = QStringLiteral("run ");
     for (std::size_t i = 0; i < stages.size(); ++i) what += (i ? QStringLiteral(",") : QString()) + QString::fromStdString(stages[i]);
     what += QStringLiteral(" %1:%2").arg(begin).arg(end);
     runToken_ = s->beginStageRun(stages, what.toStdString());
+  } catch (const std::exception& e) {
+    // The run goes on; it just cannot be undone.
+    runToken_ = -1;
+    statusBar()->showMessage(QStringLiteral("This run will have no undo step: ") + QString::fromUtf8(e.what()), 10000);
   }
 }
 
@@ -243,8 +248,13 @@ void MainWindow::onJobFinished(bool ok, bool cancelled) {
   bool committed = false;
   if (const auto* job = pipelinePanel_->job())
     for (const auto& st : job->snapshot().stages) committed |= st.state == pipeline::StageState::Done;
-  if (auto* s = annotation_->session(); s && runToken_ >= 0) s->finishStageRun(runToken_, runStages_, committed);
+  if (auto* s = annotation_->session(); s && runToken_ >= 0) try {
+      s->finishStageRun(runToken_, runStages_, committed);
+    } catch (const std::exception& e) {
+      statusBar()->showMessage(QStringLiteral("The run's undo step was not kept: ") + QString::fromUtf8(e.what()), 10000);
+    }
   runToken_ = -1;
+  annotation_->setBusy(false);
   runData_.reset();
   emit annotation_->historyChanged();
   statusBar()->showMessage(ok ? QStringLiteral("Run finished") : cancelled ? QStringLiteral("Run cancelled: earlier results kept") : QStringLiteral("Run failed: see the pipeline log"), 10000);

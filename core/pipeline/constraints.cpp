@@ -104,7 +104,7 @@ Constraints readConstraints(const std::filesystem::path& file) {
   return parse(file, doc);
 }
 
-void writeConstraints(const std::filesystem::path& file, const Constraints& c) {
+std::string constraintsJson(const Constraints& c) {
   json doc{{"objects", json::object()}, {"hands", json::object()}, {"swap_hands", json::array()}};
   for (const auto& [id, list] : c.objects)
     for (const auto& h : list) {
@@ -115,8 +115,12 @@ void writeConstraints(const std::filesystem::path& file, const Constraints& c) {
   for (const auto& [side, list] : c.hands)
     for (const auto& h : list) doc["hands"][side].push_back({{"frame", h.frame}, {"joint", h.joint}, {"world", {h.world.x(), h.world.y(), h.world.z()}}});
   for (const auto& r : c.swap_hands) doc["swap_hands"].push_back({r.begin, r.end});
+  return doc.dump(1) + "\n";
+}
+
+void writeConstraints(const std::filesystem::path& file, const Constraints& c) {
   if (!file.parent_path().empty()) std::filesystem::create_directories(file.parent_path());
-  io::writeFileAtomic(file, doc.dump(1) + "\n");
+  io::writeFileAtomic(file, constraintsJson(c));
 }
 
 }  // namespace hocap::pipeline

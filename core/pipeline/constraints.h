@@ -42,6 +42,8 @@ inline const char* kConstraintsFile = "processed/studio/constraints.json";
 
 // A missing file is no constraints; a malformed one throws io::FormatError naming the file.
 Constraints readConstraints(const std::filesystem::path& file);
+// The file's text for these constraints (equal texts: equal constraints).
+std::string constraintsJson(const Constraints& c);
 // Atomic (temp file + rename).
 void writeConstraints(const std::filesystem::path& file, const Constraints& c);
 

@@ -59,6 +59,22 @@ std::vector<ObjectPrompt> readPrompts(const fs::path& file, const io::Sequence& 
   return out;
 }
 
+std::vector<std::vector<FrameRange>> readAbsentRanges(const fs::path& file, const io::Sequence& seq) {
+  std::vector<std::vector<FrameRange>> out(seq.objects.size());
+  std::ifstream in(file);
+  if (!in) return out;
+  try {
+    const auto j = nlohmann::json::parse(in);
+    if (!j.contains("absent")) return out;
+    for (std::size_t k = 0; k < seq.objects.size(); ++k)
+      if (j["absent"].contains(seq.objects[k].id))
+        for (const auto& r : j["absent"][seq.objects[k].id]) out[k].push_back({r.at(0).get<int>(), r.at(1).get<int>()});
+  } catch (const nlohmann::json::exception& e) {
+    throw io::FormatError(file, std::string("malformed \"absent\" ranges: ") + e.what());
+  }
+  return out;
+}
+
 std::vector<double> objectRadii(const io::Sequence& seq) {
   std::vector<double> radii;
   for (const auto& obj : seq.objects) {
@@ -168,6 +184,7 @@ StageReport runBuiltinSegmentation(const StageContext& ctx) {
   const auto& seq = *ctx.sequence;
   const fs::path promptsFile = ctx.input("processed/studio/prompts.json");
   const auto prompts = readPrompts(promptsFile, seq);
+  const auto absent = readAbsentRanges(promptsFile, seq);
   if (ctx.worker(detect::WorkerKind::Segmenter)) return runWorkerSegmentation(ctx, prompts);
   const int K = static_cast<int>(seq.objects.size());
   const int V = static_cast<int>(seq.realsense.size());
@@ -214,7 +231,14 @@ StageReport runBuiltinSegmentation(const StageContext& ctx) {
       done += 1;
       if (f < ctx.frames.begin) continue;
       const int v = used[static_cast<std::size_t>(i)];
-      const cv::Mat& labels = segmenter.labels(i);
+      cv::Mat labels = segmenter.labels(i);
+      // Where the annotator said an object is absent, its mask is empty whatever was found.
+      for (std::size_t k = 0; k < absent.size(); ++k)
+        for (const auto& r : absent[k])
+          if (r.contains(f)) {
+            labels = labels.clone();
+            labels.setTo(0, labels == static_cast<int>(k) + 1);
+          }
       coverage.count(v, f, labels);
       report.outputs.add(out / seq.realsense[static_cast<std::size_t>(v)].serial / "mask" / ("mask_" + io::frameId(f) + ".png"), io::encodePng(labels));
     }

@@ -25,6 +25,9 @@ struct ObjectPrompt {
 };
 // Throws io::FormatError naming the file.
 std::vector<ObjectPrompt> readPrompts(const std::filesystem::path& file, const io::Sequence& seq);
+// prompts.json's "absent" ranges per object (the annotator said it is not in the scene there):
+// absent[k] for object k of the sequence; a missing key is none. Throws io::FormatError.
+std::vector<std::vector<FrameRange>> readAbsentRanges(const std::filesystem::path& file, const io::Sequence& seq);
 // Each object's prompt points in view v at frame f: its own clicks there, and the clicks of
 // other views carried with their depth (detect::carryClicks); `depth` is view v's at f. A clicked
 // view whose depth cannot be read is skipped, with a line in `problems`.

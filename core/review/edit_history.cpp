@@ -98,8 +98,10 @@ std::string EditHistory::redoText() const { return canRedo() ? edits_[static_cas
 
 std::vector<fs::path> EditHistory::undo() {
   if (!canUndo()) return {};
-  const Edit& e = edits_[static_cast<std::size_t>(--position_)];
+  // The files first: if restoring throws, the history still says what the files mostly are.
+  const Edit& e = edits_[static_cast<std::size_t>(position_ - 1)];
   restore(e, "before", &FileState::before);
+  --position_;
   save();
   std::vector<fs::path> out;
   for (const auto& f : e.files) out.push_back(f.path);
@@ -108,8 +110,9 @@ std::vector<fs::path> EditHistory::undo() {
 
 std::vector<fs::path> EditHistory::redo() {
   if (!canRedo()) return {};
-  const Edit& e = edits_[static_cast<std::size_t>(position_++)];
+  const Edit& e = edits_[static_cast<std::size_t>(position_)];
   restore(e, "after", &FileState::after);
+  ++position_;
   save();
   std::vector<fs::path> out;
   for (const auto& f : e.files) out.push_back(f.path);

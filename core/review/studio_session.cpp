@@ -81,7 +81,12 @@ void StudioSession::editPrompts(const std::string& description, const std::funct
   if (next == prompts_) return;
   setAsideBroken(root_ / kPromptsFile);
   const int id = history_.begin(description, {kPromptsFile});
-  next.write(root_ / kPromptsFile);
+  try {
+    next.write(root_ / kPromptsFile);
+  } catch (...) {
+    history_.abort(id);
+    throw;
+  }
   history_.commit(id);
   prompts_ = std::move(next);
 }
@@ -89,9 +94,15 @@ void StudioSession::editPrompts(const std::string& description, const std::funct
 void StudioSession::editConstraints(const std::string& description, const std::function<void(pipeline::Constraints&)>& change) {
   pipeline::Constraints next = constraints_;
   change(next);
+  if (pipeline::constraintsJson(next) == pipeline::constraintsJson(constraints_)) return;  // no step for no change
   setAsideBroken(root_ / pipeline::kConstraintsFile);
   const int id = history_.begin(description, {pipeline::kConstraintsFile});
-  pipeline::writeConstraints(root_ / pipeline::kConstraintsFile, next);
+  try {
+    pipeline::writeConstraints(root_ / pipeline::kConstraintsFile, next);
+  } catch (...) {
+    history_.abort(id);
+    throw;
+  }
   history_.commit(id);
   constraints_ = std::move(next);
 }

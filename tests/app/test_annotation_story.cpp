@@ -120,10 +120,12 @@ class TestAnnotationStory : public QObject {
   void guiResultsEqualTheCommandLine();
   void manualHandFixIsHeld();
   void undoAndRedo();
+  void brushAndEraseAMask();
   void killInTheMiddleOfARunLosesNothing();
   void cleanupTestCase();
 
  private:
+  void paintAndErase();
   std::unique_ptr<MainWindow> w_;
   fs::path root_, seq_;
   int N_ = 0, K_ = 0;
@@ -382,6 +384,47 @@ void TestAnnotationStory::undoAndRedo() {
   screenshot(w, "08_after_undo_redo");
 }
 
+void TestAnnotationStory::brushAndEraseAMask() {
+  try {
+    paintAndErase();
+  } catch (const std::exception& e) {
+    QFAIL(e.what());
+  }
+}
+
+void TestAnnotationStory::paintAndErase() {
+  auto& w = *w_;
+  auto* a = w.annotation();
+  QVERIFY(QTest::qWaitFor([&] { return w.currentFrame() >= 0; }, 30000));  // the redo's re-read shows a frame again
+  const auto load = io::loadSequence(seq_);
+  const auto& cam = load.sequence->realsense[0];
+  const fs::path mask = seq_ / "processed/segmentation/studio" / cam.serial / "mask" / ("mask_" + io::frameId(w.currentFrame()) + ".png");
+  const std::string before = bytesOf(mask);
+  a->setObject(0);
+  QTest::keyClick(&w, Qt::Key_B);
+  QCOMPARE(a->mode(), AnnotationController::Mode::Brush);
+  auto* tile = w.grid()->tile(0);
+  // A stroke across the empty top-left corner of the image: object 1 painted there.
+  QTest::mousePress(tile, Qt::LeftButton, Qt::NoModifier, tile->toWidget({0.05, 0.05}).toPoint());
+  for (double x = 0.06; x <= 0.2; x += 0.02) QTest::mouseMove(tile, tile->toWidget({x, 0.05}).toPoint());
+  QTest::mouseRelease(tile, Qt::LeftButton, Qt::NoModifier, tile->toWidget({0.2, 0.05}).toPoint());
+  const cv::Mat painted = io::readMaskImage(mask);
+  const cv::Rect corner(0, 0, cam.width / 4, cam.height / 8);
+  QVERIFY2(cv::countNonZero(painted(corner) == 1) > 500, "the stroke is not in the mask");
+  screenshot(w, "09_mask_painted");
+  // The eraser takes it away again; undo brings the painted mask back, and the first undo the original.
+  QTest::keyClick(&w, Qt::Key_E);
+  QTest::mousePress(tile, Qt::LeftButton, Qt::NoModifier, tile->toWidget({0.05, 0.05}).toPoint());
+  for (double x = 0.06; x <= 0.2; x += 0.01) QTest::mouseMove(tile, tile->toWidget({x, 0.05}).toPoint());
+  QTest::mouseRelease(tile, Qt::LeftButton, Qt::NoModifier, tile->toWidget({0.2, 0.05}).toPoint());
+  QVERIFY(cv::countNonZero(io::readMaskImage(mask)(corner) == 1) < cv::countNonZero(painted(corner) == 1) / 4);
+  QTest::keyClick(&w, Qt::Key_Z, Qt::ControlModifier);
+  QCOMPARE(cv::countNonZero(io::readMaskImage(mask) != painted), 0);
+  QTest::keyClick(&w, Qt::Key_Z, Qt::ControlModifier);
+  QCOMPARE(bytesOf(mask), before);
+  QTest::keyClick(&w, Qt::Key_V);
+}
+
 void TestAnnotationStory::killInTheMiddleOfARunLosesNothing() {
   const auto studioState = [&] {
     std::map<std::string, std::string> files;
@@ -421,7 +464,7 @@ void TestAnnotationStory::killInTheMiddleOfARunLosesNothing() {
   QCOMPARE(w.annotation()->session()->prompts().pointCount(), 4);
   QCOMPARE(w.annotation()->session()->undoText(), undoText);
   QVERIFY(w.annotation()->session()->problems().empty());
-  screenshot(w, "09_reopened_after_kill");
+  screenshot(w, "10_reopened_after_kill");
 }
 
 void TestAnnotationStory::cleanupTestCase() { w_.reset(); }

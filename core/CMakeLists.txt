@@ -18,6 +18,7 @@ add_library(hocap_core STATIC
   io/sequence_check.cpp
   io/sequence_meta.cpp
   io/tar_gz.cpp
+  io/utc_time.cpp
   io/yaml_fields.cpp
 )
 target_include_directories(hocap_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)

@@ -74,4 +74,15 @@ void writeText(const std::filesystem::path& path, const std::string& text) {
   out << text;
 }
 
+std::filesystem::path writeBoxObj(const std::filesystem::path& file, double sx, double sy, double sz) {
+  std::ostringstream obj;
+  for (int i = 0; i < 8; ++i) obj << "v " << (i & 1 ? sx : 0) << " " << (i & 2 ? sy : 0) << " " << (i & 4 ? sz : 0) << "\n";
+  // 1-based corners; outward winding.
+  const int f[12][3] = {{1, 3, 2}, {2, 3, 4}, {5, 6, 7}, {6, 8, 7}, {1, 2, 5}, {2, 6, 5},
+                        {3, 7, 4}, {4, 7, 8}, {1, 5, 3}, {3, 5, 7}, {2, 4, 6}, {4, 8, 6}};
+  for (const auto& t : f) obj << "f " << t[0] << " " << t[1] << " " << t[2] << "\n";
+  writeText(file, obj.str());
+  return file;
+}
+
 }  // namespace hocap::test

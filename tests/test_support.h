@@ -40,6 +40,8 @@ std::filesystem::path copyTree(const std::filesystem::path& from, const std::fil
 
 QString qs(const std::filesystem::path& path);  // a path for QProcess arguments
 std::string readText(const std::filesystem::path& path);
+// An OBJ box sx x sy x sz (in whatever unit the numbers are) with outward-wound triangles.
+std::filesystem::path writeBoxObj(const std::filesystem::path& file, double sx, double sy, double sz);
 void writeText(const std::filesystem::path& path, const std::string& text);
 
 }  // namespace hocap::test

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "io/object_list.h"
+#include "io/utc_time.h"
 
 namespace hocap::objects {
 namespace fs = std::filesystem;
@@ -17,18 +18,7 @@ namespace {
 constexpr const char* kColumns = "id, name, textured_mesh, cleaned_mesh, keypoints, symmetry, units_scale, created, modified";
 
 // Milliseconds, so that an update right after an add still shows a later modified time.
-std::string nowIso8601Utc() {
-  const auto now = std::chrono::system_clock::now();
-  const std::time_t t = std::chrono::system_clock::to_time_t(now);
-  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[40];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%S", &tm);
-  char out[48];
-  std::snprintf(out, sizeof out, "%s.%03dZ", buf, static_cast<int>(ms));
-  return out;
-}
+std::string nowIso8601Utc() { return io::utcStamp(); }
 
 nlohmann::json symmetryJson(const Symmetry& s) {
   switch (s.kind) {

@@ -4,22 +4,12 @@
 #include <ctime>
 
 #include "io/atomic_write.h"
+#include "io/utc_time.h"
 
 namespace hocap::pipeline {
 namespace {
 
-std::string timestamp() {
-  const auto now = std::chrono::system_clock::now();
-  const std::time_t t = std::chrono::system_clock::to_time_t(now);
-  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[40];
-  std::strftime(buf, sizeof buf, "%Y%m%dT%H%M%S", &tm);
-  char out[48];
-  std::snprintf(out, sizeof out, "%s.%03dZ", buf, static_cast<int>(ms));
-  return out;
-}
+std::string timestamp() { return io::utcStamp(std::chrono::system_clock::now(), io::StampStyle::Compact); }
 
 }  // namespace
 

@@ -42,17 +42,7 @@ class TestObjectRegistry : public QObject {
 
 namespace {
 
-// A 182 x 60 x 40 box in millimetres, as many CAD exports are.
-fs::path writeBoxObj(const fs::path& file, double sx, double sy, double sz) {
-  std::ostringstream obj;
-  for (int i = 0; i < 8; ++i) obj << "v " << (i & 1 ? sx : 0) << " " << (i & 2 ? sy : 0) << " " << (i & 4 ? sz : 0) << "\n";
-  // 1-based corners; outward winding.
-  const int f[12][3] = {{1, 3, 2}, {2, 3, 4}, {5, 6, 7}, {6, 8, 7}, {1, 2, 5}, {2, 6, 5},
-                        {3, 7, 4}, {4, 7, 8}, {1, 5, 3}, {3, 5, 7}, {2, 4, 6}, {4, 8, 6}};
-  for (const auto& t : f) obj << "f " << t[0] << " " << t[1] << " " << t[2] << "\n";
-  test::writeText(file, obj.str());
-  return file;
-}
+using test::writeBoxObj;
 
 QString py(const fs::path& db, const QString& code) {
   return test::runPython("import sqlite3, sys\ncon = sqlite3.connect(sys.argv[1])\n" + code, {test::qs(db)}).out.trimmed();

@@ -1,0 +1,20 @@
+#include "io/utc_time.h"
+
+#include <cstdio>
+#include <ctime>
+
+namespace hocap::io {
+
+std::string utcStamp(std::chrono::system_clock::time_point t, StampStyle style) {
+  const std::time_t tt = std::chrono::system_clock::to_time_t(t);
+  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(t.time_since_epoch()).count() % 1000;
+  std::tm tm{};
+  gmtime_r(&tt, &tm);
+  char buf[40];
+  std::strftime(buf, sizeof buf, style == StampStyle::Iso8601 ? "%Y-%m-%dT%H:%M:%S" : "%Y%m%dT%H%M%S", &tm);
+  char out[48];
+  std::snprintf(out, sizeof out, "%s.%03dZ", buf, static_cast<int>(ms));
+  return out;
+}
+
+}  // namespace hocap::io

@@ -45,9 +45,17 @@ const QStringList kRerunStages{"hand-triangulate", "hand-fit"};
 
 fs::path storyDir() { return fs::path(HOCAP_TEST_DATA) / "story"; }
 
+// After a run the window reads the sequence again: the picture waits until every feed shows.
 void screenshot(MainWindow& w, const QString& name) {
   fs::create_directories(storyDir());
-  QCoreApplication::processEvents();
+  // A picture of a window still loading is still a picture: the steps' own checks decide.
+  (void)QTest::qWaitFor([&] {
+    if (w.currentFrame() < 0) return false;
+    for (int v = 0; v < w.grid()->tileCount(); ++v)
+      if (w.grid()->tile(v)->image().isNull()) return false;
+    return true;
+  }, 20000);
+  QTest::qWait(300);  // the 3D view's frame lands a moment after the grid's
   w.grab().save(test::qs(storyDir() / (name.toStdString() + ".png")));
 }
 
@@ -229,6 +237,8 @@ void TestAnnotationStory::promptsOnTwoObjects() {
 void TestAnnotationStory::runAll() {
   auto& w = *w_;
   QTest::keyClick(&w, Qt::Key_V);
+  QTest::keyClick(&w, Qt::Key_F4);  // the pipeline dock
+  QVERIFY(w.pipelinePanel()->isVisible());
   w.pipelinePanel()->runAll();
   QVERIFY(QTest::qWaitFor([&] { return w.pipelinePanel()->isRunning(); }, 5000));
   screenshot(w, "02_running");

@@ -186,10 +186,10 @@ bool AnnotationController::editable() {
   return true;
 }
 
-bool AnnotationController::editPrompts(const std::string& description, const std::function<void(review::PromptSet&)>& change) {
+bool AnnotationController::tryEdit(const std::function<void()>& edit) {
   if (!editable()) return false;
   try {
-    session_->editPrompts(description, change);
+    edit();
     return true;
   } catch (const std::exception& e) {
     emit message(QStringLiteral("Not saved: ") + QString::fromUtf8(e.what()));
@@ -197,15 +197,12 @@ bool AnnotationController::editPrompts(const std::string& description, const std
   }
 }
 
+bool AnnotationController::editPrompts(const std::string& description, const std::function<void(review::PromptSet&)>& change) {
+  return tryEdit([&] { session_->editPrompts(description, change); });
+}
+
 bool AnnotationController::editConstraints(const std::string& description, const std::function<void(pipeline::Constraints&)>& change) {
-  if (!editable()) return false;
-  try {
-    session_->editConstraints(description, change);
-    return true;
-  } catch (const std::exception& e) {
-    emit message(QStringLiteral("Not saved: ") + QString::fromUtf8(e.what()));
-    return false;
-  }
+  return tryEdit([&] { session_->editConstraints(description, change); });
 }
 
 void AnnotationController::setBusy(bool on) {

@@ -89,6 +89,7 @@ class AnnotationController : public QObject {
   void onDoubleClicked(int view, QPointF at);
   void connectTiles();
   bool editable();
+  bool tryEdit(const std::function<void()>& edit);
   bool editPrompts(const std::string& description, const std::function<void(review::PromptSet&)>& change);
   bool editConstraints(const std::string& description, const std::function<void(pipeline::Constraints&)>& change);
   void requestPreview();

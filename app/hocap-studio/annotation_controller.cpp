@@ -502,35 +502,21 @@ std::array<std::optional<Eigen::Vector3d>, 21> AnnotationController::handJoints(
 
 // --- undo, autosave ----------------------------------------------------------------------------
 
-void AnnotationController::undo() {
-  if (!session_ || !session_->canUndo() || !editable()) return;
-  const QString what = QString::fromStdString(session_->undoText());
-  std::vector<fs::path> files;
-  try {
-    files = session_->undo();
-  } catch (const std::exception& e) {
-    emit message(QStringLiteral("Undo failed: ") + QString::fromUtf8(e.what()));
-    return;
-  }
-  emit message(QStringLiteral("Undone: ") + what);
-  maskOverlays_.clear();
-  emit historyChanged();
-  emit filesChanged(touchesResults(files));
-  if (mode_ == Mode::Prompt) requestPreview();
-  refreshOverlays();
-}
+void AnnotationController::undo() { step(false); }
+void AnnotationController::redo() { step(true); }
 
-void AnnotationController::redo() {
-  if (!session_ || !session_->canRedo() || !editable()) return;
-  const QString what = QString::fromStdString(session_->redoText());
+// Undo (forward false) or redo one step; the window then reads again what the step touched.
+void AnnotationController::step(bool forward) {
+  if (!session_ || !(forward ? session_->canRedo() : session_->canUndo()) || !editable()) return;
+  const QString what = QString::fromStdString(forward ? session_->redoText() : session_->undoText());
   std::vector<fs::path> files;
   try {
-    files = session_->redo();
+    files = forward ? session_->redo() : session_->undo();
   } catch (const std::exception& e) {
-    emit message(QStringLiteral("Redo failed: ") + QString::fromUtf8(e.what()));
+    emit message((forward ? QStringLiteral("Redo failed: ") : QStringLiteral("Undo failed: ")) + QString::fromUtf8(e.what()));
     return;
   }
-  emit message(QStringLiteral("Redone: ") + what);
+  emit message((forward ? QStringLiteral("Redone: ") : QStringLiteral("Undone: ")) + what);
   maskOverlays_.clear();
   emit historyChanged();
   emit filesChanged(touchesResults(files));

@@ -90,6 +90,7 @@ class AnnotationController : public QObject {
   void connectTiles();
   bool editable();
   bool tryEdit(const std::function<void()>& edit);
+  void step(bool forward);
   bool editPrompts(const std::string& description, const std::function<void(review::PromptSet&)>& change);
   bool editConstraints(const std::string& description, const std::function<void(pipeline::Constraints&)>& change);
   void requestPreview();

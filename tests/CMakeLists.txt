@@ -3,6 +3,9 @@
 set(HOCAP_TEST_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with numpy for the file checks")
 set(HOCAP_TEST_DATA ${CMAKE_BINARY_DIR}/test-data)
 set(HOCAP_FIXTURES ${CMAKE_CURRENT_SOURCE_DIR}/fixtures)
+# Every test's object registry is the build's own, never the user's: the stages read the
+# objects' symmetries from it, and a person's registry must neither change results nor be touched.
+set(HOCAP_TEST_REGISTRY_ENV "HOCAP_REGISTRY=set:${HOCAP_TEST_DATA}/registry/objects.sqlite")
 
 add_library(hocap_test_support STATIC test_support.cpp)
 target_link_libraries(hocap_test_support PUBLIC Qt6::Test PRIVATE hocap_warnings)
@@ -25,7 +28,7 @@ function(hocap_add_qtest name)
     HOCAP_CLI="$<TARGET_FILE:hocap>")
   add_dependencies(${name} hocap)
   add_test(NAME ${name} COMMAND ${name})
-  set_tests_properties(${name} PROPERTIES TIMEOUT 600 LABELS "${T_LABELS}")
+  set_tests_properties(${name} PROPERTIES TIMEOUT 600 LABELS "${T_LABELS}" ENVIRONMENT_MODIFICATION "${HOCAP_TEST_REGISTRY_ENV}")
   if(T_FIXTURES)
     set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED "${T_FIXTURES}")
   endif()
@@ -130,3 +133,7 @@ set_tests_properties(acceptance_pipeline_300 PROPERTIES LABELS acceptance TIMEOU
 add_test(NAME test_no_qt5_linked
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_no_qt5.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(test_no_qt5_linked PROPERTIES TIMEOUT 120)
+
+# The fixtures and acceptance scripts run the stages too: the build's registry for them as well.
+set_tests_properties(fixture_annotated fixture_bad_stretch fixture_story acceptance_object_poses_300 acceptance_hands_300
+                     acceptance_pipeline_300 PROPERTIES ENVIRONMENT_MODIFICATION "${HOCAP_TEST_REGISTRY_ENV}")

@@ -61,6 +61,14 @@ AddObjectDialog::AddObjectDialog(fs::path registryFile, QWidget* parent)
   units_->setObjectName("units");
   units_->addItem(tr("millimetres (mm)"), "mm");
   units_->addItem(tr("metres (m)"), "m");
+  // The shapes people register most: pose fusion and the evaluation compare poses up to it.
+  symmetry_ = new QComboBox(this);
+  symmetry_->setObjectName("symmetry");
+  symmetry_->addItem(tr("none"), "none");
+  symmetry_->addItem(tr("round about z (bottle, can, bowl)"), "continuous:z");
+  symmetry_->addItem(tr("half turn about z (box, spatula)"), "discrete:z:2");
+  symmetry_->addItem(tr("quarter turns about z (square prism)"), "discrete:z:4");
+  symmetry_->setToolTip(tr("In the mesh's own frame; other axes: hocap objects set ID --symmetry"));
   bake_ = new QCheckBox(tr("Bake its signed distance field now"), this);
   bake_->setChecked(true);
   progress_ = new QProgressBar(this);
@@ -85,6 +93,7 @@ AddObjectDialog::AddObjectDialog(fs::path registryFile, QWidget* parent)
   form->addRow(tr("Id:"), idEdit_);
   form->addRow(tr("Name:"), nameEdit_);
   form->addRow(tr("Units:"), units_);
+  form->addRow(tr("Symmetry:"), symmetry_);
   form->addRow(QString(), bake_);
   auto* layout = new QVBoxLayout(this);
   layout->addLayout(form);
@@ -199,7 +208,7 @@ void AddObjectDialog::setWorking(bool on, const QString& text) {
   progressText_->setText(text);
   // The bake reports no fraction: a moving bar says it is alive.
   progress_->setRange(0, 0);
-  for (QWidget* w : std::initializer_list<QWidget*>{meshEdit_, idEdit_, nameEdit_, units_, bake_}) w->setEnabled(!on);
+  for (QWidget* w : std::initializer_list<QWidget*>{meshEdit_, idEdit_, nameEdit_, units_, symmetry_, bake_}) w->setEnabled(!on);
   updateOk();
 }
 
@@ -207,8 +216,9 @@ void AddObjectDialog::accept() {
   if (!inspection_ || workWatcher_->isRunning()) return;
   showError({});
   cancel_->store(false);
-  const auto record = objects::recordForMesh(inspection_->file, idEdit_->text().toStdString(),
-                                             nameEdit_->text().trimmed().toStdString(), *selectedUnits());
+  auto record = objects::recordForMesh(inspection_->file, idEdit_->text().toStdString(),
+                                       nameEdit_->text().trimmed().toStdString(), *selectedUnits());
+  record.symmetry = objects::parseSymmetry(symmetry_->currentData().toString().toStdString());
   const fs::path registryFile = registryFile_, cacheDir = sdfCacheDir_;
   const bool bake = bake_->isChecked();
   const auto cancel = cancel_;

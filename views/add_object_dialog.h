@@ -66,6 +66,7 @@ class AddObjectDialog : public QDialog {
   QLineEdit* idEdit_;
   QLineEdit* nameEdit_;
   QComboBox* units_;
+  QComboBox* symmetry_;
   QCheckBox* bake_;
   QProgressBar* progress_;
   QLabel* progressText_;

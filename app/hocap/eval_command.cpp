@@ -16,6 +16,7 @@
 #include "io/format_error.h"
 #include "io/image_io.h"
 #include "io/sequence.h"
+#include "objects/object_registry.h"
 #include "pipeline/runner.h"
 
 namespace hocap::cli {
@@ -112,7 +113,7 @@ int runEval(const EvalArgs& a) {
     std::optional<eval::SequenceEvaluation> evaluation;
     if (!a.labels.empty() || fs::exists(seq.folder / "ground_truth")) {
       std::cerr << "hocap eval: measuring against " << (a.labels.empty() ? "the ground truth" : a.labels) << "\n";
-      evaluation = eval::evaluateSequence(seq, {root, a.labels, a.manoDir, pipeline::defaultCacheDir(), 500});
+      evaluation = eval::evaluateSequence(seq, {root, a.labels, a.manoDir, pipeline::defaultCacheDir(), 500, {}});
       out.update(evaluation->json);
     }
     // Penetration of the judged set, for the self-consistency signs.
@@ -180,6 +181,9 @@ int runEval(const EvalArgs& a) {
     return 0;
   } catch (const io::FormatError& e) {
     std::cerr << "hocap eval: " << e.what() << "\n";
+    return 2;
+  } catch (const objects::RegistryError& e) {
+    std::cerr << "hocap eval: " << e.what() << " (the object registry gives the objects' symmetries)\n";
     return 2;
   }
 }

@@ -1,7 +1,11 @@
-// `hocap objects list [TEXT] | show ID | add MESH --id ID --name NAME [--units mm|m] [--bake]`,
+// `hocap objects list [TEXT] | show ID | add MESH --id ID --name NAME [--units mm|m] [--bake]
+// [--symmetry SPEC] | set ID [--name NAME] [--symmetry SPEC] [--keypoints V,V,...]`,
 // each with [--registry FILE] [--json]: the object registry the GUI's chooser shows.
+#include <algorithm>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <stdexcept>
 
 #include "commands.h"
 #include "io/format_error.h"
@@ -20,7 +24,30 @@ struct ObjectsOptions {
   std::string name;    // add
   std::string units;   // add: empty = the proposal
   bool bake = false;   // add
+  std::optional<std::string> symmetry;   // add, set: objects::parseSymmetry's text
+  std::optional<std::string> newName;    // set
+  std::optional<std::string> keypoints;  // set: comma-separated vertex ids of the cleaned mesh
 };
+
+std::vector<int> parseKeypoints(const std::string& text) {
+  std::vector<int> out;
+  std::size_t pos = 0;
+  while (pos < text.size()) {
+    const auto comma = std::min(text.find(',', pos), text.size());
+    const std::string item = text.substr(pos, comma - pos);
+    std::size_t used = 0;
+    int v = -1;
+    try {
+      v = std::stoi(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != item.size() || item.empty() || v < 0) throw std::invalid_argument("keypoints: '" + item + "' is not a vertex id (0 or more)");
+    out.push_back(v);
+    pos = comma + 1;
+  }
+  return out;
+}
 
 nlohmann::json recordJson(const objects::ObjectRecord& r) {
   nlohmann::json sym{{"kind", "none"}};
@@ -70,7 +97,7 @@ int show(const objects::ObjectRegistry& reg, const ObjectsOptions& opt) {
   for (const char* key : {"id", "name", "textured_mesh", "cleaned_mesh", "units_scale", "created", "modified"})
     std::cout << key << std::string(15 - std::string(key).size(), ' ') << (j[key].is_string() ? j[key].get<std::string>() : j[key].dump())
               << "\n";
-  std::cout << "keypoints      " << j["keypoint_vertices"].dump() << "\nsymmetry       " << j["symmetry"].dump() << "\n";
+  std::cout << "keypoints      " << j["keypoint_vertices"].dump() << "\nsymmetry       " << objects::describeSymmetry(r->symmetry) << "\n";
   return 0;
 }
 
@@ -92,7 +119,9 @@ int add(objects::ObjectRegistry& reg, const ObjectsOptions& opt) {
     std::cerr << "hocap objects add: " << reg.file().string() << ": an object with id " << opt.id << " is already registered\n";
     return 2;
   }
-  const auto stored = reg.add(objects::recordForMesh(opt.mesh, opt.id, opt.name, units));
+  auto record = objects::recordForMesh(opt.mesh, opt.id, opt.name, units);
+  if (opt.symmetry) record.symmetry = objects::parseSymmetry(*opt.symmetry);
+  const auto stored = reg.add(record);
   nlohmann::json out{{"registry", reg.file().string()},
                      {"object", recordJson(stored)},
                      {"proposal", {{"units", objects::unitsName(mesh.proposal.units)}, {"extent", mesh.proposal.extent}}}};
@@ -110,6 +139,21 @@ int add(objects::ObjectRegistry& reg, const ObjectsOptions& opt) {
   return 0;
 }
 
+int set(objects::ObjectRegistry& reg, const ObjectsOptions& opt) {
+  auto r = reg.find(opt.id);
+  if (!r) {
+    std::cerr << "hocap objects set: " << reg.file().string() << ": no object with id " << opt.id << "\n";
+    return 2;
+  }
+  if (opt.newName) r->name = *opt.newName;
+  if (opt.symmetry) r->symmetry = objects::parseSymmetry(*opt.symmetry);
+  if (opt.keypoints) r->keypoint_vertices = parseKeypoints(*opt.keypoints);
+  const auto stored = reg.update(*r);
+  if (opt.json) std::cout << nlohmann::json{{"registry", reg.file().string()}, {"object", recordJson(stored)}}.dump(2) << "\n";
+  else std::cout << stored.id << "  " << stored.name << "  symmetry " << objects::describeSymmetry(stored.symmetry) << "\n";
+  return 0;
+}
+
 int runObjects(CLI::App* cmd, ObjectsOptions& opt) {
   const std::filesystem::path file = opt.registry.empty() ? objects::ObjectRegistry::defaultPath() : std::filesystem::path(opt.registry);
   try {
@@ -117,6 +161,10 @@ int runObjects(CLI::App* cmd, ObjectsOptions& opt) {
     if (cmd->got_subcommand("list")) return list(reg, opt);
     if (cmd->got_subcommand("show")) return show(reg, opt);
     if (cmd->got_subcommand("add")) return add(reg, opt);
+    if (cmd->got_subcommand("set")) return set(reg, opt);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "hocap objects: " << e.what() << "\n";
+    return 2;
   } catch (const objects::RegistryBusy& e) {
     std::cerr << "hocap objects: " << e.what() << "\n";
     return 1;  // nothing wrong with the input: the same command works once the other writer is done
@@ -131,7 +179,7 @@ int runObjects(CLI::App* cmd, ObjectsOptions& opt) {
 
 CommandRunner addObjectsCommand(CLI::App& app) {
   auto opt = std::make_shared<ObjectsOptions>();
-  auto* cmd = app.add_subcommand("objects", "List, show and add objects of the object registry");
+  auto* cmd = app.add_subcommand("objects", "List, show, add and change objects of the object registry");
   cmd->require_subcommand(1);
   auto common = [&](CLI::App* sub) {
     sub->add_option("--registry", opt->registry,
@@ -152,7 +200,17 @@ CommandRunner addObjectsCommand(CLI::App& app) {
   addCmd->add_option("--units", opt->units, "units of the file's coordinates (default: proposed from its size)")
       ->check(CLI::IsMember({"mm", "m"}));
   addCmd->add_flag("--bake", opt->bake, "also bake its SDF grid into the pipeline's cache");
+  const char* symmetryHelp =
+      "the shape's symmetry, which pose fusion and the evaluation compare poses up to: none, continuous:AXIS (a bottle: "
+      "continuous:z), discrete:AXIS:N (N-fold about AXIS: a box discrete:z:2); AXIS is x, y, z or X,Y,Z in the object's frame";
+  addCmd->add_option("--symmetry", opt->symmetry, symmetryHelp);
   common(addCmd);
+  auto* setCmd = cmd->add_subcommand("set", "Change a registered object's name, symmetry or keypoint vertices");
+  setCmd->add_option("ID", opt->id, "object id")->required();
+  setCmd->add_option("--name", opt->newName, "the new name");
+  setCmd->add_option("--symmetry", opt->symmetry, symmetryHelp);
+  setCmd->add_option("--keypoints", opt->keypoints, "vertex ids of the cleaned mesh for validation labels, e.g. 12,840,3310,5021");
+  common(setCmd);
   return [cmd, opt] { return runObjects(cmd, *opt); };
 }
 

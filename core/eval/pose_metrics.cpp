@@ -45,9 +45,8 @@ double accuracyAuc(const std::vector<double>& errors, double maxThreshold) {
   return 100.0 * area / (maxThreshold * static_cast<double>(errors.size()));
 }
 
-double rotationErrorDeg(const Eigen::Isometry3d& estimate, const Eigen::Isometry3d& truth) {
-  const Eigen::AngleAxisd d(estimate.linear().transpose() * truth.linear());
-  return std::abs(d.angle()) * 180.0 / M_PI;
+double rotationErrorDeg(const Eigen::Isometry3d& estimate, const Eigen::Isometry3d& truth, const objects::Symmetry& s) {
+  return objects::symmetricAngle(estimate.linear(), truth.linear(), s) * 180.0 / M_PI;
 }
 
 double translationError(const Eigen::Isometry3d& estimate, const Eigen::Isometry3d& truth) {

@@ -5,6 +5,8 @@
 #include <Eigen/Geometry>
 #include <vector>
 
+#include "objects/object_symmetry.h"
+
 namespace hocap::eval {
 
 double addError(const std::vector<Eigen::Vector3d>& modelPoints, const Eigen::Isometry3d& estimate, const Eigen::Isometry3d& truth);
@@ -17,7 +19,8 @@ std::vector<Eigen::Vector3d> modelSubsample(const std::vector<Eigen::Vector3f>& 
 // error is 0). The curve is integrated exactly: accuracy is a step function of the threshold.
 double accuracyAuc(const std::vector<double>& errors, double maxThreshold = 0.1);
 
-double rotationErrorDeg(const Eigen::Isometry3d& estimate, const Eigen::Isometry3d& truth);
+// Up to the object's symmetry: a bottle turned about its axis has no rotation error.
+double rotationErrorDeg(const Eigen::Isometry3d& estimate, const Eigen::Isometry3d& truth, const objects::Symmetry& s = {});
 double translationError(const Eigen::Isometry3d& estimate, const Eigen::Isometry3d& truth);  // m
 
 }  // namespace hocap::eval

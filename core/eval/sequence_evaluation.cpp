@@ -6,6 +6,7 @@
 #include "eval/object_keypoints.h"
 #include "eval/pose_metrics.h"
 #include "io/format_error.h"
+#include "objects/object_registry.h"
 
 namespace hocap::eval {
 namespace fs = std::filesystem;
@@ -25,13 +26,18 @@ nlohmann::json statsJson(const TrackErrors& t) {
 }
 
 // ADD, ADD-S and pose errors of each object, MPJPE per hand, against the truth; per frame too.
-void measure3D(const io::Sequence& seq, const pipeline::SceneMeshes& scene, const AnnotationSet& truth, StageEvaluation& st,
-               nlohmann::json& objectsOut, nlohmann::json& handsOut) {
+// The rotation error is up to the object's symmetry, and "add(-s)_auc" is the YCB-Video
+// convention: ADD for an object without symmetry, ADD-S for one with.
+void measure3D(const io::Sequence& seq, const pipeline::SceneMeshes& scene, const AnnotationSet& truth,
+               const std::map<std::string, objects::Symmetry>& symmetries, StageEvaluation& st, nlohmann::json& objectsOut,
+               nlohmann::json& handsOut) {
   const int N = seq.numFrames();
   const int K = static_cast<int>(seq.objects.size());
   st.add_by_frame.assign(static_cast<std::size_t>(K), std::vector<std::optional<double>>(static_cast<std::size_t>(N)));
   for (int k = 0; k < K; ++k) {
     const auto pts = modelSubsample(scene.object(k).vertices, kAddPoints);
+    const auto& id = seq.objects[static_cast<std::size_t>(k)].id;
+    const objects::Symmetry symmetry = symmetries.count(id) ? symmetries.at(id) : objects::Symmetry{};
     std::vector<double> add, adds, rot, trans;
     std::size_t missing = 0;
     for (int f = 0; f < N; ++f) {
@@ -45,13 +51,19 @@ void measure3D(const io::Sequence& seq, const pipeline::SceneMeshes& scene, cons
       }
       add.push_back(addError(pts, *est, *gt));
       adds.push_back(addsError(pts, *est, *gt));
-      rot.push_back(rotationErrorDeg(*est, *gt));
+      rot.push_back(rotationErrorDeg(*est, *gt, symmetry));
       trans.push_back(translationError(*est, *gt) * 1000);
       st.add_by_frame[static_cast<std::size_t>(k)][static_cast<std::size_t>(f)] = add.back();
     }
-    objectsOut[seq.objects[static_cast<std::size_t>(k)].id] = {
-        {"add_auc", accuracyAuc(add)}, {"adds_auc", accuracyAuc(adds)},    {"rot_deg_median", statsOf(rot).median},
-        {"trans_mm_median", statsOf(trans).median}, {"frames", add.size()}, {"missing", missing}};
+    const bool symmetric = symmetry.kind != objects::Symmetry::Kind::None;
+    objectsOut[id] = {{"add_auc", accuracyAuc(add)},
+                      {"adds_auc", accuracyAuc(adds)},
+                      {"add(-s)_auc", accuracyAuc(symmetric ? adds : add)},
+                      {"symmetry", objects::describeSymmetry(symmetry)},
+                      {"rot_deg_median", statsOf(rot).median},
+                      {"trans_mm_median", statsOf(trans).median},
+                      {"frames", add.size()},
+                      {"missing", missing}};
   }
   for (int s = 0; s < 2; ++s) {
     auto& series = st.mpjpe_by_frame[static_cast<std::size_t>(s)];
@@ -100,6 +112,9 @@ SequenceEvaluation evaluateSequence(const io::Sequence& seq, const EvalOptions& 
   out.reference = reference.source;
 
   const ObjectFields fields(scene, options.cache_dir);
+  std::vector<std::string> ids;
+  for (const auto& obj : seq.objects) ids.push_back(obj.id);
+  const auto symmetries = objects::registeredSymmetries(ids, options.registry);
   const auto& gridPtrs = fields.grids();
 
   nlohmann::json j{{"sequence", seq.folder.string()},
@@ -124,7 +139,7 @@ SequenceEvaluation evaluateSequence(const io::Sequence& seq, const EvalOptions& 
       for (const auto& f : st.set.files) table["files"].push_back(f.string());
       j["penetration_mm_by_stage"][stageKey(stage)] = meanPenetration(st.penetration) * 1000;
       nlohmann::json objects = nlohmann::json::object(), hands = nlohmann::json::object();
-      if (truth.present) measure3D(seq, scene, truth, st, objects, hands);
+      if (truth.present) measure3D(seq, scene, truth, symmetries, st, objects, hands);
       else
         for (int s = 0; s < 2; ++s) {
           nlohmann::json pck = nlohmann::json::object();

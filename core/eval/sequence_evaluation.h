@@ -22,6 +22,9 @@ struct EvalOptions {
   std::filesystem::path mano_dir;    // as `hocap run --mano-dir`
   std::filesystem::path cache_dir;   // the baked SDF grids
   int min_visible_px = 500;
+  // The object registry whose symmetries the rotation error and ADD(-S) use; empty: the
+  // user's default, as the pipeline's pose fusion.
+  std::filesystem::path registry;
 };
 
 struct StageEvaluation {

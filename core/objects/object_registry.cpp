@@ -20,47 +20,6 @@ constexpr const char* kColumns = "id, name, textured_mesh, cleaned_mesh, keypoin
 // Milliseconds, so that an update right after an add still shows a later modified time.
 std::string nowIso8601Utc() { return io::utcStamp(); }
 
-nlohmann::json symmetryJson(const Symmetry& s) {
-  switch (s.kind) {
-    case Symmetry::Kind::None:
-      return {{"kind", "none"}};
-    case Symmetry::Kind::Continuous:
-      return {{"kind", "continuous"}, {"axis", {s.axis.x(), s.axis.y(), s.axis.z()}}};
-    case Symmetry::Kind::Discrete: {
-      nlohmann::json rs = nlohmann::json::array();
-      for (const auto& r : s.rotations) {
-        nlohmann::json m = nlohmann::json::array();  // row-major 3x3: no quaternion order to state
-        for (int i = 0; i < 3; ++i)
-          for (int j = 0; j < 3; ++j) m.push_back(r(i, j));
-        rs.push_back(m);
-      }
-      return {{"kind", "discrete"}, {"rotations", rs}};
-    }
-  }
-  return {{"kind", "none"}};
-}
-
-Symmetry symmetryFromJson(const nlohmann::json& j) {
-  Symmetry s;
-  const std::string kind = j.value("kind", "none");
-  if (kind == "continuous") {
-    s.kind = Symmetry::Kind::Continuous;
-    const auto& a = j.at("axis");
-    s.axis = Eigen::Vector3d(a.at(0).get<double>(), a.at(1).get<double>(), a.at(2).get<double>());
-  } else if (kind == "discrete") {
-    s.kind = Symmetry::Kind::Discrete;
-    for (const auto& m : j.at("rotations")) {
-      Eigen::Matrix3d r;
-      for (int i = 0; i < 3; ++i)
-        for (int k = 0; k < 3; ++k) r(i, k) = m.at(static_cast<std::size_t>(3 * i + k)).get<double>();
-      s.rotations.push_back(r);
-    }
-  } else if (kind != "none") {
-    throw std::invalid_argument("unknown symmetry kind '" + kind + "'");
-  }
-  return s;
-}
-
 [[noreturn]] void fail(sqlite3* db, const fs::path& file, int rc, const std::string& doing) {
   const std::string msg = db ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
   const int primary = rc & 0xff;
@@ -336,6 +295,18 @@ bool ObjectRegistry::remove(const std::string& id) {
   const bool removed = sqlite3_changes(db_) > 0;
   tx.commit();
   return removed;
+}
+
+std::map<std::string, Symmetry> registeredSymmetries(const std::vector<std::string>& ids, fs::path file) {
+  if (file.empty()) file = ObjectRegistry::defaultPath();
+  std::map<std::string, Symmetry> out;
+  for (const auto& id : ids) out[id] = {};
+  std::error_code ec;
+  if (!fs::exists(file, ec)) return out;
+  const ObjectRegistry registry(file);
+  for (const auto& id : ids)
+    if (const auto r = registry.find(id)) out[id] = r->symmetry;
+  return out;
 }
 
 }  // namespace hocap::objects

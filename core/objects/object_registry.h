@@ -7,23 +7,17 @@
 #include <Eigen/Core>
 #include <chrono>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "objects/object_symmetry.h"
+
 struct sqlite3;
 
 namespace hocap::objects {
-
-// Symmetry of the object's shape, for ADD-S-like handling later. Rotations are object frame.
-struct Symmetry {
-  enum class Kind { None, Continuous, Discrete };
-  Kind kind = Kind::None;
-  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  // Continuous: any angle about this axis
-  std::vector<Eigen::Matrix3d> rotations;           // Discrete: the set (identity implied)
-  bool operator==(const Symmetry&) const = default;
-};
 
 struct ObjectRecord {
   std::string id;    // G01_1, or the user's own
@@ -103,5 +97,11 @@ class ObjectRegistry {
   std::filesystem::path file_;
   sqlite3* db_ = nullptr;
 };
+
+// The registered symmetry of each of `ids` (none for an id the registry does not have), from
+// `file`, or defaultPath() when empty: what pose fusion and the evaluation compare poses up to.
+// A registry file that does not exist yet is not created (a batch run must leave nothing in
+// the user's data folder) and gives none for all; an unreadable one throws RegistryError.
+std::map<std::string, Symmetry> registeredSymmetries(const std::vector<std::string>& ids, std::filesystem::path file = {});
 
 }  // namespace hocap::objects

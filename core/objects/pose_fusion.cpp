@@ -17,8 +17,8 @@ struct Distance {
   double trans_m = 0;
 };
 
-Distance distance(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
-  return {geometry::rotationAngle(a.linear(), b.linear()) * kDegPerRad, (a.translation() - b.translation()).norm()};
+Distance distance(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, const Symmetry& s) {
+  return {symmetricAngle(b.linear(), a.linear(), s) * kDegPerRad, (a.translation() - b.translation()).norm()};
 }
 
 // Thresholds of zero or less would make every view disagree and the error below divide by
@@ -49,12 +49,15 @@ Drop check(const Eigen::Isometry3d& pose, const geometry::AlignedBox& volume) {
 // averaging quaternion coefficients this needs no sign alignment (q and -q are the same
 // rotation, which matters near 180 degrees) and is the rotation closest, in the Frobenius
 // norm, to the members; for members within a few degrees of each other it equals the
-// geodesic mean to second order.
-Eigen::Isometry3d averagePose(const std::vector<Eigen::Isometry3d>& poses, const std::vector<int>& members) {
+// geodesic mean to second order. With a symmetry each member first becomes its equivalent
+// closest to `reference` (the consensus' hypothesis), or two views of a bottle turned 180
+// degrees about its axis would average to nonsense.
+Eigen::Isometry3d averagePose(const std::vector<Eigen::Isometry3d>& poses, const std::vector<int>& members,
+                              const Eigen::Matrix3d& reference, const Symmetry& s) {
   Eigen::Matrix3d sumR = Eigen::Matrix3d::Zero();
   Eigen::Vector3d sumT = Eigen::Vector3d::Zero();
   for (int m : members) {
-    sumR += poses[static_cast<std::size_t>(m)].linear();
+    sumR += closestEquivalent(poses[static_cast<std::size_t>(m)].linear(), reference, s);
     sumT += poses[static_cast<std::size_t>(m)].translation();
   }
   const Eigen::JacobiSVD<Eigen::Matrix3d> svd(sumR, Eigen::ComputeFullU | Eigen::ComputeFullV);
@@ -74,7 +77,7 @@ struct Consensus {
 Consensus consensusOf(const Eigen::Isometry3d& hypothesis, const std::vector<Eigen::Isometry3d>& poses, const FusionParams& p) {
   Consensus c;
   for (std::size_t i = 0; i < poses.size(); ++i) {
-    const Distance d = distance(hypothesis, poses[i]);
+    const Distance d = distance(hypothesis, poses[i], p.symmetry);
     if (!agrees(d, p)) continue;
     c.members.push_back(static_cast<int>(i));
     c.error += normalisedError(d, p);
@@ -117,7 +120,7 @@ int countOutlierViews(const std::vector<Eigen::Isometry3d>& poses, const FusionP
   std::vector<double> rot, trans;
   for (std::size_t i = 0; i < n; ++i)
     for (std::size_t j = i + 1; j < n; ++j) {
-      d[i * n + j] = d[j * n + i] = distance(poses[i], poses[j]);
+      d[i * n + j] = d[j * n + i] = distance(poses[i], poses[j], p.symmetry);
       rot.push_back(d[i * n + j].rot_deg);
       trans.push_back(d[i * n + j].trans_m);
     }
@@ -197,15 +200,17 @@ FusionResult fusePoses(const std::vector<std::optional<Eigen::Isometry3d>>& worl
   //    not drag the pose behind a moving one.
   const int numViewHypotheses = p.max_hypotheses > 0 ? std::min(p.max_hypotheses, n) : n;
   Consensus best;
+  Eigen::Matrix3d bestHypothesis = poses.front().linear();
   bool fromPrevious = false;
   for (int h = 0; h < numViewHypotheses; ++h) {
     const Consensus c = consensusOf(poses[static_cast<std::size_t>(h)], poses, p);
-    if (h == 0 || better(c, best)) best = c;
+    if (h == 0 || better(c, best)) best = c, bestHypothesis = poses[static_cast<std::size_t>(h)].linear();
   }
   if (previous) {
     const Consensus c = consensusOf(*previous, poses, p);
     if (static_cast<int>(c.members.size()) == n && better(c, best)) {
       best = c;
+      bestHypothesis = previous->linear();
       fromPrevious = true;
     }
   }
@@ -214,13 +219,14 @@ FusionResult fusePoses(const std::vector<std::optional<Eigen::Isometry3d>>& worl
   //    any single view, so views it agrees with join and the average is taken again, until the
   //    set stops changing. A smaller set is never taken: the average would have moved away from
   //    the views that chose it.
-  Eigen::Isometry3d fused = averagePose(poses, best.members);
+  Eigen::Isometry3d fused = averagePose(poses, best.members, bestHypothesis, p.symmetry);
   for (int round = 0; round < 5; ++round) {
     const Consensus c = consensusOf(fused, poses, p);
     if (c.members.size() <= best.members.size()) break;
     best = c;
-    fused = averagePose(poses, best.members);
+    fused = averagePose(poses, best.members, fused.linear(), p.symmetry);
   }
+  if (previous) fused.linear() = closestEquivalent(fused.linear(), previous->linear(), p.symmetry);
 
   const int agreeing = static_cast<int>(best.members.size());
   if (noisy) why << "; noisy: " << outliers << " outlier views";

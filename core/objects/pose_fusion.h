@@ -6,13 +6,18 @@
 // consensus, every view pose (and the previous frame's pose, when all views are close to it)
 // being one hypothesis; the result is the average of the winning consensus. Too few views, or
 // a noisy frame without a consensus, keep the previous frame's pose.
-// Symmetric objects are not handled here: every pose is taken literally.
+// Symmetric objects: poses that differ by one of the object's symmetries are the same pose, so
+// they agree and are averaged after turning each to its equivalent closest to the hypothesis;
+// the fused pose is then the equivalent closest to the previous frame's, so that a bottle's
+// free angle about its axis does not jump from frame to frame (the smoothness term after us
+// would fight it).
 #include <Eigen/Geometry>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "geometry/depth_points.h"
+#include "objects/object_symmetry.h"
 
 namespace hocap::objects {
 
@@ -23,6 +28,7 @@ struct FusionParams {
   double noisy_fraction = 0.2;           // more outlier views than this: the frame is "noisy"
   geometry::AlignedBox volume = geometry::hocapWorkVolume();  // a pose's translation must lie inside
   int max_hypotheses = 0;                // view hypotheses tried, in view order; 0: all
+  Symmetry symmetry;                     // the object's (registry); none: poses taken literally
 };
 
 enum class FusionStatus {

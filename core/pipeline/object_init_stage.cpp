@@ -10,6 +10,7 @@
 #include "io/format_error.h"
 #include "io/npy.h"
 #include "io/pose_text.h"
+#include "objects/object_registry.h"
 #include "objects/pose_fusion.h"
 #include "io/mesh_io.h"
 #include "objects/global_init.h"
@@ -96,6 +97,17 @@ class ObjectInitStage : public Stage {
                          {"source", ctx.worker(detect::WorkerKind::PoseEstimator)
                                         ? "the pose_estimator worker"
                                         : "ob_in_cam where present, else the built-in global search"}};
+    // Symmetric objects' views agree up to their symmetry (the registry's); a registry that
+    // cannot be read leaves every pose literal and says so, it does not stop the run.
+    std::vector<std::string> ids;
+    for (const auto& obj : seq.objects) ids.push_back(obj.id);
+    std::map<std::string, objects::Symmetry> symmetries;
+    try {
+      symmetries = objects::registeredSymmetries(ids, ctx.registry);
+    } catch (const objects::RegistryError& e) {
+      report.failures.push_back({-1, "", std::string("symmetries taken as none: ") + e.what()});
+    }
+    for (const auto& id : ids) report.parameters["symmetry"][id] = objects::describeSymmetry(symmetries[id]);
     // A range run changes only its frames: start from the existing file when there is one.
     std::vector<float> merged(static_cast<std::size_t>(K) * N * 7, -1.f);
     if (std::filesystem::exists(mergedPath)) {
@@ -156,6 +168,7 @@ class ObjectInitStage : public Stage {
           if (!estimator)
             report.outputs.add(solver / obj.id / "ob_in_cam" / cam.serial / (io::frameId(f) + ".txt"), io::formatPoseText(e.cam_from_object));
         }
+        params.symmetry = symmetries[obj.id];
         const auto r = objects::fusePoses(views, previous, params);
         q.set(obj.id, "valid_views", f, r.valid_views);
         q.set(obj.id, "inliers", f, static_cast<double>(r.inliers.size()));

@@ -31,6 +31,9 @@ struct StageContext {
   int hand_window = 0;  // hand-fit's window pass of (a): frames each side, 0 = off
   std::filesystem::path mano_dir;
   std::filesystem::path cache_dir;  // baked SDF grids and the like
+  // The object registry whose symmetries pose fusion uses; empty: the user's default
+  // (objects::ObjectRegistry::defaultPath, $HOCAP_REGISTRY first).
+  std::filesystem::path registry;
   // Which masks the stages after `segment` read: "sam2", "studio" (the built-in segmenter's),
   // or empty for the default, sam2 where it exists, else studio.
   std::string mask_source;

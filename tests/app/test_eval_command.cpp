@@ -15,6 +15,7 @@
 #include "io/npy.h"
 #include "io/sequence.h"
 #include "pipeline/annotation_scene.h"
+#include "objects/object_registry.h"
 #include "test_support.h"
 
 namespace fs = std::filesystem;
@@ -31,6 +32,7 @@ class TestEvalCommand : public QObject {
   void reportReferencesOnlyFilesThatExistAndAreNotBlank();
   void withoutTruthOnlySelfConsistency();
   void badInputNamesTheFile();
+  void symmetricObjectsMeasuredUpToTheirSymmetry();
 };
 
 namespace {
@@ -218,6 +220,47 @@ void TestEvalCommand::badInputNamesTheFile() {
   r = test::runCli({"eval", qs(seq)});
   QCOMPARE(r.exitCode, 2);
   QVERIFY2(r.err.contains("processed") && r.err.contains("hocap run"), qPrintable(r.err));
+}
+
+// With object 0 registered as continuous about z, its rotation error is taken up to that
+// symmetry (never more than the literal one) and its ADD(-S) is ADD-S; object 1 keeps ADD. A
+// registry that is not SQLite stops the evaluation with its name.
+void TestEvalCommand::symmetricObjectsMeasuredUpToTheirSymmetry() {
+  test::TempDir dir("eval-symmetry");
+  const auto s = *io::loadSequence(annotated()).sequence;
+  const auto registry = dir.path() / "objects.sqlite";
+  {
+    objects::ObjectRegistry reg(registry);
+    const auto& id = s.objects[0].id;
+    auto r = reg.find(id);
+    if (!r) r = reg.add({id, id, {}, s.objects[0].cleaned_mesh, {}, {}, 1.0, {}, {}});
+    r->symmetry = objects::parseSymmetry("continuous:z");
+    reg.update(*r);
+  }
+  const QByteArray old = qgetenv("HOCAP_REGISTRY");
+  qputenv("HOCAP_REGISTRY", qs(dir.path() / "none.sqlite").toUtf8());
+  const auto literal = evalJson({qs(annotated())});
+  qputenv("HOCAP_REGISTRY", qs(registry).toUtf8());
+  const auto symmetric = evalJson({qs(annotated())});
+  test::writeText(dir.path() / "junk.sqlite", std::string(4096, 'j'));
+  qputenv("HOCAP_REGISTRY", qs(dir.path() / "junk.sqlite").toUtf8());
+  const auto junk = test::runCli({"eval", qs(annotated()), "--json"});
+  if (old.isEmpty()) qunsetenv("HOCAP_REGISTRY");
+  else qputenv("HOCAP_REGISTRY", old);
+
+  const auto& bottle = symmetric["objects"][s.objects[0].id];
+  const auto& other = symmetric["objects"][s.objects[1].id];
+  QCOMPARE(bottle["symmetry"].get<std::string>(), std::string("continuous:z"));
+  QCOMPARE(other["symmetry"].get<std::string>(), std::string("none"));
+  QCOMPARE(bottle["add(-s)_auc"].get<double>(), bottle["adds_auc"].get<double>());
+  QCOMPARE(other["add(-s)_auc"].get<double>(), other["add_auc"].get<double>());
+  QCOMPARE(literal["objects"][s.objects[0].id]["add(-s)_auc"].get<double>(), literal["objects"][s.objects[0].id]["add_auc"].get<double>());
+  const double symRot = bottle["rot_deg_median"].get<double>(), litRot = literal["objects"][s.objects[0].id]["rot_deg_median"].get<double>();
+  qInfo("object %s rotation error: %.3f deg literal, %.3f deg up to z", s.objects[0].id.c_str(), litRot, symRot);
+  QVERIFY(symRot < litRot);  // the tracker's error about z no longer counts
+  QCOMPARE(other["rot_deg_median"].get<double>(), literal["objects"][s.objects[1].id]["rot_deg_median"].get<double>());
+  QCOMPARE(junk.exitCode, 2);
+  QVERIFY2(junk.err.contains("junk.sqlite"), qPrintable(junk.err));
 }
 
 QTEST_GUILESS_MAIN(TestEvalCommand)

@@ -7,8 +7,10 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "geometry/se3.h"
+#include "objects/object_registry.h"
 #include "io/annotation_files.h"
 #include "io/mesh_io.h"
+#include "io/pose_text.h"
 #include "io/sequence.h"
 #include "test_support.h"
 
@@ -25,6 +27,7 @@ class TestRunCommand : public QObject {
   void rangeRunChangesOnlyItsFrames();
   void badInputsArePerFrameFailures();
   void builtinInitialisationWithoutEstimates();
+  void symmetricObjectFusedUpToItsSymmetry();
   void usage();
 
  private:
@@ -215,6 +218,70 @@ void TestRunCommand::builtinInitialisationWithoutEstimates() {
   qInfo("built-in initialisation of %s: %.2f deg, %.2f mm (medians)", s.objects[0].id.c_str(), median(e.rotDeg), median(e.transMm));
   QVERIFY(median(e.rotDeg) < 3.0);
   QVERIFY(median(e.transMm) < 5.0);
+}
+
+// Object 0 as a bottle whose per-view trackers each settled on their own angle about its z
+// axis (each view's ob_in_cam turned by a different angle): registered as continuous:z, object-init
+// fuses every view up to the symmetry; with no symmetry registered the views disagree and the
+// frames fall back. run.json says which symmetry was used.
+void TestRunCommand::symmetricObjectFusedUpToItsSymmetry() {
+  test::TempDir dir("run-symmetry");
+  const auto root = test::copyTree(std::filesystem::path(HOCAP_TEST_DATA) / "synth_a", dir.path() / "root");
+  const auto seq = test::sequenceIn(root);
+  const auto s = *io::loadSequence(seq).sequence;
+  const int N = s.numFrames();
+  const auto id = s.objects[0].id;
+  const auto inCam = seq / "processed/fd_pose_solver" / id / "ob_in_cam";
+  for (std::size_t v = 0; v < s.realsense.size(); ++v) {
+    const Eigen::Matrix3d spin = Eigen::AngleAxisd(0.7 + 0.83 * static_cast<double>(v), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    for (int f = 0; f < N; ++f) {
+      const auto file = inCam / s.realsense[v].serial / (io::frameId(f) + ".txt");
+      auto pose = io::readPoseText(file).pose;
+      if (!pose) continue;
+      pose->linear() = pose->linear() * spin;
+      test::writeText(file, io::formatPoseText(pose));
+    }
+  }
+  const QByteArray old = qgetenv("HOCAP_REGISTRY");
+  const auto registry = dir.path() / "objects.sqlite";
+  qputenv("HOCAP_REGISTRY", test::qs(registry).toUtf8());
+  const auto gt = io::readPosesO(seq / "ground_truth/poses_o.npy").values<float>();
+  const auto fuse = [&](int& keptOrFailed) {
+    const auto r = test::runCli({"run", qs(seq), "--stages", "object-init", "--json"});
+    if (r.exitCode != 0) qWarning("%s", qPrintable(r.out + r.err));
+    const auto run = nlohmann::json::parse(test::readText(seq / "processed/fd_pose_solver/run.json"));
+    keptOrFailed = 0;
+    for (const auto& f : run["failures"])
+      if (f["track"] == id) ++keptOrFailed;
+    return run;
+  };
+  int literalFallbacks = 0, symmetricFallbacks = 0;
+  const auto literal = fuse(literalFallbacks);
+  QCOMPARE(literal["parameters"]["symmetry"][id].get<std::string>(), std::string("none"));
+  QVERIFY(!std::filesystem::exists(registry));  // a run creates no registry
+  QVERIFY2(literalFallbacks > N / 2, qPrintable(QString::number(literalFallbacks)));
+  {
+    objects::ObjectRegistry reg(registry);
+    auto r = reg.find(id);
+    if (!r) r = reg.add({id, id, {}, s.objects[0].cleaned_mesh, {}, {}, 1.0, {}, {}});
+    r->symmetry = objects::parseSymmetry("continuous:z");
+    reg.update(*r);
+  }
+  const auto symmetric = fuse(symmetricFallbacks);
+  if (old.isEmpty()) qunsetenv("HOCAP_REGISTRY");
+  else qputenv("HOCAP_REGISTRY", old);
+  QCOMPARE(symmetric["parameters"]["symmetry"][id].get<std::string>(), std::string("continuous:z"));
+  QVERIFY2(symmetricFallbacks <= N / 10, qPrintable(QString("%1 of %2 frames fell back").arg(symmetricFallbacks).arg(N)));
+  const auto init = io::readPosesO(seq / "processed/fd_pose_solver/fd_poses_merged_raw.npy").values<float>();
+  std::vector<double> err;
+  const auto bottle = objects::parseSymmetry("continuous:z");
+  for (int f = 0; f < N; ++f) {
+    const auto a = io::poseFromXyzwT(init.data() + f * 7), b = io::poseFromXyzwT(gt.data() + f * 7);
+    err.push_back(objects::symmetricAngle(a.linear(), b.linear(), bottle) * 180 / M_PI);
+  }
+  qInfo("symmetric fusion of %s: %.2f deg median (up to z); fell back on %d frames, %d without the symmetry", id.c_str(), median(err),
+        symmetricFallbacks, literalFallbacks);
+  QVERIFY(median(err) < 3.0);
 }
 
 void TestRunCommand::usage() {

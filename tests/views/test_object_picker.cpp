@@ -128,6 +128,8 @@ void TestObjectPicker::dialogRegistersAndBakes() {
   dialog.setMeshFile(test::qs(mm));
   QTRY_VERIFY(dialog.inspection().has_value());
   dialog.findChild<QLineEdit*>("id")->setText("case_1");
+  auto* symmetry = dialog.findChild<QComboBox*>("symmetry");
+  symmetry->setCurrentIndex(symmetry->findData("discrete:z:2"));
   QTest::mouseClick(okButton(dialog), Qt::LeftButton);
   QVERIFY(dialog.busy());  // the work left the UI thread
   QTRY_COMPARE_WITH_TIMEOUT(baked.count(), 1, 60000);
@@ -138,6 +140,7 @@ void TestObjectPicker::dialogRegistersAndBakes() {
   objects::ObjectRegistry reg(file);
   QCOMPARE(reg.find("case_1")->units_scale, 0.001);
   QCOMPARE(reg.find("case_1")->name, std::string("case"));
+  QCOMPARE(objects::describeSymmetry(reg.find("case_1")->symmetry), std::string("discrete:z:2"));
 }
 
 void TestObjectPicker::newObjectFromThePickerIsChosen() {

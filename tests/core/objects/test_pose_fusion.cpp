@@ -101,6 +101,8 @@ class TestPoseFusion : public QObject {
   void consensusGrowsAroundItsAverage();
   void tiesGoToTheTighterConsensus();
   void rotationAveragingNear180Degrees();
+  void continuousSymmetryViewsAgree();
+  void discreteSymmetryViewsAgree();
 };
 
 // The point of fusing 8 views: the average of the consensus is better than one view. Over many
@@ -339,6 +341,62 @@ void TestPoseFusion::rotationAveragingNear180Degrees() {
   QVERIFY2(errDeg < 0.01, qPrintable(QString::number(errDeg)));
   QVERIFY(std::abs(r.world_from_object.linear().determinant() - 1) < 1e-12);
   QVERIFY((r.world_from_object.translation() - position).norm() < 1e-12);
+}
+
+// A bottle (continuous symmetry about its z): each view's tracker has settled on its own angle
+// about the axis. Taken literally the views disagree; up to the symmetry they are one pose, and
+// the fused pose takes the previous frame's angle, so that the track does not spin.
+void TestPoseFusion::continuousSymmetryViewsAgree() {
+  std::mt19937_64 rng(31);
+  std::uniform_real_distribution<double> angle(-M_PI, M_PI);
+  const Eigen::Isometry3d truth = truthPose();
+  Views views;
+  for (int v = 0; v < 8; ++v) {
+    Eigen::Isometry3d spun = truth;
+    spun.linear() = truth.linear() * Eigen::AngleAxisd(angle(rng), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    views.push_back(jitter(spun, 1.0, 2.0, rng));
+  }
+  FusionParams literal = paramsForDetectorNoise();
+  const auto without = objects::fusePoses(views, std::nullopt, literal);
+  QVERIFY2(without.inliers.size() < 4, qPrintable(QString::number(without.inliers.size())));
+
+  FusionParams p = literal;
+  p.symmetry = objects::parseSymmetry("continuous:z");
+  const auto r = objects::fusePoses(views, std::nullopt, p);
+  QCOMPARE(r.status, FusionStatus::Fused);
+  QCOMPARE(r.inliers.size(), std::size_t{8});
+  const double symErr = objects::symmetricAngle(r.world_from_object.linear(), truth.linear(), p.symmetry) / kDeg;
+  QVERIFY2(symErr < 1.0, qPrintable(QString::number(symErr)));
+  QVERIFY(transErr(r.world_from_object, truth) < 0.003);
+
+  Eigen::Isometry3d previous = truth;
+  previous.linear() = truth.linear() * Eigen::AngleAxisd(40 * kDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const auto withPrevious = objects::fusePoses(views, previous, p);
+  QCOMPARE(withPrevious.status, FusionStatus::Fused);
+  const double fromPrevious = rotErrDeg(withPrevious.world_from_object, previous);
+  QVERIFY2(fromPrevious < 1.0, qPrintable(QString("%1 deg from the previous frame's pose").arg(fromPrevious)));
+}
+
+// A box seen as 2-fold about z: views half a turn apart agree, a view a quarter turn off is
+// still an outlier (it is not one of the box's symmetries), and the average is not a blend.
+void TestPoseFusion::discreteSymmetryViewsAgree() {
+  std::mt19937_64 rng(5);
+  const Eigen::Isometry3d truth = truthPose();
+  const auto about = [&](double deg) {
+    Eigen::Isometry3d t = truth;
+    t.linear() = truth.linear() * Eigen::AngleAxisd(deg * kDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    return jitter(t, 1.0, 2.0, rng);
+  };
+  Views views;
+  for (int v = 0; v < 7; ++v) views.push_back(about(v % 2 ? 180.0 : 0.0));
+  views.push_back(about(90.0));
+  FusionParams p = paramsForDetectorNoise();
+  p.symmetry = objects::parseSymmetry("discrete:z:2");
+  const auto r = objects::fusePoses(views, std::nullopt, p);
+  QCOMPARE(r.status, FusionStatus::Fused);
+  QCOMPARE(r.inliers, (std::vector<int>{0, 1, 2, 3, 4, 5, 6}));
+  const double symErr = objects::symmetricAngle(r.world_from_object.linear(), truth.linear(), p.symmetry) / kDeg;
+  QVERIFY2(symErr < 1.0, qPrintable(QString::number(symErr)));
 }
 
 QTEST_GUILESS_MAIN(TestPoseFusion)

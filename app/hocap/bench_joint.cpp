@@ -108,8 +108,8 @@ std::vector<nlohmann::json> benchJointRefine() {
     input[50] += 0.001 * g(rng);
     for (int i = 0; i < 3; ++i) input[i] += (M_PI / 180) * g(rng) / std::sqrt(3.0);
     for (int i = 3; i < 48; ++i) input[i] += 0.02 * g(rng);
-    const std::vector<joint::ObjectInput> objects{{"box", &s.grid, s.boxPose, std::nullopt, s.boxPoints}};
-    const std::vector<joint::HandInput> handsIn{{0, &s.model, s.betas, input, std::nullopt, s.handPoints}};
+    const std::vector<joint::ObjectInput> objects{{"box", &s.grid, s.boxPose, std::nullopt, s.boxPoints, false}};
+    const std::vector<joint::HandInput> handsIn{{0, &s.model, s.betas, input, std::nullopt, s.handPoints, {}}};
     const Outcome in = outcomeOf(s, input, s.boxPose);
     given.penetrationMm += in.penetrationMm / kTrials;
     given.translationMm += in.translationMm / kTrials;

@@ -9,6 +9,7 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "hands/mano_joints.h"
 #include "hands/mano_surface.h"
 #include "objects/sdf_points_cost.h"
 
@@ -57,6 +58,24 @@ struct HandTie {
   }
   static ceres::CostFunction* create(const Pose51& ref, double rotation, double pca, double translation) {
     return new ceres::AutoDiffCostFunction<HandTie, 51, 51>(new HandTie{ref, std::sqrt(rotation), std::sqrt(pca), std::sqrt(translation)});
+  }
+};
+
+// A joint an annotator held: the distance (mm) of MANO's joint to where it was put, weighted.
+struct HeldJointCost {
+  const hands::ManoJointsModel* model;
+  int joint;
+  Eigen::Vector3d target;
+  double w;
+  template <typename T>
+  bool operator()(const T* p, T* r) const {
+    T joints[63];
+    hands::manoJoints(*model, p, joints);
+    for (int i = 0; i < 3; ++i) r[i] = T(1000 * w) * (joints[3 * joint + i] - T(target[i]));
+    return true;
+  }
+  static ceres::CostFunction* create(const hands::ManoJointsModel& model, int joint, const Eigen::Vector3d& target, double weight) {
+    return new ceres::AutoDiffCostFunction<HeldJointCost, 3, 51>(new HeldJointCost{&model, joint, target, std::sqrt(weight)});
   }
 };
 
@@ -132,6 +151,7 @@ struct HandState {
   Pose51 pose;
   std::vector<Eigen::Vector3d> points;
   hands::RowMatrixX3<double> posed;  // all vertices at `pose`
+  std::shared_ptr<const hands::ManoJointsModel> joints;  // only for a hand with held joints
   std::vector<Eigen::Vector3d> vertices() const {
     std::vector<Eigen::Vector3d> v(static_cast<std::size_t>(posed.rows()));
     for (Eigen::Index i = 0; i < posed.rows(); ++i) v[static_cast<std::size_t>(i)] = posed.row(i).transpose();
@@ -172,8 +192,10 @@ struct FrameState {
       grids[k] = objects[k].grid;
     }
     handStates.reserve(handsIn.size());
-    for (const auto& h : handsIn)
-      handStates.push_back({&h, hands::ManoSurfaceModel(*h.model), hands::shapeMano(*h.model, h.betas), h.pose, thinned(h.points, params.max_points), {}});
+    for (const auto& h : handsIn) {
+      handStates.push_back({&h, hands::ManoSurfaceModel(*h.model), hands::shapeMano(*h.model, h.betas), h.pose, thinned(h.points, params.max_points), {}, {}});
+      if (!h.held_joints.empty()) handStates.back().joints = std::make_shared<const hands::ManoJointsModel>(hands::makeManoJointsModel(*h.model, h.betas));
+    }
     poseHands();
   }
 
@@ -214,6 +236,10 @@ struct FrameState {
       if (objects[k].previous)
         problem.AddResidualBlock(ObjectTie::create(*objects[k].previous, params.smooth_rotation, params.smooth_translation), nullptr,
                                  q[k].coeffs().data(), t[k].data());
+      if (objects[k].held) {
+        problem.SetParameterBlockConstant(q[k].coeffs().data());
+        problem.SetParameterBlockConstant(t[k].data());
+      }
     }
     for (auto& h : handStates) {
       double* pose = h.pose.data();
@@ -222,6 +248,8 @@ struct FrameState {
       problem.AddResidualBlock(HandTie::create(h.in->pose, params.tie_rotation, params.tie_pca, params.tie_translation), nullptr, pose);
       problem.AddResidualBlock(HandTie::create(Pose51::Zero(), 0, params.pose_prior, 0), nullptr, pose);
       if (h.in->previous) problem.AddResidualBlock(HandTie::create(*h.in->previous, params.smooth_rotation, 0, params.smooth_translation), nullptr, pose);
+      for (const auto& [joint, target] : h.in->held_joints)
+        problem.AddResidualBlock(HeldJointCost::create(*h.joints, joint, target, params.held_joint), nullptr, pose);
       // Candidates of the interpenetration term: the vertices near or inside each object now.
       for (std::size_t k = 0; k < K; ++k) {
         if (!grids[k]->is_signed) continue;

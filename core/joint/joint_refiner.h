@@ -41,6 +41,10 @@ struct JointParams {
   int max_points = 1500;             // per object and per hand; more are thinned evenly
   double max_hand_shift_m = 0.02;    // a hand vertex moved farther: the hand keeps its input
   double max_object_sdf_increase_m = 0.001;  // an object's rms SDF residual grew more: it keeps its input
+  // Per held joint (an annotator's fix, HandInput::held_joints), on its distance in mm^2: next
+  // to the surface term's mean (weight 10) a held joint 1 mm off weighs as much as the whole
+  // surface 3 mm off, so the fix stays while the rest of the hand settles around it.
+  double held_joint = 100.0;
   int rounds = 3;                    // re-matchings of points and candidate vertices
   int iterations = 5;                // LM iterations per round
 };
@@ -51,6 +55,7 @@ struct ObjectInput {
   Eigen::Isometry3d world_from_object;     // the input (object-track)
   std::optional<Eigen::Isometry3d> previous;  // the previous frame's refined pose
   std::vector<Eigen::Vector3f> points;     // segmented fused points, world
+  bool held = false;                       // an annotator's pose: kept exactly, the hands fit around it
 };
 
 struct HandInput {
@@ -60,6 +65,7 @@ struct HandInput {
   hands::Pose51 pose;                    // the input (hand-fit)
   std::optional<hands::Pose51> previous; // the previous frame's refined pose
   std::vector<Eigen::Vector3f> points;   // isolated hand points, world
+  std::vector<std::pair<int, Eigen::Vector3d>> held_joints;  // (MediaPipe joint, world): an annotator's fixes
 };
 
 struct JointResult {

@@ -91,6 +91,27 @@ bool Constraints::swapped(int frame) const {
   return s;
 }
 
+std::optional<Eigen::Isometry3d> Constraints::heldPose(const std::string& id, int frame) const {
+  const auto it = objects.find(id);
+  if (it == objects.end()) return std::nullopt;
+  std::optional<Eigen::Isometry3d> pose;
+  for (const auto& h : it->second)
+    if (h.frame == frame) pose = h.world_from_object;
+  return pose;
+}
+
+std::vector<HeldHandJoint> Constraints::heldJoints(const std::string& side, int frame) const {
+  std::vector<HeldHandJoint> out;
+  const auto it = hands.find(side);
+  if (it == hands.end()) return out;
+  for (const auto& h : it->second) {
+    if (h.frame != frame) continue;
+    std::erase_if(out, [&](const HeldHandJoint& o) { return o.joint == h.joint; });
+    out.push_back(h);
+  }
+  return out;
+}
+
 Constraints readConstraints(const std::filesystem::path& file) {
   if (!std::filesystem::exists(file)) return {};
   std::ifstream in(file);

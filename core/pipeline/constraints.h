@@ -5,13 +5,15 @@
 //   {"objects": {"<object_id>": [{"frame": 12, "world_from_object": [qx,qy,qz,qw, x,y,z]}]},
 //    "hands": {"right|left": [{"frame": 40, "joint": 8, "world": [x,y,z]}]},
 //    "swap_hands": [[A, B], ...]}
-// object-track keeps a held pose exactly on its frame (the neighbours' smoothness term pulls
-// towards it); hand-fit fits a held joint as a strong target on its frame; a swap range
+// object-track and joint keep a held pose exactly on its frame (the neighbours' smoothness
+// terms pull towards it); hand-fit fits a held joint as a strong target on its frame, and joint
+// keeps it there with a strong term of its own; a swap range
 // exchanges the right and left triangulated hands of its frames (hand-triangulate's output,
 // so every later stage sees it).
 #include <Eigen/Geometry>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -35,6 +37,10 @@ struct Constraints {
   std::vector<FrameRange> swap_hands;
   bool empty() const { return objects.empty() && hands.empty() && swap_hands.empty(); }
   bool swapped(int frame) const;
+  // Object `id`'s held pose on `frame`: the last fix of that frame wins, as the GUI appends.
+  std::optional<Eigen::Isometry3d> heldPose(const std::string& id, int frame) const;
+  // The held joints of hand `side` ("right", "left") on `frame`; a joint held twice, the last.
+  std::vector<HeldHandJoint> heldJoints(const std::string& side, int frame) const;
 };
 
 // Where the file is, relative to the sequence folder (StageContext::input resolves it).

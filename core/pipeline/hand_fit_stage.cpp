@@ -124,12 +124,10 @@ class HandFitStage : public Stage {
         }
         // A joint an annotator dragged replaces the triangulated one in every pass; set
         // before the landmarks are chosen, so the 2D detections that disagree with it drop out.
-        if (const auto it = constraints.hands.find(kHandSides[s]); it != constraints.hands.end())
-          for (const auto& h : it->second)
-            if (h.frame == f) {
-              d.targets[static_cast<std::size_t>(h.joint)] = h.world;
-              d.weights[static_cast<std::size_t>(h.joint)] = heldWeight;
-            }
+        for (const auto& h : constraints.heldJoints(kHandSides[s], f)) {
+          d.targets[static_cast<std::size_t>(h.joint)] = h.world;
+          d.weights[static_cast<std::size_t>(h.joint)] = heldWeight;
+        }
         hands::Pose51 start = hands::Pose51::Zero();
         if (previous) start = *previous;
         else if (d.weights[0] > 0) start.tail<3>() = d.targets[0];  // the fitter moves it rigidly onto the palm

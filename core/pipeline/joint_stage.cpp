@@ -3,7 +3,9 @@
 // hand-fit's poses_m.npy; each object's segmented fused points and each hand's points isolated
 // from the cloud no object mask claims, as the separate stages used. Writes
 // joint_pose_solver/poses_o.npy, poses_m.npy and joints_3d.npy; per frame the deepest hand
-// vertex inside an object before and after, and the residuals.
+// vertex inside an object before and after, and the residuals. An annotator's fixes
+// (constraints.json) hold: a held object pose is the result on its frame and the hands fit
+// around it; a held hand joint is a strong term (held_joint_weight per mm^2).
 #include <algorithm>
 #include <cmath>
 
@@ -13,6 +15,7 @@
 #include "io/npy.h"
 #include "joint/joint_refiner.h"
 #include "pipeline/annotation_scene.h"
+#include "pipeline/constraints.h"
 #include "pipeline/hand_joints.h"
 #include "pipeline/object_cloud.h"
 #include "pipeline/result_arrays.h"
@@ -53,13 +56,18 @@ class JointStage : public Stage {
     params.huber_m = paramOr(ctx, name(), "huber_m", params.huber_m);
     params.rounds = paramOr(ctx, name(), "rounds", params.rounds);
     params.iterations = paramOr(ctx, name(), "iterations", params.iterations);
+    params.held_joint = paramOr(ctx, name(), "held_joint_weight", params.held_joint);
     const joint::JointRefiner refiner(params);
+    const auto constraintsPath = ctx.input(kConstraintsFile);
+    const Constraints constraints = readConstraints(constraintsPath);
+    if (std::filesystem::exists(constraintsPath)) report.inputs.push_back(constraintsPath);
     report.parameters = {{"object_sdf", params.object_sdf},         {"hand_surface", params.hand_surface},
                          {"pose_prior", params.pose_prior},         {"tie_rotation", params.tie_rotation},
                          {"tie_translation", params.tie_translation}, {"tie_pca", params.tie_pca},
                          {"smooth_rotation", params.smooth_rotation}, {"smooth_translation", params.smooth_translation},
                          {"penetration", params.penetration},       {"penetration_band_m", params.penetration_band_m},
                          {"huber_m", params.huber_m},               {"rounds", params.rounds},                 {"iterations", params.iterations},
+                         {"held_joint_weight", params.held_joint},
                          {"max_hand_shift_m", params.max_hand_shift_m}, {"max_object_sdf_increase_m", params.max_object_sdf_increase_m},
                          {"hand_point_radius_m", kHandPointRadius}, {"betas", input.betas}};
 
@@ -89,6 +97,7 @@ class JointStage : public Stage {
                                                                                        {"rotation_change", "deg"},
                                                                                        {"translation_change", "mm"}})
       q.setUnit(metric, unit);
+    if (!constraints.objects.empty() || !constraints.hands.empty()) q.setUnit("held", "count");
 
     // The previous frame's refined poses: from the result being extended when a range starts later.
     std::vector<std::optional<Eigen::Isometry3d>> prevObject(static_cast<std::size_t>(K));
@@ -106,15 +115,19 @@ class JointStage : public Stage {
       std::vector<joint::ObjectInput> objects;
       std::vector<int> objectIndex;
       for (int k = 0; k < K; ++k) {
-        const auto& pose = input.objects[static_cast<std::size_t>(k)][static_cast<std::size_t>(f)];
+        const auto& id = seq.objects[static_cast<std::size_t>(k)].id;
+        const auto heldPose = constraints.heldPose(id, f);
+        // A held pose stands even where object-track has none, or ran before the fix.
+        const auto& pose = heldPose ? heldPose : input.objects[static_cast<std::size_t>(k)][static_cast<std::size_t>(f)];
         if (!pose) {
           prevObject[static_cast<std::size_t>(k)].reset();
           continue;
         }
-        objects.push_back({seq.objects[static_cast<std::size_t>(k)].id, &*grids[static_cast<std::size_t>(k)], *pose,
+        objects.push_back({id, &*grids[static_cast<std::size_t>(k)], *pose,
                            smoothReference(prevObject[static_cast<std::size_t>(k)], f > 0 ? input.objects[static_cast<std::size_t>(k)][static_cast<std::size_t>(f - 1)] : std::nullopt, *pose),
-                           objectCloud(seq, images, k)});
+                           objectCloud(seq, images, k), heldPose.has_value()});
         objectIndex.push_back(k);
+        if (heldPose) q.set(id, "held", f, 1);
       }
       std::vector<joint::HandInput> handInputs;
       std::vector<hands::ManoOutput> posed;
@@ -129,7 +142,9 @@ class JointStage : public Stage {
         growBox(near, posed.back().vertices, kHandPointRadius);
         handInputs.push_back({s, scene.mano(s), input.betas, *pose,
                               smoothReference(prevHand[static_cast<std::size_t>(s)], f > 0 ? input.hands[static_cast<std::size_t>(s)][static_cast<std::size_t>(f - 1)] : std::nullopt, *pose),
-                              {}});
+                              {}, {}});
+        for (const auto& h : constraints.heldJoints(kHandSides[s], f)) handInputs.back().held_joints.emplace_back(h.joint, h.world);
+        if (!handInputs.back().held_joints.empty()) q.set(kHandSides[s], "held", f, static_cast<double>(handInputs.back().held_joints.size()));
       }
       if (near) {
         const auto cloud = nonObjectCloud(seq, images, kHandCloudVoxel, near);
@@ -150,8 +165,10 @@ class JointStage : public Stage {
       for (std::size_t i = 0; i < objects.size(); ++i) {
         const int k = objectIndex[i];
         const auto& id = seq.objects[static_cast<std::size_t>(k)].id;
-        if (r.object_kept_input[i]) report.failures.push_back({f, id, "the joint solve fitted this object's points worse: object-track's pose kept"});
-        io::poseToXyzwT(r.objects[i], &posesO[(static_cast<std::size_t>(k) * n + f) * 7]);
+        if (r.object_kept_input[i] && !objects[i].held)
+          report.failures.push_back({f, id, "the joint solve fitted this object's points worse: object-track's pose kept"});
+        // A held pose is written as given, not through the solver's quaternion and back.
+        io::poseToXyzwT(objects[i].held ? objects[i].world_from_object : r.objects[i], &posesO[(static_cast<std::size_t>(k) * n + f) * 7]);
         prevObject[static_cast<std::size_t>(k)] = r.objects[i];
         q.set(id, "rms_sdf", f, r.object_rms_sdf_m[i] * 1000);
         q.set(id, "rotation_change", f, geometry::rotationAngle(objects[i].world_from_object.linear(), r.objects[i].linear()) * 180 / M_PI);

@@ -57,14 +57,7 @@ class ObjectTrackStage : public Stage {
     const Constraints constraints = readConstraints(constraintsPath);
     if (std::filesystem::exists(constraintsPath)) report.inputs.push_back(constraintsPath);
     // An annotator's fix of object k on frame f: held exactly, never re-optimised.
-    auto held = [&](int k, int f) -> std::optional<Eigen::Isometry3d> {
-      const auto it = constraints.objects.find(seq.objects[static_cast<std::size_t>(k)].id);
-      if (it == constraints.objects.end()) return std::nullopt;
-      std::optional<Eigen::Isometry3d> pose;
-      for (const auto& h : it->second)
-        if (h.frame == f) pose = h.world_from_object;  // the last fix of a frame wins, as the GUI appends
-      return pose;
-    };
+    auto held = [&](int k, int f) { return constraints.heldPose(seq.objects[static_cast<std::size_t>(k)].id, f); };
     // One baked grid per object mesh, cached across runs by the mesh's content.
     std::vector<std::optional<sdf::SdfGrid>> grids(static_cast<std::size_t>(K));
     for (int k = 0; k < K; ++k) {

@@ -110,6 +110,8 @@ const std::vector<ParamSpec>& stageParamSpecs() {
       number("joint", "huber_m", "Robust loss scale", "m", 0.004, 0, 0.05, "residuals beyond it weigh less (both data terms)"),
       integer("joint", "rounds", "Rounds", 3, 1, 20, "re-matchings of points and interpenetration candidates"),
       integer("joint", "iterations", "Iterations per round", 5, 1, 200, "Levenberg-Marquardt iterations in each round"),
+      number("joint", "held_joint_weight", "Weight of a held joint", "", 100.0, 0, 1e5,
+             "a joint dragged in 3D (constraints.json), per mm^2, next to the hand surface term's 10"),
   };
   return specs;
 }

@@ -24,6 +24,7 @@ class TestRunConstraints : public QObject {
   void badParamOrConstraintsExitTwo();
   void heldHandJointPullsTheFit();
   void swapRangeSwapsTheHands();
+  void jointStageHoldsTheFixes();
   void cleanup();
 
  private:
@@ -161,6 +162,47 @@ void TestRunConstraints::heldHandJointPullsTheFit() {
   qInfo("held fingertip: %.1f mm from its target before, %.1f mm after", was * 1000, now * 1000);
   QVERIFY2(now < 0.6 * was, qPrintable(QString::number(now * 1000)));
   QVERIFY(sameOutside(after, before, 2, N_, 21 * 3, 10, 13));
+}
+
+// The joint refinement runs after the fixes too: a held object pose stays the result on its
+// frame (the hands fit around it), and a held joint stays where hand-fit put it rather than
+// drifting back towards the depth points; with held_joint_weight 0 it drifts.
+void TestRunConstraints::jointStageHoldsTheFixes() {
+  const auto s = *io::loadSequence(seq_).sequence;
+  const auto base = run({"--stages", "hand-fit", "--frames", "10:16"});
+  QVERIFY2(base.exitCode == 0, qPrintable(base.out + base.err));
+  const int f = 11, j = 8;
+  const auto at = [&](const std::vector<float>& v) {
+    const auto i = ((0 * static_cast<std::size_t>(N_) + f) * 21 + j) * 3;
+    return Eigen::Vector3d(v[i], v[i + 1], v[i + 2]);
+  };
+  const Eigen::Vector3d target = at(read(kFitted)) + Eigen::Vector3d(0, 0.015, 0);
+  Eigen::Isometry3d held = io::poseFromXyzwT(tracked_.data() + (0 * N_ + 12) * 7);
+  held.translation() += Eigen::Vector3d(0.004, 0, 0);
+  pipeline::Constraints c;
+  c.hands["right"].push_back({f, j, target});
+  c.objects[s.objects[0].id].push_back({12, held});
+  pipeline::writeConstraints(constraintsFile(), c);
+  const auto fixed = run({"--stages", "object-track,hand-fit,joint", "--frames", "10:16"});
+  QVERIFY2(fixed.exitCode == 0, qPrintable(fixed.out + fixed.err));
+  const double fitted = (at(read(kFitted)) - target).norm();
+  const auto jointJoints = read("processed/joint_pose_solver/joints_3d.npy");
+  const double joined = (at(jointJoints) - target).norm();
+  const auto poses = read("processed/joint_pose_solver/poses_o.npy");
+  std::array<float, 7> want{};
+  io::poseToXyzwT(pipeline::readConstraints(constraintsFile()).objects.at(s.objects[0].id)[0].world_from_object, want.data());
+  for (int i = 0; i < 7; ++i) QCOMPARE(poses[(0 * N_ + 12) * 7 + i], want[static_cast<std::size_t>(i)]);
+  const auto q = nlohmann::json::parse(test::readText(seq_ / "processed/joint_pose_solver/quality.json"));
+  QCOMPARE(q["tracks"][s.objects[0].id]["held"][12].get<double>(), 1.0);
+  QCOMPARE(q["tracks"]["right"]["held"][f].get<double>(), 1.0);
+
+  const auto free = run({"--stages", "joint", "--frames", "10:16", "--param", "joint.held_joint_weight=0"});
+  QVERIFY2(free.exitCode == 0, qPrintable(free.out + free.err));
+  const double drifted = (at(read("processed/joint_pose_solver/joints_3d.npy")) - target).norm();
+  qInfo("held fingertip after hand-fit %.2f mm from its target, after joint %.2f mm (%.2f mm without the held term)", fitted * 1000,
+        joined * 1000, drifted * 1000);
+  QVERIFY2(joined <= fitted + 0.0005, qPrintable(QString::number(joined * 1000)));
+  QVERIFY2(joined < drifted, qPrintable(QString("%1 vs %2 mm").arg(joined * 1000).arg(drifted * 1000)));
 }
 
 void TestRunConstraints::swapRangeSwapsTheHands() {

@@ -20,6 +20,7 @@ class TestJointRefiner : public QObject {
   void sunkHandComesBackWithItsPoints();
   void penetrationTermAloneLiftsTheHand();
   void badInputGivesReason();
+  void heldObjectStaysAndHeldJointPulls();
 
  private:
   std::vector<joint::ObjectInput> objects(bool withPoints) const;
@@ -51,11 +52,11 @@ void TestJointRefiner::initTestCase() {
 }
 
 std::vector<joint::ObjectInput> TestJointRefiner::objects(bool withPoints) const {
-  return {{"box", &grid_, boxPose_, std::nullopt, withPoints ? boxPoints_ : std::vector<Eigen::Vector3f>{}}};
+  return {{"box", &grid_, boxPose_, std::nullopt, withPoints ? boxPoints_ : std::vector<Eigen::Vector3f>{}, false}};
 }
 
 joint::HandInput TestJointRefiner::hand(const Pose51& input, bool withPoints) const {
-  return {0, &model_, betas_, input, std::nullopt, withPoints ? handPoints_ : std::vector<Eigen::Vector3f>{}};
+  return {0, &model_, betas_, input, std::nullopt, withPoints ? handPoints_ : std::vector<Eigen::Vector3f>{}, {}};
 }
 
 void TestJointRefiner::penetrationDepthOfPointsInsideTheBox() {
@@ -97,6 +98,37 @@ void TestJointRefiner::penetrationTermAloneLiftsTheHand() {
   const auto still = joint::JointRefiner(off).refine(objects(true), {hand(sunk, false)});
   QVERIFY((still.hands[0] - sunk).norm() < 1e-4);
   QVERIFY(still.penetration_after_m[0] > 0.9 * r.penetration_before_m[0]);
+}
+
+// An annotator's fixes: a held box does not give way to a sunk hand (the hand alone comes out),
+// and a fingertip held 6 mm from the input is pulled there against the hand's own points.
+void TestJointRefiner::heldObjectStaysAndHeldJointPulls() {
+  Pose51 sunk = truth_;
+  sunk[49] -= 0.005;
+  auto held = objects(true);
+  held[0].held = true;
+  // The box's points say it is 2 mm lower than given: free, it would follow them.
+  held[0].world_from_object.translation().y() += 0.002;
+  auto free = held;
+  free[0].held = false;
+  const auto r = joint::JointRefiner().refine(held, {hand(sunk, true)});
+  QVERIFY2(r.ok, r.reason.c_str());
+  QVERIFY(r.objects[0].isApprox(held[0].world_from_object, 1e-12));
+  QVERIFY(r.penetration_after_m[0] < 0.001);
+  const auto moved = joint::JointRefiner().refine(free, {hand(sunk, true)});
+  QVERIFY((moved.objects[0].translation() - held[0].world_from_object.translation()).norm() > 0.0005);
+
+  const int tip = 8;
+  const auto given = hands::forward(model_, truth_, betas_);
+  const Eigen::Vector3d target = given.joints21.row(tip).transpose() + Eigen::Vector3d(0, 0.006, 0);
+  auto pulled = hand(truth_, true);
+  pulled.held_joints = {{tip, target}};
+  const auto a = joint::JointRefiner().refine(objects(true), {pulled});
+  QVERIFY2(a.ok, a.reason.c_str());
+  const double before = (given.joints21.row(tip).transpose() - target).norm();
+  const double after = (hands::forward(model_, a.hands[0], betas_).joints21.row(tip).transpose() - target).norm();
+  qInfo("held fingertip: %.2f mm from its target given, %.2f mm after the joint solve", before * 1000, after * 1000);
+  QVERIFY2(after < 0.3 * before, qPrintable(QString::number(after * 1000)));
 }
 
 void TestJointRefiner::badInputGivesReason() {

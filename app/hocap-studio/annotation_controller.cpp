@@ -197,7 +197,7 @@ bool AnnotationController::tryEdit(const std::function<void()>& edit) {
   }
 }
 
-bool AnnotationController::editPrompts(const std::string& description, const std::function<void(review::PromptSet&)>& change) {
+bool AnnotationController::editPrompts(const std::string& description, const std::function<void(pipeline::PromptSet&)>& change) {
   return tryEdit([&] { session_->editPrompts(description, change); });
 }
 
@@ -238,7 +238,7 @@ void AnnotationController::onPressed(int view, QPointF at, Qt::MouseButton butto
     const bool positive = button == Qt::LeftButton;
     const std::string id = objects[static_cast<std::size_t>(object_)].id;
     editPrompts(QStringLiteral("%1 click on %2").arg(positive ? "positive" : "negative", QString::fromStdString(id)).toStdString(),
-                          [&](review::PromptSet& p) { p.addPoint(id, serial(view), frame_, {px.x(), px.y(), positive}); });
+                          [&](pipeline::PromptSet& p) { p.addPoint(id, serial(view), frame_, {px.x(), px.y(), positive}); });
     emit historyChanged();
     requestPreview();
     refreshOverlays();
@@ -295,7 +295,7 @@ void AnnotationController::onReleased(int view, QPointF at, Qt::MouseButton butt
     const auto* e = session_->prompts().entry(id, serial(view), frame_);
     if (e && index < static_cast<int>(e->points.size()) &&
         std::hypot(e->points[static_cast<std::size_t>(index)].u - px.x(), e->points[static_cast<std::size_t>(index)].v - px.y()) > 1.0) {
-      editPrompts("move click on " + id, [&](review::PromptSet& p) { p.movePoint(id, serial(view), frame_, index, px.x(), px.y()); });
+      editPrompts("move click on " + id, [&](pipeline::PromptSet& p) { p.movePoint(id, serial(view), frame_, index, px.x(), px.y()); });
       emit historyChanged();
       requestPreview();
     }
@@ -351,7 +351,7 @@ void AnnotationController::onDoubleClicked(int view, QPointF at) {
   // its object, so a misplaced click is undone by double-clicking it.
   if (auto near = session_->prompts().pointNear(serial(view), frame_, px.x(), px.y(), kPickRadiusPx)) {
     const auto [id, index] = *near;
-    editPrompts("remove click on " + id, [&](review::PromptSet& p) { p.removePoint(id, serial(view), frame_, index); });
+    editPrompts("remove click on " + id, [&](pipeline::PromptSet& p) { p.removePoint(id, serial(view), frame_, index); });
     emit historyChanged();
     requestPreview();
     refreshOverlays();
@@ -420,7 +420,7 @@ void AnnotationController::markAbsent(int begin, int end, bool remove) {
   if (!session_ || data_->sequence().objects.empty() || end <= begin) return;
   const std::string id = data_->sequence().objects[static_cast<std::size_t>(object_)].id;
   editPrompts((remove ? "present again " : "absent ") + id + " " + pipeline::FrameRange{begin, end}.text(),
-                        [&](review::PromptSet& p) { p.markAbsent(id, {begin, end}, remove); });
+                        [&](pipeline::PromptSet& p) { p.markAbsent(id, {begin, end}, remove); });
   emit historyChanged();
   refreshOverlays();
 }

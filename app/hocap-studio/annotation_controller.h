@@ -91,7 +91,7 @@ class AnnotationController : public QObject {
   bool editable();
   bool tryEdit(const std::function<void()>& edit);
   void step(bool forward);
-  bool editPrompts(const std::string& description, const std::function<void(review::PromptSet&)>& change);
+  bool editPrompts(const std::string& description, const std::function<void(pipeline::PromptSet&)>& change);
   bool editConstraints(const std::string& description, const std::function<void(pipeline::Constraints&)>& change);
   void requestPreview();
   void refreshOverlays();

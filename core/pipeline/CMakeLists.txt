@@ -17,6 +17,7 @@ target_sources(hocap_core PRIVATE
   object_init_stage.cpp
   object_track_stage.cpp
   pipeline_job.cpp
+  prompt_set.cpp
   quality.cpp
   result_arrays.cpp
   runner.cpp

@@ -12,6 +12,7 @@
 #include "io/format_error.h"
 #include "io/image_io.h"
 #include "io/mesh_io.h"
+#include "pipeline/prompt_set.h"
 #include "pipeline/segmentation_source.h"
 
 namespace hocap::pipeline {
@@ -28,50 +29,38 @@ fs::path segmentationDir(const StageContext& ctx) {
 
 geometry::PinholeCamera pinhole(const io::Camera& c) { return {c.K, *c.world_from_cam, c.width, c.height}; }
 
-std::vector<ObjectPrompt> readPrompts(const fs::path& file, const io::Sequence& seq) {
-  std::ifstream in(file);
-  if (!in) throw io::FormatError(file, "no prompts (click two points on each object in the GUI, or make a synthetic sequence with hocap synth)");
-  nlohmann::json j;
-  try {
-    in >> j;
-  } catch (const nlohmann::json::exception& e) {
-    throw io::FormatError(file, std::string("not JSON: ") + e.what());
-  }
+std::vector<ObjectPrompt> objectPrompts(const io::Sequence& seq, const PromptSet& prompts, std::vector<std::string>* unknownViews) {
   std::vector<ObjectPrompt> out;
-  if (!j.contains("objects") || !j["objects"].is_object()) throw io::FormatError(file, "needs \"objects\": {\"<id>\": [...]}");
-  for (std::size_t k = 0; k < seq.objects.size(); ++k) {
-    const auto& id = seq.objects[k].id;
-    if (!j["objects"].contains(id)) continue;
-    for (const auto& p : j["objects"][id]) {
-      ObjectPrompt op;
-      op.object = static_cast<int>(k);
-      op.view = -1;
+  for (std::size_t k = 0; k < seq.objects.size(); ++k)
+    for (const auto& e : prompts.entries(seq.objects[k].id)) {
+      ObjectPrompt p;
+      p.object = static_cast<int>(k);
+      p.frame = e.frame;
+      p.view = -1;
       for (std::size_t v = 0; v < seq.realsense.size(); ++v)
-        if (seq.realsense[v].serial == p.value("serial", std::string())) op.view = static_cast<int>(v);
-      if (op.view < 0) throw io::FormatError(file, id + ": serial " + p.value("serial", std::string()) + " is not a RealSense camera");
-      op.frame = p.value("frame", 0);
-      for (const auto& pt : p.at("points"))
-        if (pt.size() >= 3 && pt[2].get<int>() == 1) op.clicks.emplace_back(pt[0].get<double>(), pt[1].get<double>());
-      if (!op.clicks.empty()) out.push_back(op);
+        if (seq.realsense[v].serial == e.serial) p.view = static_cast<int>(v);
+      if (p.view < 0 && unknownViews) unknownViews->push_back(seq.objects[k].id + ": serial " + e.serial + " is not a RealSense camera");
+      for (const auto& pt : e.points)
+        if (pt.positive) p.clicks.emplace_back(pt.u, pt.v);
+      if (p.view >= 0 && !p.clicks.empty()) out.push_back(std::move(p));
     }
-  }
+  return out;
+}
+
+// prompts.json through PromptSet, the GUI's document: one parser and one set of errors.
+std::vector<ObjectPrompt> readPrompts(const fs::path& file, const io::Sequence& seq) {
+  if (!fs::exists(file)) throw io::FormatError(file, "no prompts (click two points on each object in the GUI, or make a synthetic sequence with hocap synth)");
+  std::vector<std::string> unknown;
+  auto out = objectPrompts(seq, PromptSet::read(file), &unknown);
+  if (!unknown.empty()) throw io::FormatError(file, unknown.front());
   if (out.empty()) throw io::FormatError(file, "no positive click on any object of the sequence");
   return out;
 }
 
 std::vector<std::vector<FrameRange>> readAbsentRanges(const fs::path& file, const io::Sequence& seq) {
   std::vector<std::vector<FrameRange>> out(seq.objects.size());
-  std::ifstream in(file);
-  if (!in) return out;
-  try {
-    const auto j = nlohmann::json::parse(in);
-    if (!j.contains("absent")) return out;
-    for (std::size_t k = 0; k < seq.objects.size(); ++k)
-      if (j["absent"].contains(seq.objects[k].id))
-        for (const auto& r : j["absent"][seq.objects[k].id]) out[k].push_back({r.at(0).get<int>(), r.at(1).get<int>()});
-  } catch (const nlohmann::json::exception& e) {
-    throw io::FormatError(file, std::string("malformed \"absent\" ranges: ") + e.what());
-  }
+  const auto set = PromptSet::read(file);
+  for (std::size_t k = 0; k < seq.objects.size(); ++k) out[k] = set.absent(seq.objects[k].id);
   return out;
 }
 

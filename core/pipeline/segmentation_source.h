@@ -9,6 +9,7 @@
 
 #include "detect/multi_view_segmenter.h"
 #include "geometry/pinhole_camera.h"
+#include "pipeline/prompt_set.h"
 #include "pipeline/stage.h"
 
 namespace hocap::pipeline {
@@ -23,7 +24,11 @@ struct ObjectPrompt {
   int frame = 0;
   std::vector<Eigen::Vector2d> clicks;
 };
-// Throws io::FormatError naming the file.
+// The positive clicks of every entry of `prompts`, for the objects of the sequence; entries of
+// serials that are not its RealSense cameras are left out (and named in `unknownViews`).
+std::vector<ObjectPrompt> objectPrompts(const io::Sequence& seq, const PromptSet& prompts, std::vector<std::string>* unknownViews = nullptr);
+// objectPrompts of the file; throws io::FormatError naming it (missing, malformed, an unknown
+// serial, no positive click at all).
 std::vector<ObjectPrompt> readPrompts(const std::filesystem::path& file, const io::Sequence& seq);
 // prompts.json's "absent" ranges per object (the annotator said it is not in the scene there):
 // absent[k] for object k of the sequence; a missing key is none. Throws io::FormatError.

@@ -2,7 +2,6 @@
 target_sources(hocap_core PRIVATE
   edit_history.cpp
   prompt_preview.cpp
-  prompt_set.cpp
   quality_tracks.cpp
   review_data.cpp
   scene_builder.cpp

@@ -4,31 +4,14 @@
 
 namespace hocap::review {
 
-std::vector<pipeline::ObjectPrompt> objectPrompts(const io::Sequence& seq, const PromptSet& prompts) {
-  std::vector<pipeline::ObjectPrompt> out;
-  for (std::size_t k = 0; k < seq.objects.size(); ++k)
-    for (const auto& e : prompts.entries(seq.objects[k].id)) {
-      pipeline::ObjectPrompt p;
-      p.object = static_cast<int>(k);
-      p.frame = e.frame;
-      p.view = -1;
-      for (std::size_t v = 0; v < seq.realsense.size(); ++v)
-        if (seq.realsense[v].serial == e.serial) p.view = static_cast<int>(v);
-      for (const auto& pt : e.points)
-        if (pt.positive) p.clicks.emplace_back(pt.u, pt.v);
-      if (p.view >= 0 && !p.clicks.empty()) out.push_back(std::move(p));
-    }
-  return out;
-}
-
-PromptPreview previewPromptMasks(const io::Sequence& seq, const PromptSet& prompts, int frame, const std::vector<double>& radii, int threads) {
+PromptPreview previewPromptMasks(const io::Sequence& seq, const pipeline::PromptSet& prompts, int frame, const std::vector<double>& radii, int threads) {
   PromptPreview preview;
   preview.frame = frame;
   const int V = static_cast<int>(seq.realsense.size());
   preview.labels.resize(static_cast<std::size_t>(V));
   preview.seeds.resize(static_cast<std::size_t>(V));
   std::vector<pipeline::ObjectPrompt> here;
-  for (auto& p : objectPrompts(seq, prompts))
+  for (auto& p : pipeline::objectPrompts(seq, prompts))
     if (p.frame == frame) here.push_back(std::move(p));
   if (here.empty()) return preview;
   std::vector<int> used;

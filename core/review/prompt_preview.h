@@ -10,13 +10,9 @@
 
 #include "io/sequence.h"
 #include "pipeline/segmentation_source.h"
-#include "review/prompt_set.h"
+#include "pipeline/prompt_set.h"
 
 namespace hocap::review {
-
-// The positive clicks of every entry, as the stages read them; entries of serials that are not
-// RealSense cameras of the sequence and objects it does not hold are left out.
-std::vector<pipeline::ObjectPrompt> objectPrompts(const io::Sequence& seq, const PromptSet& prompts);
 
 struct PromptPreview {
   int frame = -1;
@@ -27,6 +23,6 @@ struct PromptPreview {
 };
 
 // `radii`: pipeline::objectRadii(seq), computed once by the caller (it reads every mesh).
-PromptPreview previewPromptMasks(const io::Sequence& seq, const PromptSet& prompts, int frame, const std::vector<double>& radii, int threads);
+PromptPreview previewPromptMasks(const io::Sequence& seq, const pipeline::PromptSet& prompts, int frame, const std::vector<double>& radii, int threads);
 
 }  // namespace hocap::review

@@ -50,7 +50,7 @@ StudioSession::StudioSession(const io::Sequence& seq, fs::path root) : seq_(seq)
 
 void StudioSession::reload() {
   try {
-    prompts_ = PromptSet::read(root_ / kPromptsFile);
+    prompts_ = pipeline::PromptSet::read(root_ / kPromptsFile);
   } catch (const io::FormatError& e) {
     problems_.push_back(e.what());
     broken_.push_back(root_ / kPromptsFile);
@@ -75,8 +75,8 @@ void StudioSession::setAsideBroken(const fs::path& file) {
 
 fs::path StudioSession::rel(const fs::path& p) const { return p.is_absolute() ? p.lexically_relative(root_) : p; }
 
-void StudioSession::editPrompts(const std::string& description, const std::function<void(PromptSet&)>& change) {
-  PromptSet next = prompts_;
+void StudioSession::editPrompts(const std::string& description, const std::function<void(pipeline::PromptSet&)>& change) {
+  pipeline::PromptSet next = prompts_;
   change(next);
   if (next == prompts_) return;
   setAsideBroken(root_ / kPromptsFile);

@@ -14,7 +14,7 @@
 #include "io/sequence.h"
 #include "pipeline/constraints.h"
 #include "review/edit_history.h"
-#include "review/prompt_set.h"
+#include "pipeline/prompt_set.h"
 
 namespace cv {
 class Mat;
@@ -34,11 +34,11 @@ class StudioSession {
   std::filesystem::path studioDir() const { return root_ / "processed/studio"; }
   const std::vector<std::string>& problems() const { return problems_; }
 
-  const PromptSet& prompts() const { return prompts_; }
+  const pipeline::PromptSet& prompts() const { return prompts_; }
   const pipeline::Constraints& constraints() const { return constraints_; }
 
   // Each edit is one undo step, written to its file at once (atomically).
-  void editPrompts(const std::string& description, const std::function<void(PromptSet&)>& change);
+  void editPrompts(const std::string& description, const std::function<void(pipeline::PromptSet&)>& change);
   void editConstraints(const std::string& description, const std::function<void(pipeline::Constraints&)>& change);
   // A hand-painted label image (0 background, k+1 object k) replacing `maskFile`.
   void editMask(const std::string& description, const std::filesystem::path& maskFile, const cv::Mat& labels);
@@ -72,7 +72,7 @@ class StudioSession {
 
   const io::Sequence& seq_;
   std::filesystem::path root_;
-  PromptSet prompts_;
+  pipeline::PromptSet prompts_;
   pipeline::Constraints constraints_;
   EditHistory history_;
   nlohmann::json state_ = nlohmann::json::object();

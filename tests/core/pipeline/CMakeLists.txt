@@ -4,3 +4,4 @@ hocap_add_qtest(test_annotation_scene SOURCES test_annotation_scene.cpp FIXTURES
 hocap_add_qtest(test_pipeline_job SOURCES test_pipeline_job.cpp FIXTURES synth)
 hocap_add_qtest(test_stage_params SOURCES test_stage_params.cpp)
 hocap_add_qtest(test_constraints SOURCES test_constraints.cpp)
+hocap_add_qtest(test_prompt_set SOURCES test_prompt_set.cpp)

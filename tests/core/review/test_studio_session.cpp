@@ -37,9 +37,9 @@ void TestStudioSession::promptEditsUndoAndRedo() {
   review::StudioSession s(*seq_, dir.path());
   const fs::path file = dir.path() / "processed/studio/prompts.json";
   const std::string serial = seq_->realsense[0].serial, id = seq_->objects[0].id;
-  s.editPrompts("click", [&](review::PromptSet& p) { p.addPoint(id, serial, 0, {100, 120, true}); });
+  s.editPrompts("click", [&](pipeline::PromptSet& p) { p.addPoint(id, serial, 0, {100, 120, true}); });
   QVERIFY(fs::exists(file));
-  s.editPrompts("click", [&](review::PromptSet& p) { p.addPoint(id, serial, 0, {130, 125, true}); });
+  s.editPrompts("click", [&](pipeline::PromptSet& p) { p.addPoint(id, serial, 0, {130, 125, true}); });
   const std::string two = test::readText(file);
   QCOMPARE(s.prompts().pointCount(), 2);
   QCOMPARE(QString::fromStdString(s.undoText()), QString("click"));
@@ -54,12 +54,12 @@ void TestStudioSession::promptEditsUndoAndRedo() {
   QCOMPARE(test::readText(file), two);
   // A new edit after an undo drops the redo step.
   s.undo();
-  s.editPrompts("negative", [&](review::PromptSet& p) { p.addPoint(id, serial, 0, {10, 10, false}); });
+  s.editPrompts("negative", [&](pipeline::PromptSet& p) { p.addPoint(id, serial, 0, {10, 10, false}); });
   QVERIFY(!s.canRedo());
   QVERIFY(!s.prompts().entry(id, serial, 0)->points[1].positive);
   // An edit that changes nothing is no step.
   const int steps = s.history().size();
-  s.editPrompts("nothing", [](review::PromptSet&) {});
+  s.editPrompts("nothing", [](pipeline::PromptSet&) {});
   QCOMPARE(s.history().size(), steps);
 }
 
@@ -126,8 +126,8 @@ void TestStudioSession::historySurvivesReopening() {
   const std::string serial = seq_->realsense[1].serial, id = seq_->objects[0].id;
   {
     review::StudioSession s(*seq_, dir.path());
-    s.editPrompts("click 1", [&](review::PromptSet& p) { p.addPoint(id, serial, 0, {1, 2, true}); });
-    s.editPrompts("click 2", [&](review::PromptSet& p) { p.addPoint(id, serial, 0, {3, 4, true}); });
+    s.editPrompts("click 1", [&](pipeline::PromptSet& p) { p.addPoint(id, serial, 0, {1, 2, true}); });
+    s.editPrompts("click 2", [&](pipeline::PromptSet& p) { p.addPoint(id, serial, 0, {3, 4, true}); });
     s.state()["frame"] = 17;
     s.autosave();
   }
@@ -150,9 +150,9 @@ void TestStudioSession::brokenFilesAreSetAside() {
   QVERIFY2(QString::fromStdString(s.problems()[0] + s.problems()[1]).contains(test::qs(file)), s.problems()[0].c_str());
   QCOMPARE(s.prompts().pointCount(), 0);
   QCOMPARE(test::readText(file), std::string("{ broken"));  // untouched until an edit
-  s.editPrompts("click", [&](review::PromptSet& p) { p.addPoint(seq_->objects[0].id, seq_->realsense[0].serial, 0, {5, 5, true}); });
+  s.editPrompts("click", [&](pipeline::PromptSet& p) { p.addPoint(seq_->objects[0].id, seq_->realsense[0].serial, 0, {5, 5, true}); });
   QCOMPARE(test::readText(fs::path(file.string() + ".bad")), std::string("{ broken"));
-  QCOMPARE(review::PromptSet::read(file).pointCount(), 1);
+  QCOMPARE(pipeline::PromptSet::read(file).pointCount(), 1);
   QVERIFY(fs::exists(dir.path() / "processed/studio/history/history.json.bad"));
 }
 

@@ -12,7 +12,7 @@
 
 #include "pipeline/frame_range.h"
 
-namespace hocap::review {
+namespace hocap::pipeline {
 
 struct PromptPoint {
   double u = 0, v = 0;  // full-resolution pixels of the clicked view
@@ -49,9 +49,9 @@ class PromptSet {
   void movePoint(const std::string& object, const std::string& serial, int frame, int index, double u, double v);
   void removePoint(const std::string& object, const std::string& serial, int frame, int index);
 
-  const std::vector<pipeline::FrameRange>& absent(const std::string& object) const;
+  const std::vector<FrameRange>& absent(const std::string& object) const;
   // Adds a range (merged with those it touches) or, with remove, cuts it out of the ranges.
-  void markAbsent(const std::string& object, pipeline::FrameRange range, bool remove = false);
+  void markAbsent(const std::string& object, FrameRange range, bool remove = false);
   bool isAbsent(const std::string& object, int frame) const;
 
   int pointCount() const;
@@ -60,7 +60,7 @@ class PromptSet {
  private:
   void prune(const std::string& object);  // drops entries left without points
   std::map<std::string, std::vector<PromptEntry>> objects_;
-  std::map<std::string, std::vector<pipeline::FrameRange>> absent_;
+  std::map<std::string, std::vector<FrameRange>> absent_;
 };
 
-}  // namespace hocap::review
+}  // namespace hocap::pipeline

@@ -3,7 +3,7 @@
 #include <QtTest>
 
 #include "io/format_error.h"
-#include "review/prompt_set.h"
+#include "pipeline/prompt_set.h"
 #include "test_support.h"
 
 using namespace hocap;
@@ -22,7 +22,7 @@ void TestPromptSet::readsTheContractShapeAndWritesItBack() {
   test::TempDir dir("prompt-set");
   const fs::path file = dir.path() / "prompts.json";
   test::writeText(file, R"({"objects": {"G01_1": [{"serial": "105322251564", "frame": 0, "points": [[320.5, 240, 1], [300, 200, 0]]}]}})");
-  auto s = review::PromptSet::read(file);
+  auto s = pipeline::PromptSet::read(file);
   QCOMPARE(s.pointCount(), 2);
   const auto* e = s.entry("G01_1", "105322251564", 0);
   QVERIFY(e);
@@ -31,17 +31,17 @@ void TestPromptSet::readsTheContractShapeAndWritesItBack() {
   QVERIFY(!e->points[1].positive);
   s.markAbsent("G01_1", {40, 50});
   s.write(file);
-  const auto back = review::PromptSet::read(file);
+  const auto back = pipeline::PromptSet::read(file);
   QVERIFY(back == s);
   // The contract's reader keys stay as they were: objects/<id>/[serial, frame, points].
   const auto j = nlohmann::json::parse(test::readText(file));
   QCOMPARE(j["objects"]["G01_1"][0]["points"][1][2].get<int>(), 0);
   QCOMPARE(j["absent"]["G01_1"][0][1].get<int>(), 50);
-  QVERIFY(review::PromptSet::read(dir.path() / "none.json").pointCount() == 0);
+  QVERIFY(pipeline::PromptSet::read(dir.path() / "none.json").pointCount() == 0);
 }
 
 void TestPromptSet::clicksAreAddedMovedAndRemoved() {
-  review::PromptSet s;
+  pipeline::PromptSet s;
   s.addPoint("A", "cam1", 0, {10, 10, true});
   s.addPoint("A", "cam1", 0, {50, 50, true});
   s.addPoint("B", "cam1", 0, {100, 100, false});
@@ -59,7 +59,7 @@ void TestPromptSet::clicksAreAddedMovedAndRemoved() {
 }
 
 void TestPromptSet::absentRangesMergeAndCut() {
-  review::PromptSet s;
+  pipeline::PromptSet s;
   s.markAbsent("A", {10, 20});
   s.markAbsent("A", {20, 25});  // touching: one range
   s.markAbsent("A", {40, 45});
@@ -80,7 +80,7 @@ void TestPromptSet::malformedFileNamesItself() {
                            R"({"objects": {}, "absent": {"A": [[5, 2]]}})"}) {
     test::writeText(file, text);
     try {
-      review::PromptSet::read(file);
+      pipeline::PromptSet::read(file);
       QFAIL(text);
     } catch (const io::FormatError& e) {
       QVERIFY2(QString(e.what()).contains(test::qs(file)), e.what());

@@ -1,4 +1,4 @@
-#include "review/prompt_set.h"
+#include "pipeline/prompt_set.h"
 
 #include <algorithm>
 #include <fstream>
@@ -6,11 +6,11 @@
 #include "io/atomic_write.h"
 #include "io/format_error.h"
 
-namespace hocap::review {
+namespace hocap::pipeline {
 namespace {
 
 const std::vector<PromptEntry> kNoEntries;
-const std::vector<pipeline::FrameRange> kNoRanges;
+const std::vector<FrameRange> kNoRanges;
 
 }  // namespace
 
@@ -146,12 +146,12 @@ void PromptSet::prune(const std::string& object) {
   if (it->second.empty()) objects_.erase(it);
 }
 
-const std::vector<pipeline::FrameRange>& PromptSet::absent(const std::string& object) const {
+const std::vector<FrameRange>& PromptSet::absent(const std::string& object) const {
   const auto it = absent_.find(object);
   return it == absent_.end() ? kNoRanges : it->second;
 }
 
-void PromptSet::markAbsent(const std::string& object, pipeline::FrameRange range, bool remove) {
+void PromptSet::markAbsent(const std::string& object, FrameRange range, bool remove) {
   if (range.size() == 0) return;
   auto& ranges = absent_[object];
   // Per-frame flags over the span touched keep add and cut one simple piece of code.
@@ -187,4 +187,4 @@ int PromptSet::pointCount() const {
   return n;
 }
 
-}  // namespace hocap::review
+}  // namespace hocap::pipeline

@@ -81,6 +81,19 @@ class CompactDoubleSpinBox : public QDoubleSpinBox {
 
 QString fieldName(const pipeline::ParamSpec& s) { return QString::fromStdString("param:" + s.stage + "." + s.key); }
 
+// A field's value as the stage would get it; null for a widget that is not a parameter field.
+nlohmann::json fieldValue(const QWidget* field) {
+  if (auto* c = qobject_cast<const QComboBox*>(field)) return c->currentText().toStdString();
+  if (auto* i = qobject_cast<const QSpinBox*>(field)) return i->value();
+  if (auto* d = qobject_cast<const QDoubleSpinBox*>(field)) return d->value();
+  return nullptr;
+}
+
+bool isDefault(const pipeline::ParamSpec& spec, const nlohmann::json& v) {
+  if (!v.is_number()) return v == spec.value;
+  return std::abs(v.get<double>() - spec.value.get<double>()) <= 1e-12 * std::max(1.0, std::abs(spec.value.get<double>()));
+}
+
 }  // namespace
 
 PipelinePanel::PipelinePanel(QWidget* parent) : QWidget(parent), cacheDir_(pipeline::defaultCacheDir()) {
@@ -244,8 +257,21 @@ void PipelinePanel::buildParamFields(QFormLayout* form) {
     field->setObjectName(fieldName(spec));
     field->setToolTip(QString::fromStdString(spec.help + "\n" + spec.stage + "." + spec.key + ", default " + spec.value.dump()));
     auto* label = new QLabel(QString::fromStdString(spec.label), paramsBox_);
+    label->setObjectName(QStringLiteral("label:") + fieldName(spec));
     label->setToolTip(field->toolTip());
     form->addRow(label, field);
+    // A changed parameter shows as such (bold, with the default beside it), so that a range
+    // re-run with a stronger smoothing is not silently carried into the next run all.
+    const auto mark = [label, field, spec] {
+      const bool changed = !isDefault(spec, fieldValue(field));
+      label->setProperty("changed", changed);
+      label->setText(changed ? QStringLiteral("<b>%1</b> <span style='color:gray'>(default %2)</span>")
+                                   .arg(QString::fromStdString(spec.label).toHtmlEscaped(), QString::fromStdString(spec.value.dump()))
+                             : QString::fromStdString(spec.label));
+    };
+    if (auto* c = qobject_cast<QComboBox*>(field)) connect(c, &QComboBox::currentTextChanged, label, mark);
+    else if (auto* i = qobject_cast<QSpinBox*>(field)) connect(i, &QSpinBox::valueChanged, label, mark);
+    else if (auto* d = qobject_cast<QDoubleSpinBox*>(field)) connect(d, &QDoubleSpinBox::valueChanged, label, mark);
   }
   if (lastStage.empty()) form->addRow(new QLabel(tr("No stage has parameters to change."), paramsBox_));
 }
@@ -301,15 +327,8 @@ nlohmann::json PipelinePanel::params() const {
   // run.json shows what the user changed.
   nlohmann::json out = nlohmann::json::object();
   for (const auto& spec : pipeline::stageParamSpecs()) {
-    auto* field = paramsBox_->findChild<QWidget*>(fieldName(spec));
-    nlohmann::json v;
-    if (auto* c = qobject_cast<QComboBox*>(field)) v = c->currentText().toStdString();
-    else if (auto* i = qobject_cast<QSpinBox*>(field)) v = i->value();
-    else if (auto* d = qobject_cast<QDoubleSpinBox*>(field)) v = d->value();
-    else continue;
-    const bool same = v.is_number() ? std::abs(v.get<double>() - spec.value.get<double>()) <= 1e-12 * std::max(1.0, std::abs(spec.value.get<double>()))
-                                    : v == spec.value;
-    if (!same) out[spec.stage][spec.key] = v;
+    const auto v = fieldValue(paramsBox_->findChild<QWidget*>(fieldName(spec)));
+    if (!v.is_null() && !isDefault(spec, v)) out[spec.stage][spec.key] = v;
   }
   return out;
 }

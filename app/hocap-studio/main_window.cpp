@@ -162,8 +162,10 @@ void MainWindow::buildMenus() {
     a->setShortcut(QKeySequence(QString::number(v + 1)));
     connect(a, &QAction::triggered, this, [this, v] { grid_->toggleEnlarged(v); });
   }
-  view->addAction(QStringLiteral("Back to the grid"), QKeySequence(Qt::Key_Escape), this, [this] {
+  // Esc backs out of one thing at a time: an enlarged feed first, then the timeline's range.
+  view->addAction(QStringLiteral("Back to the grid / clear the range"), QKeySequence(Qt::Key_Escape), this, [this] {
     if (grid_->enlarged() >= 0) grid_->toggleEnlarged(grid_->enlarged());
+    else if (timeline_->hasRange()) timeline_->clearRange();
   });
   view->addSeparator();
   view->addAction(QStringLiteral("&Reset 3D view"), QKeySequence(QStringLiteral("R")), this, [this] { scene_->resetView(); });

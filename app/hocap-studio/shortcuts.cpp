@@ -10,7 +10,7 @@ const std::vector<ShortcutInfo>& shortcutList() {
       {QStringLiteral("Home / End"), QStringLiteral("First / last frame")},
       {QStringLiteral("N"), QStringLiteral("Next worst frame (by the quality tracks)")},
       {QStringLiteral("1 - 9"), QStringLiteral("Enlarge feed 1-9 (again: back to the grid)")},
-      {QStringLiteral("Esc"), QStringLiteral("Back to the grid")},
+      {QStringLiteral("Esc"), QStringLiteral("Back to the grid; else clear the timeline's range")},
       {QStringLiteral("Click a feed"), QStringLiteral("Enlarge it; wheel zooms, drag pans")},
       {QStringLiteral("M"), QStringLiteral("Masks on / off")},
       {QStringLiteral("K"), QStringLiteral("Hand keypoints on / off")},

@@ -155,8 +155,12 @@ void TestStudioWindow::keysEnlargeAndPlay() {
   QCOMPARE(w.grid()->enlarged(), 2);
   QVERIFY(w.grid()->tile(2)->isVisible());
   QVERIFY(!w.grid()->tile(0)->isVisible());
-  QTest::keyClick(&w, Qt::Key_Escape);
+  w.timeline()->setRange(3, 9);
+  QTest::keyClick(&w, Qt::Key_Escape);  // one thing at a time: the enlarged feed first...
   QCOMPARE(w.grid()->enlarged(), -1);
+  QVERIFY(w.timeline()->hasRange());
+  QTest::keyClick(&w, Qt::Key_Escape);  // ...then the range
+  QVERIFY(!w.timeline()->hasRange());
   QTest::keyClick(&w, Qt::Key_Right, Qt::ShiftModifier);
   QVERIFY(QTest::qWaitFor([&] { return w.currentFrame() == 10; }, 20000));
   QTest::keyClick(&w, Qt::Key_Space);

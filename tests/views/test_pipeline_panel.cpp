@@ -87,7 +87,12 @@ void TestPipelinePanel::parametersAreCollected() {
   QCOMPARE(field->value(), spec.value.get<double>());
   QVERIFY(!field->text().contains(QStringLiteral("000000")));  // shortest form, not padded
   const double changed = std::min(spec.max, spec.value.get<double>() * 2 + 0.5);
+  auto* label = panel.findChild<QLabel*>(QString::fromStdString("label:param:" + spec.stage + "." + spec.key));
+  QVERIFY(label);
+  QVERIFY(!label->property("changed").toBool());
   field->setValue(changed);
+  QVERIFY(label->property("changed").toBool());  // shown as changed, with its default
+  QVERIFY2(label->text().contains("default " + QString::fromStdString(spec.value.dump())), qPrintable(label->text()));
   const auto p = panel.params();
   QVERIFY2(p.contains(spec.stage) && p[spec.stage].contains(spec.key), p.dump().c_str());
   QCOMPARE(p[spec.stage][spec.key].get<double>(), changed);
@@ -99,6 +104,7 @@ void TestPipelinePanel::parametersAreCollected() {
   QTest::mouseClick(button(panel, "resetParams"), Qt::LeftButton);
   QVERIFY(panel.params().empty());
   QCOMPARE(field->value(), spec.value.get<double>());
+  QVERIFY(!label->property("changed").toBool());
 }
 
 void TestPipelinePanel::runOnRangeFillsTheBars() {

@@ -17,6 +17,7 @@
 #include "frame_prefetcher.h"
 #include "main_window.h"
 #include "object_picker.h"
+#include "objects/object_attach.h"
 #include "objects/object_registry.h"
 #include "pipeline_panel.h"
 #include "timeline.h"
@@ -180,7 +181,7 @@ void MainWindow::openRegistry() {
   auto* l = new QVBoxLayout(&d);
   l->addWidget(picker);
   d.resize(520, 560);
-  connect(picker, &views::ObjectPicker::objectChosen, &d, [this, &d](const QString& id) {
+  connect(picker, &views::ObjectPicker::objectChosen, &d, [this, &d, &registry](const QString& id) {
     if (!data_) return d.accept();
     const auto& objects = data_->sequence().objects;
     for (std::size_t k = 0; k < objects.size(); ++k)
@@ -188,9 +189,32 @@ void MainWindow::openRegistry() {
         annotation_->setObject(static_cast<int>(k));
         return d.accept();
       }
-    QMessageBox::information(&d, QStringLiteral("Object registry"),
-                             QStringLiteral("%1 is not one of this recording's objects (object_ids in %2); it can be prompted in a recording that holds it.")
-                                 .arg(id, QString::fromStdString((data_->sequence().folder / "meta.yaml").string())));
+    // Not in the recording yet: "name the object" of a new one is adding it here.
+    const auto meta = QString::fromStdString((data_->sequence().folder / "meta.yaml").string());
+    if (pipelinePanel_->isRunning()) {
+      QMessageBox::information(&d, QStringLiteral("Object registry"), QStringLiteral("%1 can be added once the run has finished.").arg(id));
+      return;
+    }
+    const auto answer = QMessageBox::question(
+        &d, QStringLiteral("Add %1 to this recording?").arg(id),
+        QStringLiteral("%1 is not one of this recording's objects. Add it?\n\nIts id is appended to object_ids in %2 (the old file is kept "
+                       "beside it) and its meshes are written, in metres, to models/%1/. Results of earlier runs hold one object fewer: "
+                       "prompt it, then run the pipeline again.")
+            .arg(id, meta));
+    if (answer != QMessageBox::Yes) return;
+    const auto record = registry->find(id.toStdString());
+    if (!record) return;
+    try {
+      objects::attachObject(data_->sequence(), *record);
+    } catch (const std::exception& e) {
+      QMessageBox::warning(&d, QStringLiteral("Object registry"), QString::fromUtf8(e.what()));
+      return;
+    }
+    const int k = static_cast<int>(objects.size());
+    d.accept();
+    connect(this, &MainWindow::sequenceOpened, this, [this, k] { annotation_->setObject(k); }, Qt::SingleShotConnection);
+    openSequence(folder_);
+    statusBar()->showMessage(QStringLiteral("%1 added to the recording: prompt it (P), then run the pipeline").arg(id), 10000);
   });
   d.exec();
 }

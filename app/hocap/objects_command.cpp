@@ -1,5 +1,5 @@
 // `hocap objects list [TEXT] | show ID | add MESH --id ID --name NAME [--units mm|m] [--bake]
-// [--symmetry SPEC] | set ID [--name NAME] [--symmetry SPEC] [--keypoints V,V,...]`,
+// [--symmetry SPEC] | set ID [--name NAME] [--symmetry SPEC] [--keypoints V,V,...] | attach ID SEQ`,
 // each with [--registry FILE] [--json]: the object registry the GUI's chooser shows.
 #include <algorithm>
 #include <iostream>
@@ -9,6 +9,8 @@
 
 #include "commands.h"
 #include "io/format_error.h"
+#include "io/sequence.h"
+#include "objects/object_attach.h"
 #include "objects/object_import.h"
 #include "objects/object_registry.h"
 
@@ -27,6 +29,7 @@ struct ObjectsOptions {
   std::optional<std::string> symmetry;   // add, set: objects::parseSymmetry's text
   std::optional<std::string> newName;    // set
   std::optional<std::string> keypoints;  // set: comma-separated vertex ids of the cleaned mesh
+  std::string sequence;                  // attach
 };
 
 std::vector<int> parseKeypoints(const std::string& text) {
@@ -154,6 +157,37 @@ int set(objects::ObjectRegistry& reg, const ObjectsOptions& opt) {
   return 0;
 }
 
+int attach(const objects::ObjectRegistry& reg, const ObjectsOptions& opt) {
+  const auto r = reg.find(opt.id);
+  if (!r) {
+    std::cerr << "hocap objects attach: " << reg.file().string() << ": no object with id " << opt.id << "\n";
+    return 2;
+  }
+  auto load = io::loadSequence(opt.sequence);
+  if (!load.sequence) {
+    std::cerr << "hocap objects attach: " << opt.sequence << ": not a recording";
+    for (const auto& p : load.problems) std::cerr << "\n  " << p.file << ": " << p.message;
+    std::cerr << "\n";
+    return 2;
+  }
+  try {
+    const auto done = objects::attachObject(*load.sequence, *r);
+    nlohmann::json files = nlohmann::json::array();
+    for (const auto& f : done.written) files.push_back(f.string());
+    if (opt.json) {
+      std::cout << nlohmann::json{{"object", r->id}, {"sequence", opt.sequence}, {"meta_backup", done.meta_backup.string()}, {"written", files}}.dump(2)
+                << "\n";
+    } else {
+      std::cout << r->id << " added to " << opt.sequence << " (meta.yaml kept as " << done.meta_backup.filename().string() << ")\n";
+      for (const auto& f : done.written) std::cout << "  wrote " << f.string() << "\n";
+    }
+  } catch (const io::FormatError& e) {
+    std::cerr << "hocap objects attach: " << e.what() << "\n";
+    return 2;
+  }
+  return 0;
+}
+
 int runObjects(CLI::App* cmd, ObjectsOptions& opt) {
   const std::filesystem::path file = opt.registry.empty() ? objects::ObjectRegistry::defaultPath() : std::filesystem::path(opt.registry);
   try {
@@ -162,6 +196,7 @@ int runObjects(CLI::App* cmd, ObjectsOptions& opt) {
     if (cmd->got_subcommand("show")) return show(reg, opt);
     if (cmd->got_subcommand("add")) return add(reg, opt);
     if (cmd->got_subcommand("set")) return set(reg, opt);
+    if (cmd->got_subcommand("attach")) return attach(reg, opt);
   } catch (const std::invalid_argument& e) {
     std::cerr << "hocap objects: " << e.what() << "\n";
     return 2;
@@ -211,6 +246,10 @@ CommandRunner addObjectsCommand(CLI::App& app) {
   setCmd->add_option("--symmetry", opt->symmetry, symmetryHelp);
   setCmd->add_option("--keypoints", opt->keypoints, "vertex ids of the cleaned mesh for validation labels, e.g. 12,840,3310,5021");
   common(setCmd);
+  auto* attachCmd = cmd->add_subcommand("attach", "Add a registered object to a recording: its id to meta.yaml, its meshes (in metres) to models/<id>/");
+  attachCmd->add_option("ID", opt->id, "object id")->required();
+  attachCmd->add_option("SEQ", opt->sequence, "the recording's folder")->required();
+  common(attachCmd);
   return [cmd, opt] { return runObjects(cmd, *opt); };
 }
 

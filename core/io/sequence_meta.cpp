@@ -2,6 +2,9 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <fstream>
+#include <sstream>
+
 #include "io/atomic_write.h"
 #include "io/format_error.h"
 #include "io/yaml_fields.h"
@@ -86,6 +89,66 @@ void writeMetaYaml(const std::filesystem::path& path, const SequenceMeta& m) {
   out << YAML::Key << "fps" << YAML::Value << m.fps;
   out << YAML::EndMap;
   writeFileAtomic(path, std::string(out.c_str()) + "\n");
+}
+
+void rewriteObjectIds(const std::filesystem::path& path, const std::vector<std::string>& ids) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw FormatError(path, "cannot be read");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  const std::string text = buffer.str();
+  std::vector<std::string> lines;
+  for (std::size_t pos = 0; pos < text.size();) {
+    const auto end = text.find('\n', pos);
+    lines.push_back(text.substr(pos, end == std::string::npos ? std::string::npos : end - pos));
+    pos = end == std::string::npos ? text.size() : end + 1;
+  }
+  std::size_t at = lines.size();
+  for (std::size_t i = 0; i < lines.size(); ++i)
+    if (lines[i].rfind("object_ids:", 0) == 0) at = i;
+  if (at == lines.size()) throw FormatError(path, "no top-level object_ids to change");
+  std::string rest = lines[at].substr(std::string("object_ids:").size());
+  rest.erase(0, rest.find_first_not_of(" \t"));
+  std::vector<std::string> out(lines.begin(), lines.begin() + static_cast<std::ptrdiff_t>(at));
+  std::size_t next = at + 1;
+  if (!rest.empty() && rest.front() == '[' && rest.find(']') != std::string::npos) {
+    std::string flow = "object_ids: [";
+    for (std::size_t i = 0; i < ids.size(); ++i) flow += (i ? ", " : "") + ids[i];
+    out.push_back(flow + "]" + rest.substr(rest.find(']') + 1));
+  } else if (rest.empty() || rest.front() == '#') {
+    // Block list: the items are the lines after it that start (after indentation) with "- ".
+    std::string indent;
+    while (next < lines.size()) {
+      const auto first = lines[next].find_first_not_of(' ');
+      if (first == std::string::npos || lines[next].compare(first, 2, "- ") != 0) break;
+      indent = lines[next].substr(0, first);
+      ++next;
+    }
+    out.push_back(lines[at]);
+    for (const auto& id : ids) out.push_back(indent + "- " + id);
+  } else {
+    throw FormatError(path, "object_ids is neither a [flow] nor a block list: change it by hand");
+  }
+  out.insert(out.end(), lines.begin() + static_cast<std::ptrdiff_t>(next), lines.end());
+  std::string result;
+  for (std::size_t i = 0; i < out.size(); ++i) result += out[i] + (i + 1 < out.size() || text.ends_with('\n') ? "\n" : "");
+  // Read back before replacing: the new list and nothing else may have changed.
+  const auto tmp = path.parent_path() / (path.filename().string() + ".check");
+  writeFileAtomic(tmp, result);
+  SequenceMeta before, after;
+  try {
+    before = readMetaYaml(path);
+    after = readMetaYaml(tmp);
+  } catch (...) {
+    std::filesystem::remove(tmp);
+    throw;
+  }
+  std::filesystem::remove(tmp);
+  before.object_ids = ids;
+  if (after.object_ids != ids || after.num_frames != before.num_frames || after.rs_serials != before.rs_serials ||
+      after.mano_sides != before.mano_sides || after.extrinsics != before.extrinsics)
+    throw FormatError(path, "object_ids could not be changed without touching the rest: change it by hand");
+  writeFileAtomic(path, result);
 }
 
 }  // namespace hocap::io

@@ -26,5 +26,10 @@ struct SequenceMeta {
 SequenceMeta readMetaYaml(const std::filesystem::path& path);
 SequenceMeta readMetaJson(const std::filesystem::path& path);
 void writeMetaYaml(const std::filesystem::path& path, const SequenceMeta& meta);
+// meta.yaml with only its object_ids changed, every other byte as it was (a recording's own
+// file, read by HO-Cap's toolkit too: no re-emitted keys, no lost quoting). Flow ([a, b]) and
+// block (- a) lists; checked by reading the result back. Atomic. Throws FormatError naming the
+// file when it holds object_ids in another form.
+void rewriteObjectIds(const std::filesystem::path& path, const std::vector<std::string>& ids);
 
 }  // namespace hocap::io

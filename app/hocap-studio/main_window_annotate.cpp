@@ -198,8 +198,8 @@ void MainWindow::openRegistry() {
     const auto answer = QMessageBox::question(
         &d, QStringLiteral("Add %1 to this recording?").arg(id),
         QStringLiteral("%1 is not one of this recording's objects. Add it?\n\nIts id is appended to object_ids in %2 (the old file is kept "
-                       "beside it) and its meshes are written, in metres, to models/%1/. Results of earlier runs hold one object fewer: "
-                       "prompt it, then run the pipeline again.")
+                       "beside it) and its meshes are written, in metres, to models/%1/. Results of earlier runs hold one object fewer, "
+                       "so no poses are shown until the pipeline has run again: prompt it, then run all.")
             .arg(id, meta));
     if (answer != QMessageBox::Yes) return;
     const auto record = registry->find(id.toStdString());
@@ -210,9 +210,10 @@ void MainWindow::openRegistry() {
       QMessageBox::warning(&d, QStringLiteral("Object registry"), QString::fromUtf8(e.what()));
       return;
     }
-    const int k = static_cast<int>(objects.size());
+    // The new object is the one to prompt after the re-open: the session's saved state says so
+    // (the controller saves it before it lets go of this recording and reads it back).
+    if (auto* session = annotation_->session()) session->state()["object"] = static_cast<int>(objects.size());
     d.accept();
-    connect(this, &MainWindow::sequenceOpened, this, [this, k] { annotation_->setObject(k); }, Qt::SingleShotConnection);
     openSequence(folder_);
     statusBar()->showMessage(QStringLiteral("%1 added to the recording: prompt it (P), then run the pipeline").arg(id), 10000);
   });

@@ -16,5 +16,6 @@ CommandRunner addEvalCommand(CLI::App& app);
 CommandRunner addExportCommand(CLI::App& app);
 CommandRunner addHandsCommand(CLI::App& app);
 CommandRunner addObjectsCommand(CLI::App& app);
+CommandRunner addLabelsCommand(CLI::App& app);
 
 }  // namespace hocap::cli

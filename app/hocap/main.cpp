@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   add(hocap::cli::addExportCommand(app));
   add(hocap::cli::addHandsCommand(app));
   add(hocap::cli::addObjectsCommand(app));
+  add(hocap::cli::addLabelsCommand(app));
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {

@@ -49,6 +49,7 @@ std::vector<int> parseKeypoints(const std::string& text) {
     out.push_back(v);
     pos = comma + 1;
   }
+  if (text.empty() || text.back() == ',') throw std::invalid_argument("keypoints: '" + text + "' is not a list of vertex ids");
   return out;
 }
 
@@ -184,6 +185,9 @@ int attach(const objects::ObjectRegistry& reg, const ObjectsOptions& opt) {
   } catch (const io::FormatError& e) {
     std::cerr << "hocap objects attach: " << e.what() << "\n";
     return 2;
+  } catch (const std::filesystem::filesystem_error& e) {
+    std::cerr << "hocap objects attach: " << e.what() << "\n";
+    return 1;
   }
   return 0;
 }

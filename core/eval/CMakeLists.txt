@@ -5,6 +5,7 @@ target_sources(hocap_core PRIVATE
   calibration_check.cpp
   errors_2d.cpp
   hand_metrics.cpp
+  label_store.cpp
   object_keypoints.cpp
   penetration.cpp
   plot.cpp

@@ -31,7 +31,18 @@ std::vector<Eigen::Vector3d> farthestPointSample(const std::vector<Eigen::Vector
   return out;
 }
 
-std::vector<Eigen::Vector3d> objectKeypoints(const std::filesystem::path& meshFile, const io::TriangleMesh& mesh) {
+std::vector<Eigen::Vector3d> objectKeypoints(const std::filesystem::path& meshFile, const io::TriangleMesh& mesh,
+                                             const std::vector<int>& registeredVertices) {
+  if (!registeredVertices.empty()) {
+    std::vector<Eigen::Vector3d> out;
+    for (const int v : registeredVertices) {
+      if (v < 0 || static_cast<std::size_t>(v) >= mesh.vertices.size())
+        throw io::FormatError(meshFile, "registered keypoint vertex " + std::to_string(v) + " is not one of its " +
+                                            std::to_string(mesh.vertices.size()) + " vertices");
+      out.push_back(mesh.vertices[static_cast<std::size_t>(v)].cast<double>());
+    }
+    return out;
+  }
   const auto file = meshFile.parent_path() / "keypoints.json";
   if (!std::filesystem::exists(file)) return farthestPointSample(mesh.vertices, kDefaultObjectKeypoints);
   std::ifstream in(file);

@@ -17,6 +17,10 @@ std::vector<Eigen::Vector3d> farthestPointSample(const std::vector<Eigen::Vector
 
 // keypoints.json beside `meshFile` ({"keypoints": [[x, y, z], ...]}) if it exists, else the
 // farthest-point sample of `mesh`. Throws io::FormatError naming the file if it is malformed.
-std::vector<Eigen::Vector3d> objectKeypoints(const std::filesystem::path& meshFile, const io::TriangleMesh& mesh);
+// With `registeredVertices` (the object registry's keypoint vertex ids of the cleaned mesh,
+// picked by a person) those vertices come first. Throws io::FormatError naming the mesh for a
+// vertex id it does not have.
+std::vector<Eigen::Vector3d> objectKeypoints(const std::filesystem::path& meshFile, const io::TriangleMesh& mesh,
+                                             const std::vector<int>& registeredVertices = {});
 
 }  // namespace hocap::eval

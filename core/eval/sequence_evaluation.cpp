@@ -98,8 +98,17 @@ SequenceEvaluation evaluateSequence(const io::Sequence& seq, const EvalOptions& 
   SequenceEvaluation out;
   const pipeline::SceneMeshes scene(seq, options.mano_dir);
   const int K = static_cast<int>(seq.objects.size());
+  std::vector<std::string> ids;
+  for (const auto& obj : seq.objects) ids.push_back(obj.id);
+  const auto records = objects::registeredRecords(ids, options.registry);
+  std::map<std::string, objects::Symmetry> symmetries;
   std::vector<std::vector<Eigen::Vector3d>> keypoints;
-  for (int k = 0; k < K; ++k) keypoints.push_back(objectKeypoints(seq.objects[static_cast<std::size_t>(k)].cleaned_mesh, scene.object(k)));
+  for (int k = 0; k < K; ++k) {
+    const auto& obj = seq.objects[static_cast<std::size_t>(k)];
+    const auto it = records.find(obj.id);
+    symmetries[obj.id] = it == records.end() ? objects::Symmetry{} : it->second.symmetry;
+    keypoints.push_back(objectKeypoints(obj.cleaned_mesh, scene.object(k), it == records.end() ? std::vector<int>{} : it->second.keypoint_vertices));
+  }
 
   const AnnotationSet truth = readGroundTruthSet(seq);
   out.has_ground_truth = truth.present;
@@ -112,9 +121,6 @@ SequenceEvaluation evaluateSequence(const io::Sequence& seq, const EvalOptions& 
   out.reference = reference.source;
 
   const ObjectFields fields(scene, options.cache_dir);
-  std::vector<std::string> ids;
-  for (const auto& obj : seq.objects) ids.push_back(obj.id);
-  const auto symmetries = objects::registeredSymmetries(ids, options.registry);
   const auto& gridPtrs = fields.grids();
 
   nlohmann::json j{{"sequence", seq.folder.string()},

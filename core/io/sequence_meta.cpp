@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <fstream>
+#include <regex>
 #include <sstream>
 
 #include "io/atomic_write.h"
@@ -97,12 +98,24 @@ void rewriteObjectIds(const std::filesystem::path& path, const std::vector<std::
   std::stringstream buffer;
   buffer << in.rdbuf();
   const std::string text = buffer.str();
+  // Lines without their ends; written back with the file's own (CRLF stays CRLF).
+  const std::string eol = text.find("\r\n") != std::string::npos ? "\r\n" : "\n";
   std::vector<std::string> lines;
   for (std::size_t pos = 0; pos < text.size();) {
     const auto end = text.find('\n', pos);
     lines.push_back(text.substr(pos, end == std::string::npos ? std::string::npos : end - pos));
+    if (!lines.back().empty() && lines.back().back() == '\r') lines.back().pop_back();
     pos = end == std::string::npos ? text.size() : end + 1;
   }
+  // An id YAML would read as something else (0012, yes, null, 1e3) is quoted, as PyYAML needs.
+  const auto scalar = [](const std::string& id) {
+    static const std::regex plain("[A-Za-z_][A-Za-z0-9_.-]*");
+    static const std::regex special("(?:y|Y|yes|Yes|YES|n|N|no|No|NO|true|True|TRUE|false|False|FALSE|on|On|ON|off|Off|OFF|null|Null|NULL)");
+    if (std::regex_match(id, plain) && !std::regex_match(id, special)) return id;
+    std::string q = "'";
+    for (char c : id) q += c == '\'' ? std::string("''") : std::string(1, c);
+    return q + "'";
+  };
   std::size_t at = lines.size();
   for (std::size_t i = 0; i < lines.size(); ++i)
     if (lines[i].rfind("object_ids:", 0) == 0) at = i;
@@ -113,7 +126,7 @@ void rewriteObjectIds(const std::filesystem::path& path, const std::vector<std::
   std::size_t next = at + 1;
   if (!rest.empty() && rest.front() == '[' && rest.find(']') != std::string::npos) {
     std::string flow = "object_ids: [";
-    for (std::size_t i = 0; i < ids.size(); ++i) flow += (i ? ", " : "") + ids[i];
+    for (std::size_t i = 0; i < ids.size(); ++i) flow += (i ? ", " : "") + scalar(ids[i]);
     out.push_back(flow + "]" + rest.substr(rest.find(']') + 1));
   } else if (rest.empty() || rest.front() == '#') {
     // Block list: the items are the lines after it that start (after indentation) with "- ".
@@ -125,13 +138,14 @@ void rewriteObjectIds(const std::filesystem::path& path, const std::vector<std::
       ++next;
     }
     out.push_back(lines[at]);
-    for (const auto& id : ids) out.push_back(indent + "- " + id);
+    // Items are written anew (a comment on an item line goes with it; the others stay).
+    for (const auto& id : ids) out.push_back(indent + "- " + scalar(id));
   } else {
     throw FormatError(path, "object_ids is neither a [flow] nor a block list: change it by hand");
   }
   out.insert(out.end(), lines.begin() + static_cast<std::ptrdiff_t>(next), lines.end());
   std::string result;
-  for (std::size_t i = 0; i < out.size(); ++i) result += out[i] + (i + 1 < out.size() || text.ends_with('\n') ? "\n" : "");
+  for (std::size_t i = 0; i < out.size(); ++i) result += out[i] + (i + 1 < out.size() || text.ends_with('\n') ? eol : "");
   // Read back before replacing: the new list and nothing else may have changed.
   const auto tmp = path.parent_path() / (path.filename().string() + ".check");
   writeFileAtomic(tmp, result);

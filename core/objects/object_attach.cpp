@@ -23,9 +23,12 @@ AttachedObject attachObject(const io::Sequence& seq, const ObjectRecord& record)
   const fs::path meta = seq.folder / "meta.yaml";
   if (seq.layout != io::Layout::V2)
     throw io::FormatError(seq.folder / "meta.json", "objects can be added to v2 recordings (meta.yaml) only");
-  for (const auto& id : seq.meta.object_ids)
+  // The file as it is now, not as it was when `seq` was loaded: another window or
+  // `hocap objects attach` may have added one meanwhile.
+  std::vector<std::string> ids = io::readMetaYaml(meta).object_ids;
+  for (const auto& id : ids)
     if (id == record.id) throw io::FormatError(meta, record.id + " is already one of its objects");
-  if (static_cast<int>(seq.meta.object_ids.size()) >= kMaxObjectsPerSequence)
+  if (static_cast<int>(ids.size()) >= kMaxObjectsPerSequence)
     throw io::FormatError(meta, "already holds " + std::to_string(kMaxObjectsPerSequence) + " objects, HO-Cap's most (its masks label 1..4)");
 
   AttachedObject out;
@@ -37,22 +40,23 @@ AttachedObject attachObject(const io::Sequence& seq, const ObjectRecord& record)
     const fs::path texturedSource = record.textured_mesh.empty() ? cleanedSource : resolveMeshPath(record.textured_mesh, seq.dataset_root);
     const io::TriangleMesh c = inMetres(cleanedSource, record.units_scale);
     const io::TriangleMesh t = texturedSource == cleanedSource ? c : inMetres(texturedSource, record.units_scale);
-    std::string texture;
-    if (!t.texture.empty() && fs::exists(t.texture)) {
-      texture = "textured_mesh_0" + t.texture.extension().string();
-      fs::create_directories(models);
-      fs::copy_file(t.texture, models / texture, fs::copy_options::overwrite_existing);
-      out.written.push_back(models / texture);
-    }
     io::writeObj(cleaned, c);
     out.written.push_back(cleaned);
     if (!fs::exists(textured)) {
+      // Its texture only with it: a textured_mesh.obj already there keeps the image it names.
+      std::string texture;
+      if (!t.texture.empty() && fs::exists(t.texture)) {
+        texture = "textured_mesh_0" + t.texture.extension().string();
+        const fs::path tmp = models / (texture + ".part");
+        fs::copy_file(t.texture, tmp, fs::copy_options::overwrite_existing);
+        fs::rename(tmp, models / texture);
+        out.written.push_back(models / texture);
+      }
       io::writeObj(textured, t, texture);
       out.written.push_back(textured);
     }
   }
 
-  std::vector<std::string> ids = io::readMetaYaml(meta).object_ids;
   ids.push_back(record.id);
   out.meta_backup = seq.folder / ("meta.yaml.bak-" + io::utcStamp(std::chrono::system_clock::now(), io::StampStyle::Compact));
   fs::copy_file(meta, out.meta_backup, fs::copy_options::overwrite_existing);

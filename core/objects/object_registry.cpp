@@ -5,13 +5,19 @@
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
+#include <memory>
 #include <nlohmann/json.hpp>
 
 #include "io/object_list.h"
 #include "io/utc_time.h"
+#include "objects/registry_sql.h"
 
 namespace hocap::objects {
 namespace fs = std::filesystem;
+
+using sql::exec;
+using sql::Statement;
+using sql::WriteTransaction;
 
 namespace {
 
@@ -19,86 +25,6 @@ constexpr const char* kColumns = "id, name, textured_mesh, cleaned_mesh, keypoin
 
 // Milliseconds, so that an update right after an add still shows a later modified time.
 std::string nowIso8601Utc() { return io::utcStamp(); }
-
-[[noreturn]] void fail(sqlite3* db, const fs::path& file, int rc, const std::string& doing) {
-  const std::string msg = db ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
-  const int primary = rc & 0xff;
-  if (primary == SQLITE_BUSY || primary == SQLITE_LOCKED)
-    throw RegistryBusy(file, "another HO-Cap Studio is writing the object registry (" + doing +
-                                 " waited for its lock and gave up); try again in a moment");
-  if (primary == SQLITE_NOTADB || primary == SQLITE_CORRUPT)
-    throw RegistryError(file, "not a usable object registry (" + msg + "); move it away to start a new one");
-  throw RegistryError(file, doing + ": " + msg);
-}
-
-// One prepared statement; errors become RegistryError naming the file.
-class Statement {
- public:
-  Statement(sqlite3* db, const fs::path& file, const std::string& sql) : db_(db), file_(file) {
-    const int rc = sqlite3_prepare_v2(db, sql.c_str(), -1, &stmt_, nullptr);
-    if (rc != SQLITE_OK) fail(db_, file_, rc, "preparing '" + sql + "'");
-  }
-  ~Statement() { sqlite3_finalize(stmt_); }
-  Statement(const Statement&) = delete;
-  Statement& operator=(const Statement&) = delete;
-
-  Statement& bind(int i, const std::string& v) {
-    check(sqlite3_bind_text(stmt_, i, v.c_str(), static_cast<int>(v.size()), SQLITE_TRANSIENT));
-    return *this;
-  }
-  Statement& bind(int i, double v) {
-    check(sqlite3_bind_double(stmt_, i, v));
-    return *this;
-  }
-  // True while there is a row.
-  bool step() {
-    const int rc = sqlite3_step(stmt_);
-    if (rc == SQLITE_ROW) return true;
-    if (rc == SQLITE_DONE) return false;
-    fail(db_, file_, rc, "running '" + std::string(sqlite3_sql(stmt_)) + "'");
-  }
-  std::string text(int col) const {
-    const auto* p = sqlite3_column_text(stmt_, col);
-    return p ? std::string(reinterpret_cast<const char*>(p)) : std::string();
-  }
-  double real(int col) const { return sqlite3_column_double(stmt_, col); }
-  int integer(int col) const { return sqlite3_column_int(stmt_, col); }
-
- private:
-  void check(int rc) {
-    if (rc != SQLITE_OK) fail(db_, file_, rc, "binding a value");
-  }
-  sqlite3* db_;
-  const fs::path& file_;
-  sqlite3_stmt* stmt_ = nullptr;
-};
-
-void exec(sqlite3* db, const fs::path& file, const std::string& sql) {
-  Statement s(db, file, sql);
-  while (s.step()) {
-  }
-}
-
-// BEGIN IMMEDIATE takes the write lock up front: a deferred transaction that reads first and
-// then writes cannot wait for the lock (SQLite returns BUSY at once to avoid a deadlock).
-class WriteTransaction {
- public:
-  WriteTransaction(sqlite3* db, const fs::path& file) : db_(db), file_(file) { exec(db_, file_, "BEGIN IMMEDIATE"); }
-  ~WriteTransaction() {
-    if (!done_) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
-  }
-  WriteTransaction(const WriteTransaction&) = delete;
-  WriteTransaction& operator=(const WriteTransaction&) = delete;
-  void commit() {
-    exec(db_, file_, "COMMIT");
-    done_ = true;
-  }
-
- private:
-  sqlite3* db_;
-  const fs::path& file_;
-  bool done_ = false;
-};
 
 ObjectRecord readRecord(const Statement& s, const fs::path& file) {
   ObjectRecord r;
@@ -182,7 +108,7 @@ void ObjectRegistry::open(std::chrono::milliseconds busyTimeout) {
   if (file_.has_parent_path()) fs::create_directories(file_.parent_path(), ec);
   if (fs::is_directory(file_)) throw RegistryError(file_, "is a folder, not an object registry file");
   const int rc = sqlite3_open_v2(file_.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr);
-  if (rc != SQLITE_OK) fail(db_, file_, rc, "opening");
+  if (rc != SQLITE_OK) sql::fail(db_, file_, rc, "opening");
   sqlite3_extended_result_codes(db_, 1);
   sqlite3_busy_timeout(db_, static_cast<int>(busyTimeout.count()));
 }
@@ -221,7 +147,22 @@ void ObjectRegistry::migrate() {
     }
     version = 1;
   }
-  // Later schema versions migrate here, one step at a time: if (version == 1) { ...; version = 2; }
+  if (version == 1) {
+    // Validation label sets: the sampled images, and each annotator's clicks on them. A click
+    // with null u, v is "not visible"; a target without a row is not labelled yet.
+    exec(db_, file_,
+         "CREATE TABLE IF NOT EXISTS label_sets (name TEXT PRIMARY KEY NOT NULL, seed INTEGER NOT NULL,"
+         " params TEXT NOT NULL DEFAULT '{}', created TEXT NOT NULL)");
+    exec(db_, file_,
+         "CREATE TABLE IF NOT EXISTS label_images (set_name TEXT NOT NULL, idx INTEGER NOT NULL, sequence TEXT NOT NULL,"
+         " serial TEXT NOT NULL, frame INTEGER NOT NULL, PRIMARY KEY (set_name, idx))");
+    exec(db_, file_,
+         "CREATE TABLE IF NOT EXISTS labels (set_name TEXT NOT NULL, idx INTEGER NOT NULL, annotator TEXT NOT NULL,"
+         " target TEXT NOT NULL, u REAL, v REAL, seconds REAL NOT NULL DEFAULT 0, modified TEXT NOT NULL,"
+         " PRIMARY KEY (set_name, idx, annotator, target))");
+    version = 2;
+  }
+  // Later schema versions migrate here, one step at a time: if (version == 2) { ...; version = 3; }
   exec(db_, file_, "PRAGMA user_version = " + std::to_string(version));
   tx.commit();
 }
@@ -297,15 +238,37 @@ bool ObjectRegistry::remove(const std::string& id) {
   return removed;
 }
 
-std::map<std::string, Symmetry> registeredSymmetries(const std::vector<std::string>& ids, fs::path file) {
+std::map<std::string, ObjectRecord> registeredRecords(const std::vector<std::string>& ids, fs::path file) {
   if (file.empty()) file = ObjectRegistry::defaultPath();
-  std::map<std::string, Symmetry> out;
-  for (const auto& id : ids) out[id] = {};
+  std::map<std::string, ObjectRecord> out;
   std::error_code ec;
   if (!fs::exists(file, ec)) return out;
-  const ObjectRegistry registry(file);
+  // Read-only, without the schema migration an ObjectRegistry would run: a batch run or an
+  // evaluation reads the user's registry, it never changes it (nor fails on a read-only one).
+  sqlite3* db = nullptr;
+  const int rc = sqlite3_open_v2(file.c_str(), &db, SQLITE_OPEN_READONLY, nullptr);
+  const std::unique_ptr<sqlite3, int (*)(sqlite3*)> closer(db, sqlite3_close_v2);
+  if (rc != SQLITE_OK) sql::fail(db, file, rc, "opening read-only");
+  sqlite3_extended_result_codes(db, 1);
+  sqlite3_busy_timeout(db, static_cast<int>(ObjectRegistry::kDefaultBusyTimeout.count()));
+  const int version = userVersion(db, file);
+  if (version > ObjectRegistry::kSchemaVersion)
+    throw RegistryError(file, "written by a newer HO-Cap Studio (schema " + std::to_string(version) + ")");
+  if (version < 1) return out;  // still being created by its first writer: nothing registered yet
+  for (const auto& id : ids) {
+    Statement s(db, file, std::string("SELECT ") + kColumns + " FROM objects WHERE id = ?1");
+    s.bind(1, id);
+    if (s.step()) out[id] = readRecord(s, file);
+  }
+  return out;
+}
+
+std::map<std::string, Symmetry> registeredSymmetries(const std::vector<std::string>& ids, fs::path file) {
+  const auto records = registeredRecords(ids, std::move(file));
+  std::map<std::string, Symmetry> out;
   for (const auto& id : ids)
-    if (const auto r = registry.find(id)) out[id] = r->symmetry;
+    if (const auto it = records.find(id); it != records.end()) out[id] = it->second.symmetry;
+    else out[id] = {};
   return out;
 }
 

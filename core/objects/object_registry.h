@@ -55,7 +55,8 @@ class RegistryBusy : public RegistryError {
 
 class ObjectRegistry {
  public:
-  static constexpr int kSchemaVersion = 1;
+  // 1: objects; 2: the validation label sets (eval/label_store.h) in the same file.
+  static constexpr int kSchemaVersion = 2;
   static constexpr std::chrono::milliseconds kDefaultBusyTimeout{5000};
 
   // $HOCAP_REGISTRY, else $XDG_DATA_HOME/hocap-studio/objects.sqlite, else
@@ -72,6 +73,9 @@ class ObjectRegistry {
   ObjectRegistry& operator=(ObjectRegistry&& other) noexcept;
 
   const std::filesystem::path& file() const { return file_; }
+
+  // The open connection, for the label sets kept in the same file (eval::LabelStore).
+  sqlite3* connection() const { return db_; }
 
   // Registry order: HO-Cap's objects in hocap-objects.tsv order, then the others as added.
   std::vector<ObjectRecord> all() const;
@@ -103,5 +107,8 @@ class ObjectRegistry {
 // A registry file that does not exist yet is not created (a batch run must leave nothing in
 // the user's data folder) and gives none for all; an unreadable one throws RegistryError.
 std::map<std::string, Symmetry> registeredSymmetries(const std::vector<std::string>& ids, std::filesystem::path file = {});
+// The records of those of `ids` the registry has, on the same terms (the keypoint vertices the
+// validation labels are placed on come from here too).
+std::map<std::string, ObjectRecord> registeredRecords(const std::vector<std::string>& ids, std::filesystem::path file = {});
 
 }  // namespace hocap::objects

@@ -57,6 +57,13 @@ void TestObjectAttach::rewritesOnlyObjectIds() {
   const fs::path odd = tmp.path() / "odd.yaml";
   test::writeText(odd, "num_frames: 8\nobject_ids: G01_1\n" + rest);
   QVERIFY(failure([&] { io::rewriteObjectIds(odd, {"G01_1", "mine"}); }).contains("change it by hand"));
+  // CRLF stays CRLF; an id YAML would read as a number or a boolean is quoted.
+  const fs::path crlf = tmp.path() / "crlf.yaml";
+  test::writeText(crlf, "num_frames: 8\r\nobject_ids: [G01_1]\r\nmano_sides: [right]\r\nrealsense:\r\n  serials: ['1']\r\n  width: 640\r\n"
+                        "  height: 480\r\nextrinsics: e.yaml\r\n");
+  io::rewriteObjectIds(crlf, {"G01_1", "0012", "yes"});
+  QVERIFY2(test::readText(crlf).starts_with("num_frames: 8\r\nobject_ids: [G01_1, '0012', 'yes']\r\nmano_sides"), test::readText(crlf).c_str());
+  QCOMPARE(io::readMetaYaml(crlf).object_ids, (std::vector<std::string>{"G01_1", "0012", "yes"}));
   QCOMPARE(test::readText(odd), "num_frames: 8\nobject_ids: G01_1\n" + rest);
 }
 

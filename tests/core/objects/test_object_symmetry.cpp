@@ -139,7 +139,16 @@ void TestObjectSymmetry::lookupNeverCreatesARegistry() {
     r.symmetry = objects::parseSymmetry("continuous:z");
     reg.update(r);
   }
+  const auto mtime = fs::last_write_time(file);
+  const auto size = fs::file_size(file);
   const auto found = objects::registeredSymmetries({"G01_1", "mine"}, file);
+  QCOMPARE(fs::last_write_time(file), mtime);  // read, never written
+  QCOMPARE(fs::file_size(file), size);
+  QVERIFY(!fs::exists(fs::path(file.string() + "-wal")) || fs::file_size(fs::path(file.string() + "-wal")) == 0);
+  // A read-only registry (a lab's shared one) is read all the same.
+  fs::permissions(file, fs::perms::owner_write | fs::perms::group_write | fs::perms::others_write, fs::perm_options::remove);
+  QCOMPARE(objects::registeredSymmetries({"G01_1"}, file).at("G01_1").kind, Symmetry::Kind::Continuous);
+  fs::permissions(file, fs::perms::owner_write, fs::perm_options::add);
   QCOMPARE(found.at("G01_1").kind, Symmetry::Kind::Continuous);
   QCOMPARE(found.at("mine").kind, Symmetry::Kind::None);
   test::writeText(tmp.path() / "junk.sqlite", std::string(4096, 'j'));

@@ -2,12 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <limits>
 #include <map>
 #include <random>
 #include <set>
 
+#include "eval/reference_2d.h"
 #include "io/format_error.h"
 #include "io/utc_time.h"
 #include "objects/registry_sql.h"
@@ -203,15 +203,7 @@ nlohmann::json LabelStore::exportJson(const std::string& set, const io::Sequence
 }
 
 int LabelStore::importJson(const std::string& set, const io::Sequence& seq, const std::string& annotator, const fs::path& file) {
-  std::ifstream in(file);
-  if (!in) throw io::FormatError(file, "cannot be opened");
-  nlohmann::json j;
-  try {
-    in >> j;
-  } catch (const nlohmann::json::exception& e) {
-    throw io::FormatError(file, std::string("not JSON: ") + e.what());
-  }
-  if (!j.is_object() || !j.contains("images") || !j["images"].is_array()) throw io::FormatError(file, "needs \"images\": [...]");
+  const nlohmann::json j = readLabelsFile(file);
   const std::string key = sequenceKey(seq.folder);
   std::map<std::pair<std::string, int>, int> indexOf;
   for (const auto& img : images(set))

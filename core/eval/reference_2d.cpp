@@ -87,7 +87,7 @@ Reference2D referenceFromGroundTruth(const io::Sequence& seq, const AnnotationSe
   return out;
 }
 
-Reference2D readValidationLabels(const fs::path& file, const io::Sequence& seq, std::vector<std::vector<Eigen::Vector3d>> defaultKeypoints) {
+nlohmann::json readLabelsFile(const fs::path& file) {
   std::ifstream in(file);
   if (!in) throw io::FormatError(file, "cannot be opened");
   nlohmann::json j;
@@ -97,6 +97,11 @@ Reference2D readValidationLabels(const fs::path& file, const io::Sequence& seq, 
     throw io::FormatError(file, std::string("not JSON: ") + e.what());
   }
   if (!j.is_object() || !j.contains("images") || !j["images"].is_array()) throw io::FormatError(file, "needs \"images\": [...]");
+  return j;
+}
+
+Reference2D readValidationLabels(const fs::path& file, const io::Sequence& seq, std::vector<std::vector<Eigen::Vector3d>> defaultKeypoints) {
+  const nlohmann::json j = readLabelsFile(file);
   Reference2D out;
   out.source = file.string();
   out.object_keypoints = std::move(defaultKeypoints);

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "eval/annotation_sets.h"
 #include "io/sequence.h"
 
@@ -38,6 +40,8 @@ Reference2D referenceFromGroundTruth(const io::Sequence& seq, const AnnotationSe
 // The validation-label JSON (README.md, `hocap eval`):
 // {"object_keypoints": {"<id>": [[x,y,z], ...]} (optional), "images": [{"serial", "frame",
 //  "objects": {"<id>": [[u,v] or null, ...]}, "right": [[u,v] or null x21], "left": ...}]}.
+// The file parsed, with its "images" list checked to be there; throws io::FormatError naming it.
+nlohmann::json readLabelsFile(const std::filesystem::path& file);
 // Throws io::FormatError naming the file and the entry that is wrong.
 Reference2D readValidationLabels(const std::filesystem::path& file, const io::Sequence& seq,
                                  std::vector<std::vector<Eigen::Vector3d>> defaultKeypoints);

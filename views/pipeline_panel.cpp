@@ -449,7 +449,11 @@ void PipelinePanel::poll() {
     auto* bar = static_cast<QProgressBar*>(stages_->itemWidget(item, kProgress));
     if (st.total > 0) {
       bar->setValue(static_cast<int>(1000LL * std::clamp(st.done, 0, st.total) / st.total));
-      bar->setFormat(QStringLiteral("%1 / %2  %3").arg(st.done).arg(st.total).arg(QString::fromStdString(st.what)));
+      // The step's words fit the bar or are cut with an ellipsis (whole in the tooltip): a wrapped
+      // text inside a 16 px bar is unreadable.
+      const QString full = QStringLiteral("%1 / %2  %3").arg(st.done).arg(st.total).arg(QString::fromStdString(st.what));
+      bar->setFormat(bar->fontMetrics().elidedText(full, Qt::ElideRight, std::max(40, bar->width() - 8)));
+      bar->setToolTip(full);
     }
     if (st.state == pipeline::StageState::Done) {
       bar->setValue(bar->maximum());

@@ -38,17 +38,6 @@ io::Sequence loadOrThrow(const std::string& folder) {
   return std::move(*load.sequence);
 }
 
-// The keypoints the labels are placed on, as `hocap eval` takes them: the registry's picked
-// vertices, else keypoints.json beside the mesh, else 8 spread vertices.
-std::vector<std::vector<Eigen::Vector3d>> keypointsOf(const io::Sequence& seq, const objects::ObjectRegistry& reg) {
-  std::vector<std::vector<Eigen::Vector3d>> out;
-  for (const auto& obj : seq.objects) {
-    const auto record = reg.find(obj.id);
-    out.push_back(eval::objectKeypoints(obj.cleaned_mesh, io::loadMesh(obj.cleaned_mesh), record ? record->keypoint_vertices : std::vector<int>{}));
-  }
-  return out;
-}
-
 int sample(objects::ObjectRegistry& reg, const LabelsOptions& opt) {
   std::vector<io::Sequence> seqs;
   for (const auto& s : opt.sequences) seqs.push_back(loadOrThrow(s));
@@ -87,7 +76,7 @@ int list(objects::ObjectRegistry& reg, const LabelsOptions& opt) {
 
 int exportSet(objects::ObjectRegistry& reg, const LabelsOptions& opt) {
   const auto seq = loadOrThrow(opt.sequence);
-  const auto j = eval::LabelStore(reg).exportJson(opt.name, seq, opt.annotator, keypointsOf(seq, reg));
+  const auto j = eval::LabelStore(reg).exportJson(opt.name, seq, opt.annotator, eval::sequenceKeypoints(seq, reg.file()));
   io::writeFileAtomic(opt.file, j.dump(1) + "\n");
   std::cout << j["images"].size() << " images of " << opt.sequence << " by " << opt.annotator << " written to " << opt.file << "\n";
   return 0;

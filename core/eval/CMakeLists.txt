@@ -6,6 +6,8 @@ target_sources(hocap_core PRIVATE
   errors_2d.cpp
   hand_metrics.cpp
   label_store.cpp
+  labelling_session.cpp
+  labelling_targets.cpp
   object_keypoints.cpp
   penetration.cpp
   plot.cpp

@@ -133,16 +133,22 @@ std::vector<LabelImage> LabelStore::images(const std::string& set) const {
 }
 
 void LabelStore::setLabel(const std::string& set, int image, const std::string& annotator, const Label& label) {
+  setLabels(set, image, annotator, {label});
+}
+
+void LabelStore::setLabels(const std::string& set, int image, const std::string& annotator, const std::vector<Label>& labels) {
   sqlite3* db = registry_.connection();
   const auto& file = registry_.file();
   WriteTransaction tx(db, file);
-  Statement s(db, file,
-              "INSERT OR REPLACE INTO labels (set_name, idx, annotator, target, u, v, seconds, modified) VALUES (?1,?2,?3,?4,?5,?6,?7,?8)");
-  s.bind(1, set).bind(2, static_cast<std::int64_t>(image)).bind(3, annotator).bind(4, label.target);
-  if (label.uv) s.bind(5, label.uv->x()).bind(6, label.uv->y());
-  else s.bindNull(5).bindNull(6);
-  s.bind(7, label.seconds).bind(8, io::utcStamp());
-  s.step();
+  for (const auto& label : labels) {
+    Statement s(db, file,
+                "INSERT OR REPLACE INTO labels (set_name, idx, annotator, target, u, v, seconds, modified) VALUES (?1,?2,?3,?4,?5,?6,?7,?8)");
+    s.bind(1, set).bind(2, static_cast<std::int64_t>(image)).bind(3, annotator).bind(4, label.target);
+    if (label.uv) s.bind(5, label.uv->x()).bind(6, label.uv->y());
+    else s.bindNull(5).bindNull(6);
+    s.bind(7, label.seconds).bind(8, io::utcStamp());
+    s.step();
+  }
   tx.commit();
 }
 
@@ -158,8 +164,8 @@ void LabelStore::clearLabel(const std::string& set, int image, const std::string
 
 std::vector<Label> LabelStore::labels(const std::string& set, int image, const std::string& annotator) const {
   Statement s(registry_.connection(), registry_.file(),
-              "SELECT target, u, v, seconds FROM labels WHERE set_name = ?1 AND idx = ?2 AND annotator = ?3 ORDER BY target");
-  s.bind(1, set).bind(2, static_cast<std::int64_t>(image)).bind(3, annotator);
+              "SELECT target, u, v, seconds FROM labels WHERE set_name = ?1 AND idx = ?2 AND annotator = ?3 AND target != ?4 ORDER BY target");
+  s.bind(1, set).bind(2, static_cast<std::int64_t>(image)).bind(3, annotator).bind(4, std::string(kImageFinished));
   std::vector<Label> out;
   while (s.step()) {
     Label l;
@@ -209,6 +215,7 @@ int LabelStore::importJson(const std::string& set, const io::Sequence& seq, cons
   for (const auto& img : images(set))
     if (img.sequence == key) indexOf[{img.serial, img.frame}] = img.index;
   std::vector<std::pair<int, Label>> pending;
+  std::set<int> finished;
   const auto take = [&](int index, const std::string& target, const nlohmann::json& p, const std::string& where) {
     if (p.is_null()) return;
     if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number()) throw io::FormatError(file, where + ": a point must be [u, v] or null");
@@ -232,18 +239,33 @@ int LabelStore::importJson(const std::string& set, const io::Sequence& seq, cons
       for (std::size_t jn = 0; jn < e[side].size() && jn < 21; ++jn) take(it->second, handTarget(s, static_cast<int>(jn)), e[side][jn], where + "." + side);
     }
   }
+  // An image the file gives a point on is finished; one with nothing but nulls may be one the
+  // export listed unlabelled, so it stays open.
+  for (const auto& [index, l] : pending) finished.insert(index);
+  const int points = static_cast<int>(pending.size());
+  for (int index : finished) pending.push_back({index, {kImageFinished, std::nullopt, 0}});
   // All or nothing: the file was read whole before the first label is stored.
   sqlite3* db = registry_.connection();
   WriteTransaction tx(db, registry_.file());
   for (const auto& [index, l] : pending) {
     Statement s(db, registry_.file(),
                 "INSERT OR REPLACE INTO labels (set_name, idx, annotator, target, u, v, seconds, modified) VALUES (?1,?2,?3,?4,?5,?6,?7,?8)");
-    s.bind(1, set).bind(2, static_cast<std::int64_t>(index)).bind(3, annotator).bind(4, l.target).bind(5, l.uv->x()).bind(6, l.uv->y());
+    s.bind(1, set).bind(2, static_cast<std::int64_t>(index)).bind(3, annotator).bind(4, l.target);
+    if (l.uv) s.bind(5, l.uv->x()).bind(6, l.uv->y());
+    else s.bindNull(5).bindNull(6);
     s.bind(7, 0.0).bind(8, io::utcStamp());
     s.step();
   }
   tx.commit();
-  return static_cast<int>(pending.size());
+  return points;
+}
+
+std::map<int, double> LabelStore::finishedImages(const std::string& set, const std::string& annotator) const {
+  Statement s(registry_.connection(), registry_.file(), "SELECT idx, seconds FROM labels WHERE set_name = ?1 AND annotator = ?2 AND target = ?3");
+  s.bind(1, set).bind(2, annotator).bind(3, std::string(kImageFinished));
+  std::map<int, double> out;
+  while (s.step()) out[s.integer(0)] = s.real(1);
+  return out;
 }
 
 Agreement LabelStore::agreement(const std::string& set, const std::string& a, const std::string& b) const {

@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -30,6 +31,9 @@ struct LabelImage {
 // (MediaPipe joint order, as everywhere).
 std::string objectTarget(const std::string& objectId, int keypoint);
 std::string handTarget(int side, int joint);
+// Not a point: stored (without one) when an annotator finishes an image, with the seconds the
+// image took; an imported file finishes the images it places a point on.
+inline constexpr const char* kImageFinished = "image/finished";
 
 struct Label {
   std::string target;
@@ -70,7 +74,10 @@ class LabelStore {
 
   // Replaces the annotator's label of that target on that image.
   void setLabel(const std::string& set, int image, const std::string& annotator, const Label& label);
+  // Several labels of one image in one transaction.
+  void setLabels(const std::string& set, int image, const std::string& annotator, const std::vector<Label>& labels);
   void clearLabel(const std::string& set, int image, const std::string& annotator, const std::string& target);
+  // The annotator's points and "not visible"s on that image (not the finished mark).
   std::vector<Label> labels(const std::string& set, int image, const std::string& annotator) const;
 
   // The `--labels` JSON of the set's images of `seq` by `annotator`: every image of that
@@ -82,6 +89,9 @@ class LabelStore {
   // with the same serial and frame; returns how many labels were stored. Throws io::FormatError
   // naming the file for a malformed file or an image that is not in the set.
   int importJson(const std::string& set, const io::Sequence& seq, const std::string& annotator, const std::filesystem::path& file);
+
+  // The images `annotator` finished (index -> seconds spent on it).
+  std::map<int, double> finishedImages(const std::string& set, const std::string& annotator) const;
 
   Agreement agreement(const std::string& set, const std::string& a, const std::string& b) const;
 

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "io/format_error.h"
+#include "objects/object_registry.h"
 
 namespace hocap::eval {
 
@@ -59,6 +60,28 @@ std::vector<Eigen::Vector3d> objectKeypoints(const std::filesystem::path& meshFi
     if (!p.is_array() || p.size() != 3 || !p[0].is_number() || !p[1].is_number() || !p[2].is_number())
       throw io::FormatError(file, "each keypoint must be [x, y, z] numbers");
     out.emplace_back(p[0].get<double>(), p[1].get<double>(), p[2].get<double>());
+  }
+  return out;
+}
+
+int nearestVertex(const io::TriangleMesh& mesh, const Eigen::Vector3d& point) {
+  int best = -1;
+  double bestD = std::numeric_limits<double>::max();
+  for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
+    const double d = (mesh.vertices[i].cast<double>() - point).squaredNorm();
+    if (d < bestD) bestD = d, best = static_cast<int>(i);
+  }
+  return best;
+}
+
+std::vector<std::vector<Eigen::Vector3d>> sequenceKeypoints(const io::Sequence& seq, const std::filesystem::path& registry) {
+  std::vector<std::string> ids;
+  for (const auto& obj : seq.objects) ids.push_back(obj.id);
+  const auto records = objects::registeredRecords(ids, registry);
+  std::vector<std::vector<Eigen::Vector3d>> out;
+  for (const auto& obj : seq.objects) {
+    const auto it = records.find(obj.id);
+    out.push_back(objectKeypoints(obj.cleaned_mesh, io::loadMesh(obj.cleaned_mesh), it == records.end() ? std::vector<int>{} : it->second.keypoint_vertices));
   }
   return out;
 }

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "io/mesh_io.h"
+#include "io/sequence.h"
 
 namespace hocap::eval {
 
@@ -22,5 +23,13 @@ std::vector<Eigen::Vector3d> farthestPointSample(const std::vector<Eigen::Vector
 // vertex id it does not have.
 std::vector<Eigen::Vector3d> objectKeypoints(const std::filesystem::path& meshFile, const io::TriangleMesh& mesh,
                                              const std::vector<int>& registeredVertices = {});
+
+// The vertex of `mesh` nearest to `point` (object frame), -1 for an empty mesh: a keypoint
+// clicked on the surface is stored as the vertex a person sees there.
+int nearestVertex(const io::TriangleMesh& mesh, const Eigen::Vector3d& point);
+
+// objectKeypoints of every object of `seq`, with the picked vertices of the registry `registry`
+// (empty: the user's default, read-only), as `hocap eval` and the label sets take them.
+std::vector<std::vector<Eigen::Vector3d>> sequenceKeypoints(const io::Sequence& seq, const std::filesystem::path& registry = {});
 
 }  // namespace hocap::eval

@@ -111,6 +111,7 @@ void TestLabelStore::labelsRoundTripThroughTheJson() {
   test::writeText(file, j.dump());
   QCOMPARE(store.importJson("v1", s, "other", file), 2);  // the two placed points
   QCOMPARE(store.labels("v1", 0, "other").size(), std::size_t{1});
+  QVERIFY(store.finishedImages("v1", "other").count(0));  // an imported image counts as finished
   const auto agree = store.agreement("v1", "ann", "other");
   QCOMPARE(agree.common_targets, 2);
   QCOMPARE(agree.mean_px, 0.0);

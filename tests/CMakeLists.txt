@@ -100,6 +100,10 @@ set_tests_properties(test_annotation_story PROPERTIES TIMEOUT 2400)
 hocap_add_qtest(test_studio_window SOURCES app/test_studio_window.cpp LIBS hocap_studio_window FIXTURES annotated LABELS gui)
 target_compile_definitions(test_studio_window PRIVATE HOCAP_STUDIO="$<TARGET_FILE:hocap-studio>")
 add_dependencies(test_studio_window hocap-studio)
+# The validation labelling story: simulated clicks in the labelling window on the annotated fixture.
+hocap_add_qtest(test_labelling_window SOURCES app/test_labelling_window.cpp LIBS hocap_studio_window FIXTURES annotated LABELS gui)
+target_compile_definitions(test_labelling_window PRIVATE HOCAP_STUDIO="$<TARGET_FILE:hocap-studio>")
+add_dependencies(test_labelling_window hocap-studio)
 
 add_subdirectory(core/geometry)
 add_subdirectory(core/hands)

@@ -4,7 +4,9 @@ add_library(hocap_views STATIC
   camera_grid.cpp
   camera_tile.cpp
   frame_prefetcher.cpp
+  labelling_view.cpp
   pipeline_panel.cpp
+  quality_report_view.cpp
   problem_table_model.cpp
   scene_view.cpp
   timeline.cpp

@@ -22,6 +22,11 @@ void CameraTile::setImage(const QImage& image, const QString& error, int frame) 
   update();
 }
 
+void CameraTile::setTitle(const QString& serial) {
+  serial_ = serial;
+  update();
+}
+
 void CameraTile::setEnlarged(bool on) {
   enlarged_ = on;
   resetZoom();
@@ -129,6 +134,16 @@ void CameraTile::paintMarkers(QPainter& p) const {
         p.setPen(QPen(Qt::black, 1));
         p.drawRect(QRectF(c - QPointF(r * 0.6, r * 0.6), QSizeF(r * 1.2, r * 1.2)));
         break;
+      case TileMarker::Label: {
+        const QColor col = m.color.isValid() ? m.color : QColor(255, 220, 0);
+        p.setBrush(Qt::NoBrush);
+        for (const auto& [pen, width] : {std::pair{QColor(0, 0, 0), 3.0}, std::pair{col, 1.5}}) {
+          p.setPen(QPen(pen, width));
+          p.drawEllipse(c, r * 0.8, r * 0.8);
+          for (const QPointF d : {QPointF(1, 0), QPointF(-1, 0), QPointF(0, 1), QPointF(0, -1)}) p.drawLine(c + d * r * 0.35, c + d * r * 1.5);
+        }
+        break;
+      }
     }
     if (!m.label.isEmpty()) {
       p.setPen(Qt::white);

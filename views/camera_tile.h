@@ -15,7 +15,8 @@ namespace hocap::views {
 // same marker sits right whatever size the feed was decoded at): a prompt click, a carried
 // prompt, a hand joint being dragged.
 struct TileMarker {
-  enum Kind { Positive, Negative, Carried, Joint };
+  // Label: a validation label, a crosshair whose centre stays visible (the click is the point).
+  enum Kind { Positive, Negative, Carried, Joint, Label };
   QPointF at;
   Kind kind = Positive;
   QColor color;
@@ -29,6 +30,7 @@ class CameraTile : public QWidget {
 
   void setImage(const QImage& image, const QString& error, int frame);
   void setEnlarged(bool on);
+  void setTitle(const QString& serial);  // a tile that shows one camera after another
   void resetZoom();
   int view() const { return view_; }
   int shownFrame() const { return frame_; }

@@ -9,6 +9,7 @@
 #include <vtkCallbackCommand.h>
 #include <vtkCamera.h>
 #include <vtkCellArray.h>
+#include <vtkCellPicker.h>
 #include <vtkFloatArray.h>
 #include <vtkGenericOpenGLRenderWindow.h>
 #include <vtkGenericRenderWindowInteractor.h>
@@ -197,6 +198,7 @@ struct SceneView::Vtk {
   std::vector<ObjectProps> objects;
   std::array<HandProps, 2> hands;
   std::array<bool, 5> layer_on{true, true, true, true, true};
+  vtkSmartPointer<vtkActor> markers;  // keypoints being picked, on one object
 
   bool layerOn(Layer layer) const { return layer_on[static_cast<std::size_t>(layer)]; }
   std::vector<vtkProp*> setupProps() const;
@@ -239,6 +241,7 @@ std::vector<vtkProp*> SceneView::Vtk::setupProps() const {
   for (const auto& o : objects) props.push_back(o.actor);
   for (const auto& h : hands)
     if (h.actor) props.push_back(h.actor);
+  if (markers) props.push_back(markers);
   return props;
 }
 
@@ -489,6 +492,7 @@ void SceneView::setSetup(const review::SceneSetup& setup) {
   for (vtkProp* prop : old_props) v.renderer->RemoveViewProp(prop);
   v.cameras.clear();
   v.objects.clear();
+  v.markers = nullptr;
 
   v.table = setup.table;
   v.table_box->SetBounds(setup.table.min.x(), setup.table.max.x(), setup.table.min.y(), setup.table.max.y(),
@@ -622,6 +626,64 @@ Eigen::Vector3d SceneView::cameraPosition() const {
   return {p[0], p[1], p[2]};
 }
 
+void SceneView::setPicking(bool on) {
+  picking_ = on;
+  setCursor(on ? Qt::CrossCursor : Qt::ArrowCursor);
+}
+
+std::optional<std::pair<int, Eigen::Vector3d>> SceneView::pickObject(QPointF at) {
+  auto& v = *vtk_;
+  vtkNew<vtkCellPicker> picker;
+  picker->SetTolerance(0.0005);
+  picker->PickFromListOn();
+  for (const auto& o : v.objects)
+    if (o.posed && o.actor->GetVisibility()) picker->AddPickList(o.actor);
+  const double dpr = devicePixelRatioF();
+  if (!picker->Pick(at.x() * dpr, (height() - at.y()) * dpr, 0, v.renderer)) return std::nullopt;
+  for (std::size_t k = 0; k < v.objects.size(); ++k) {
+    if (picker->GetActor() != v.objects[k].actor.Get()) continue;
+    // The hit in the object's own frame: what a keypoint is stored in.
+    double world[4] = {0, 0, 0, 1}, local[4];
+    picker->GetPickPosition(world);
+    vtkNew<vtkMatrix4x4> inverse;
+    vtkMatrix4x4::Invert(v.objects[k].world_from_object, inverse);
+    inverse->MultiplyPoint(world, local);
+    return std::pair{static_cast<int>(k), Eigen::Vector3d(local[0], local[1], local[2])};
+  }
+  return std::nullopt;
+}
+
+void SceneView::setObjectMarkers(int object, const std::vector<Eigen::Vector3d>& points) {
+  auto& v = *vtk_;
+  if (v.markers) {
+    if (v.ready) {
+      makeCurrent();
+      v.markers->ReleaseGraphicsResources(v.window);
+      doneCurrent();
+    }
+    v.renderer->RemoveActor(v.markers);
+  }
+  v.markers = nullptr;
+  if (object >= 0 && object < static_cast<int>(v.objects.size()) && !points.empty()) {
+    vtkNew<vtkPolyData> poly;
+    vtkNew<vtkPoints> pts;
+    vtkNew<vtkCellArray> verts;
+    for (const auto& p : points) {
+      const vtkIdType id = pts->InsertNextPoint(p.x(), p.y(), p.z());
+      verts->InsertNextCell(1, &id);
+    }
+    poly->SetPoints(pts);
+    poly->SetVerts(verts);
+    v.markers = actorFor(poly);
+    v.markers->GetProperty()->SetColor(1.0, 0.2, 0.2);
+    v.markers->GetProperty()->SetPointSize(14);
+    v.markers->GetProperty()->SetRenderPointsAsSpheres(true);
+    v.markers->SetUserMatrix(v.objects[static_cast<std::size_t>(object)].world_from_object);  // moves with the object
+    v.renderer->AddActor(v.markers);
+  }
+  update();
+}
+
 void SceneView::forwardMouse(QMouseEvent* event, unsigned long vtkEvent) {
   const double dpr = devicePixelRatioF();
   const QPointF p = event->position();
@@ -634,6 +696,7 @@ void SceneView::forwardMouse(QMouseEvent* event, unsigned long vtkEvent) {
 }
 
 void SceneView::mousePressEvent(QMouseEvent* event) {
+  if (picking_ && event->button() == Qt::LeftButton) press_at_ = event->position();
   switch (event->button()) {
     case Qt::LeftButton: forwardMouse(event, vtkCommand::LeftButtonPressEvent); break;
     case Qt::MiddleButton: forwardMouse(event, vtkCommand::MiddleButtonPressEvent); break;
@@ -644,6 +707,15 @@ void SceneView::mousePressEvent(QMouseEvent* event) {
 }
 
 void SceneView::mouseReleaseEvent(QMouseEvent* event) {
+  // A click that did not drag: a pick (the press still went to VTK, which turned nothing).
+  if (picking_ && event->button() == Qt::LeftButton && press_at_.x() >= 0 && QLineF(press_at_, event->position()).length() < 4) {
+    press_at_ = {-1, -1};
+    forwardMouse(event, vtkCommand::LeftButtonReleaseEvent);
+    if (const auto hit = pickObject(event->position())) emit objectPicked(hit->first, hit->second);
+    event->accept();
+    return;
+  }
+  press_at_ = {-1, -1};
   switch (event->button()) {
     case Qt::LeftButton: forwardMouse(event, vtkCommand::LeftButtonReleaseEvent); break;
     case Qt::MiddleButton: forwardMouse(event, vtkCommand::MiddleButtonReleaseEvent); break;

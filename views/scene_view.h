@@ -8,6 +8,8 @@
 #include <QOpenGLWidget>
 #include <Eigen/Core>
 #include <memory>
+#include <optional>
+#include <vector>
 
 #include "review/scene_frame.h"
 
@@ -37,8 +39,18 @@ class SceneView : public QOpenGLWidget {
   int renderedFrames() const { return rendered_frames_; }
   QImage grabImage() { return grabFramebuffer(); }
 
+  // Keypoint picking: a left click that does not drag picks the posed object under the cursor
+  // instead of turning the view (objectPicked); dragging still turns it.
+  void setPicking(bool on);
+  bool picking() const { return picking_; }
+  // The object under widget point `at`: its index and the point hit, in the object's frame.
+  std::optional<std::pair<int, Eigen::Vector3d>> pickObject(QPointF at);
+  // Spheres on object `object` at these points of its frame, moving with it; none: no markers.
+  void setObjectMarkers(int object, const std::vector<Eigen::Vector3d>& points);
+
  signals:
   void frameRendered(int frame);
+  void objectPicked(int object, Eigen::Vector3d objectPoint);
 
  protected:
   void initializeGL() override;
@@ -64,6 +76,8 @@ class SceneView : public QOpenGLWidget {
   double last_render_ms_ = 0;
   int rendered_frames_ = 0;
   bool in_paint_ = false;
+  bool picking_ = false;
+  QPointF press_at_{-1, -1};  // a picking press, until it turns into a drag or a click
 };
 
 }  // namespace hocap::views

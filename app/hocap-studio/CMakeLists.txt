@@ -4,7 +4,9 @@ add_library(hocap_studio_window STATIC
   annotation_controller.cpp
   demo_sequence.cpp
   main_window.cpp
+  labelling_window.cpp
   main_window_annotate.cpp
+  main_window_validation.cpp
   playback_benchmark.cpp
   run_on_open.cpp
   scene_feeder.cpp

@@ -1,5 +1,6 @@
 // hocap-studio: the review window. hocap-studio [SEQ] [--demo] [--screenshot FILE]
 // [--benchmark-playback [--benchmark-frames N] [--json]] [--run STAGES [--frames A:B]]
+// [--label SET [--annotator NAME]]
 #include <QApplication>
 #include <QCommandLineParser>
 #include <QDir>
@@ -8,6 +9,7 @@
 #include <cstdio>
 
 #include "annotation_controller.h"
+#include "labelling_window.h"
 #include "main_window.h"
 #include "run_on_open.h"
 #include "playback_benchmark.h"
@@ -38,8 +40,14 @@ int main(int argc, char** argv) {
   const QCommandLineOption frames(QStringLiteral("frames"), QStringLiteral("with --run: the half-open frame range A:B"), QStringLiteral("A:B"));
   const QCommandLineOption autosave(QStringLiteral("autosave-seconds"), QStringLiteral("seconds between autosaves of the review state (default 30)"),
                                     QStringLiteral("S"), QStringLiteral("30"));
-  cli.addOptions({demo, shot, bench, benchFrames, json, run, frames, autosave});
+  const QCommandLineOption label(QStringLiteral("label"), QStringLiteral("label the validation images of this label set (hocap labels sample)"),
+                                 QStringLiteral("SET"));
+  const QCommandLineOption annotator(QStringLiteral("annotator"), QStringLiteral("with --label: whose labels these are (default $USER)"),
+                                     QStringLiteral("NAME"), qEnvironmentVariable("USER", QStringLiteral("annotator")));
+  cli.addOptions({demo, shot, bench, benchFrames, json, run, frames, autosave, label, annotator});
   cli.process(app);
+
+  if (cli.isSet(label)) return hocap::studio::runLabelling(cli.value(label), cli.value(annotator), cli.value(shot));
 
   const QStringList args = cli.positionalArguments();
   if (args.size() > 1 || (args.size() == 1 && cli.isSet(demo))) {

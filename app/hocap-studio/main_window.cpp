@@ -100,6 +100,7 @@ MainWindow::MainWindow(QWidget* parent, bool restoreLayout) : QMainWindow(parent
 
   buildMenus();
   buildAnnotation();
+  buildValidation();
   QSettings s;
   const bool restore = restoreLayout && s.contains("window/geometry");
   if (restore) {

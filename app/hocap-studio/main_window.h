@@ -9,6 +9,7 @@
 #include <memory>
 #include <optional>
 
+#include "io/mesh_io.h"
 #include "review/quality_tracks.h"
 #include "review/review_data.h"
 #include "review/scene_builder.h"
@@ -29,6 +30,7 @@ class CameraGrid;
 class FramePrefetcher;
 class PipelinePanel;
 class ProblemTableModel;
+class QualityReportView;
 class SceneView;
 class Timeline;
 }  // namespace hocap::views
@@ -69,6 +71,11 @@ class MainWindow : public QMainWindow {
   views::FramePrefetcher* prefetcher() const { return prefetcher_; }
   AnnotationController* annotation() const { return annotation_; }
   views::PipelinePanel* pipelinePanel() const { return pipelinePanel_; }
+  views::QualityReportView* qualityReport() const { return qualityView_; }
+  QAction* pickKeypointsAction() const { return pickAction_; }
+  // The quality report against label set `set` by `annotator` (empty: the ground truth), in
+  // the background; qualityReportReady follows.
+  void runQualityReport(const QString& set, const QString& annotator);
   // The range dragged on the timeline, [begin, end); empty when none.
   std::pair<int, int> selection() const { return selection_; }
   // Reads the sequence again (after a run or an undo), staying on the frame shown.
@@ -95,6 +102,8 @@ class MainWindow : public QMainWindow {
   void openFailed(const QString& message);
   void frameShown(int frame);         // the grid shows `frame` in every feed
   void sceneShown(int frame);         // the 3D view rendered `frame`
+  void qualityReportReady(bool ok);
+  void keypointsSaved(const QString& objectId);
 
  protected:
   void closeEvent(QCloseEvent* event) override;
@@ -102,6 +111,14 @@ class MainWindow : public QMainWindow {
  private:
   void buildMenus();
   void buildAnnotation();  // main_window_annotate.cpp
+  void buildValidation();  // main_window_validation.cpp
+  void newLabelSet();
+  void labelImages();
+  void chooseQualityReport();
+  void startPicking();
+  void stopPicking();
+  void showPicked();
+  void onKeypointPicked(int object, const Eigen::Vector3d& point);
   void openRegistry();
   void onJobStarting(const std::vector<std::string>& stages, int begin, int end);
   void onJobFinished(bool ok, bool cancelled);
@@ -131,6 +148,12 @@ class MainWindow : public QMainWindow {
   AnnotationController* annotation_ = nullptr;
   views::PipelinePanel* pipelinePanel_ = nullptr;
   QDockWidget* pipelineDock_ = nullptr;
+  views::QualityReportView* qualityView_ = nullptr;
+  QDockWidget* qualityDock_ = nullptr;
+  QAction* pickAction_ = nullptr;
+  int pickObject_ = -1;                   // the object whose keypoints are being picked
+  std::vector<int> picked_, pickedBefore_;  // its cleaned mesh's vertex ids
+  io::TriangleMesh pickMesh_;
   QToolBar* annotateBar_ = nullptr;
   QComboBox* objectBox_ = nullptr;
   QActionGroup* modeGroup_ = nullptr;

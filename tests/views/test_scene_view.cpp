@@ -90,6 +90,7 @@ class TestSceneView : public QObject {
   void objectsWithoutPoseAreHidden();
   void handsWithoutVerticesAreHidden();
   void showFrameIsCheapAt100kPoints();
+  void clickPicksAKeypointOnTheObject();
   void aNewSetupReplacesTheScene();
   void cleanupTestCase();
 
@@ -275,6 +276,48 @@ void TestSceneView::lookThroughCameraUsesItsPoseAndAxes() {
   QVERIFY((view_->cameraPosition() - setup_.cameras[1].world_from_cam.translation()).norm() < 1e-9);
   view_->lookThroughCamera(5);  // out of range: ignored
   QVERIFY((view_->cameraPosition() - setup_.cameras[1].world_from_cam.translation()).norm() < 1e-9);
+  view_->resetView();
+}
+
+// Keypoint picking: in picking mode a click (not a drag) on the green cube gives that object and
+// a point on its surface in the cube's own frame; the markers sit on it and move with it.
+void TestSceneView::clickPicksAKeypointOnTheObject() {
+  view_->lookThroughCamera(0);
+  onlyLayer(SceneView::Layer::Objects);
+  showAndWait(frame(20, false, true, false));
+  const PixelCounts before = countPixels(view_->grabImage());
+  QVERIFY(before.green > 500);
+  const QPoint centre(static_cast<int>(before.green_centroid.x()), static_cast<int>(before.green_centroid.y()));
+  view_->setPicking(true);
+  QSignalSpy picked(view_.get(), &SceneView::objectPicked);
+  QTest::mouseClick(view_.get(), Qt::LeftButton, {}, centre);
+  QCOMPARE(picked.count(), 1);
+  QCOMPARE(picked.front().at(0).toInt(), 0);
+  const auto p = picked.front().at(1).value<Eigen::Vector3d>();
+  qInfo("picked (%.4f, %.4f, %.4f) in the cube's frame", p.x(), p.y(), p.z());
+  QVERIFY2(std::abs(p.cwiseAbs().maxCoeff() - 0.06) < 1e-3, "on a face of the 12 cm cube");
+  // Nothing is picked off the objects, or by a drag.
+  QTest::mouseClick(view_.get(), Qt::LeftButton, {}, QPoint(3, 3));
+  QTest::mousePress(view_.get(), Qt::LeftButton, {}, centre);
+  QMouseEvent move(QEvent::MouseMove, QPointF(centre + QPoint(40, 0)), view_->mapToGlobal(QPointF(centre + QPoint(40, 0))), Qt::NoButton, Qt::LeftButton, {});
+  QCoreApplication::sendEvent(view_.get(), &move);
+  QTest::mouseRelease(view_.get(), Qt::LeftButton, {}, centre + QPoint(40, 0));
+  QCOMPARE(picked.count(), 1);
+  view_->lookThroughCamera(0);  // the drag turned the view
+
+  // The markers: red spheres on the cube's corners, following its pose.
+  std::vector<Eigen::Vector3d> corners;
+  for (const auto& v : setup_.objects[0].mesh.vertices) corners.push_back(v.cast<double>());
+  view_->setObjectMarkers(0, corners);
+  showAndWait(frame(21, false, true, false));
+  QVERIFY(countPixels(view_->grabImage()).red > 50);
+  view_->setObjectMarkers(-1, {});
+  showAndWait(frame(22, false, true, false));
+  QCOMPARE(countPixels(view_->grabImage()).red, 0);
+  view_->setPicking(false);
+  for (auto layer : {SceneView::Layer::Points, SceneView::Layer::Objects, SceneView::Layer::Hands, SceneView::Layer::Cameras,
+                     SceneView::Layer::Table})
+    view_->setLayerVisible(layer, true);
   view_->resetView();
 }
 

@@ -102,8 +102,8 @@ LabellingView::LabellingView(eval::LabellingSession& session, eval::LabellingSou
   showAllBox_ = new QCheckBox(QStringLiteral("Offer every target (A)"), this);
   showAllBox_->setToolTip(QStringLiteral("Only the targets the annotation expects in this image are offered; this offers the others too"));
   notVisibleButton_ = new QPushButton(QStringLiteral("Not visible  (Space)"), this);
-  auto* prev = new QPushButton(QStringLiteral("Previous  (PgUp, ←)"), this);
-  auto* nextButton = new QPushButton(QStringLiteral("Next image  (Enter, →)"), this);
+  auto* prev = new QPushButton(QStringLiteral("Previous  (PgUp)"), this);
+  auto* nextButton = new QPushButton(QStringLiteral("Finish, next  (Enter)"), this);
   nextButton->setDefault(true);
   // The keys are the view's: no child takes the focus (a list would eat Space and Enter).
   for (QWidget* w : std::initializer_list<QWidget*>{notVisibleButton_, prev, nextButton, list_, compareBox_, showAllBox_, canvas_})
@@ -142,21 +142,23 @@ LabellingView::LabellingView(eval::LabellingSession& session, eval::LabellingSou
   connect(compareBox_, &QCheckBox::toggled, this, &LabellingView::setCompare);
   connect(showAllBox_, &QCheckBox::toggled, this, &LabellingView::setShowAll);
   connect(list_, &QListWidget::itemClicked, this, [this](QListWidgetItem* item) {
-    if (!prepared_) return;
-    session_.select(static_cast<std::size_t>(item->data(Qt::UserRole).toInt()));
-    refresh();
+    if (!prepared_ || loading()) return;
+    act([&] { session_.select(static_cast<std::size_t>(item->data(Qt::UserRole).toInt())); });
   });
 
+  // No auto-repeat: a held Enter must not finish the images behind this one unseen.
   const auto key = [this](QKeySequence k, auto slot) {
     auto* s = new QShortcut(k, this, slot);
     s->setContext(Qt::WidgetWithChildrenShortcut);
+    s->setAutoRepeat(false);
   };
   key(Qt::Key_Space, [this] { markNotVisible(); });
   key(Qt::Key_Return, [this] { next(); });
   key(Qt::Key_Enter, [this] { next(); });
-  key(Qt::Key_PageDown, [this] { next(); });
+  // Going through images without finishing them (to look back, or ahead).
+  key(Qt::Key_PageDown, [this] { stepTo(shown_ + 1); });
+  key(Qt::Key_Right, [this] { stepTo(shown_ + 1); });
   key(Qt::Key_PageUp, [this] { previous(); });
-  key(Qt::Key_Right, [this] { next(); });
   key(Qt::Key_Left, [this] { previous(); });
   key(Qt::Key_C, [this] { compareBox_->toggle(); });
   key(Qt::Key_A, [this] { showAllBox_->toggle(); });
@@ -176,14 +178,24 @@ LabellingView::LabellingView(eval::LabellingSession& session, eval::LabellingSou
     auto image = prefetcher_->result();
     const int index = prefetching_;
     prefetching_ = -1;
-    if (index == loading_) return;  // asked for meanwhile: the loader has it
+    if (index == loading_) {  // asked for while it was being prefetched
+      loading_ = -1;
+      adopt(std::move(image));
+      return;
+    }
     ahead_[index] = std::move(image);
   });
   // The seconds on the image tick on screen, so an annotator sees a slow image as it happens.
   tick_ = new QTimer(this);
   tick_->setInterval(500);
   connect(tick_, &QTimer::timeout, this, [this] {
-    if (prepared_) updateTiming();
+    if (!prepared_) return;
+    try {
+      updateTiming();
+    } catch (const std::exception& e) {
+      tick_->stop();  // said once, not every half second
+      emit failed(QString::fromUtf8(e.what()));
+    }
   });
   tick_->start();
   progress_->setRange(0, static_cast<int>(session_.images().size()));
@@ -212,6 +224,7 @@ void LabellingView::showImage(int index) {
   }
   loading_ = index;
   header_->setText(QStringLiteral("<b>Image %1 / %2</b>  loading…").arg(index + 1).arg(n));
+  if (prefetching_ == index) return;  // the prefetch brings it
   const auto image = session_.images()[static_cast<std::size_t>(index)];
   loader_->setFuture(QtConcurrent::run([this, image] { return source_.prepare(image); }));
 }
@@ -229,8 +242,11 @@ void LabellingView::adopt(eval::PreparedImage image) {
   std::vector<bool> offered;
   for (std::size_t i = 0; i < image.targets.size(); ++i) {
     ids.push_back(image.targets[i].id);
-    offered.push_back(image.predicted[i].has_value());
+    // Without an annotation to say what is seen, everything is offered.
+    offered.push_back(image.annotation.empty() || image.predicted[i].has_value());
   }
+  pressedOn_.reset();
+  dragging_.reset();
   session_.begin(index, std::move(ids), std::move(offered));
   session_.setShowAll(showAllBox_->isChecked());
   secondsBefore_ = session_.secondsBefore();
@@ -265,7 +281,8 @@ QIcon LabellingView::iconFor(std::size_t i, int size) {
   const auto& t = prepared_->targets[i];
   const std::string key = t.id + "@" + std::to_string(size);
   if (const auto it = icons_.find(key); it != icons_.end()) return it->second;
-  QPixmap pm = t.object >= 0 ? fromBgr(source_.thumbnail(prepared_->image.sequence, t, size)) : handPicture(t.side, t.joint, size, colorOf(t));
+  QPixmap pm = t.object >= 0 ? fromBgr(prepared_->thumbnails[i]).scaled(size, size, Qt::KeepAspectRatio, Qt::SmoothTransformation)
+                             : handPicture(t.side, t.joint, size, colorOf(t));
   return icons_[key] = QIcon(pm);
 }
 
@@ -303,7 +320,7 @@ void LabellingView::refresh() {
     offeredCount += show;
     QString text = QString::fromStdString(prepared_->targets[i].name);
     switch (session_.state(i)) {
-      case eval::TargetState::Placed: text += QStringLiteral("   ✓"), ++placed; break;
+      case eval::TargetState::Placed: text += QStringLiteral("   ✓"), placed += show; break;
       case eval::TargetState::NotVisible: text += QStringLiteral("   not visible"); break;
       case eval::TargetState::Open: break;
     }
@@ -349,7 +366,7 @@ void LabellingView::updateTiming() {
 }
 
 void LabellingView::onPressed(int, QPointF at, Qt::MouseButton button, Qt::KeyboardModifiers) {
-  if (!prepared_ || prepared_->bgr.empty() || button != Qt::LeftButton) return;
+  if (!prepared_ || prepared_->bgr.empty() || loading() || button != Qt::LeftButton) return;
   if (at.x() < 0 || at.y() < 0 || at.x() > 1 || at.y() > 1) return;
   // A press on a placed label picks it up if the mouse then moves; released where it was, it
   // places the current target there as any click does (joints sit close together).
@@ -366,13 +383,12 @@ void LabellingView::onPressed(int, QPointF at, Qt::MouseButton button, Qt::Keybo
     pressAt_ = at;
     return;
   }
-  session_.place(toPixels(at), secondsOnImage());
-  refresh();
+  act([&] { session_.place(toPixels(at), secondsOnImage()); });
 }
 
 void LabellingView::onMoved(int, QPointF at, Qt::MouseButtons buttons) {
-  if (!(buttons & Qt::LeftButton)) return;
-  if (pressedOn_ && !dragging_ && QLineF(canvas_->toWidget(at), canvas_->toWidget(pressAt_)).length() >= kDragStartPx) {
+  if (!(buttons & Qt::LeftButton) || !pressedOn_ || !session_.point(*pressedOn_)) return;
+  if (!dragging_ && QLineF(canvas_->toWidget(at), canvas_->toWidget(pressAt_)).length() >= kDragStartPx) {
     dragging_ = pressedOn_;
     dragAt_ = *session_.point(*dragging_);
   }
@@ -385,28 +401,61 @@ void LabellingView::onMoved(int, QPointF at, Qt::MouseButtons buttons) {
 
 void LabellingView::onReleased(int view, QPointF at, Qt::MouseButton button) {
   if (button != Qt::LeftButton || !pressedOn_) return;
-  pressedOn_.reset();
   if (!dragging_) {
-    session_.place(toPixels(pressAt_), secondsOnImage());
-    refresh();
+    pressedOn_.reset();
+    act([&] { session_.place(toPixels(pressAt_), secondsOnImage()); });
     return;
   }
   onMoved(view, at, Qt::LeftButton);
   const std::size_t i = *dragging_;
+  pressedOn_.reset();
   dragging_.reset();
-  session_.move(i, dragAt_, secondsOnImage());
+  act([&] { session_.move(i, dragAt_, secondsOnImage()); });
+}
+
+// A failed write (a registry busy past its timeout, read-only, a full disk) is said, and the
+// screen shows what is stored.
+void LabellingView::act(const std::function<void()>& change) {
+  try {
+    change();
+  } catch (const std::exception& e) {
+    emit failed(QString::fromUtf8(e.what()));
+  }
   refresh();
 }
 
 void LabellingView::markNotVisible() {
-  if (!prepared_ || !session_.current()) return;
-  session_.notVisible(secondsOnImage());
-  refresh();
+  if (!prepared_ || loading() || !session_.current()) return;
+  pressedOn_.reset();
+  dragging_.reset();
+  act([&] { session_.notVisible(secondsOnImage()); });
+}
+
+void LabellingView::stepTo(int index) {
+  if (!prepared_ || loading()) return;
+  showImage(index);
 }
 
 void LabellingView::next() {
   if (!prepared_ || loading()) return;
-  session_.finish(secondsOnImage());
+  pressedOn_.reset();
+  dragging_.reset();
+  // An image nobody could see is not finished: it stays open for when it can be read.
+  if (prepared_->bgr.empty()) {
+    stepTo(shown_ + 1);
+    return;
+  }
+  bool ok = true;
+  try {
+    session_.finish(secondsOnImage());
+  } catch (const std::exception& e) {
+    ok = false;
+    emit failed(QString::fromUtf8(e.what()));
+  }
+  if (!ok) {
+    refresh();
+    return;
+  }
   const auto following = session_.firstUnfinished(shown_ + 1);
   if (!following) {
     refresh();

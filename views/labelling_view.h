@@ -8,6 +8,7 @@
 #include <QElapsedTimer>
 #include <QFutureWatcher>
 #include <QWidget>
+#include <functional>
 #include <map>
 #include <optional>
 
@@ -41,14 +42,14 @@ class LabellingView : public QWidget {
   CameraTile* canvas() const { return canvas_; }
   QListWidget* targetList() const { return list_; }
   bool comparing() const { return compare_; }
-  double secondsOnImage() const;
+  double secondsOnImage() const;  // with what earlier visits stored
 
  public slots:
   void next();            // finishes the image, then the next unfinished one
-  void previous();
-  void markNotVisible();
-  void setCompare(bool on);
-  void setShowAll(bool on);
+  void previous();        // the image before, finished or not, to look again or fix
+  void markNotVisible();  // the current target: not to be seen in this image
+  void setCompare(bool on);  // the annotation's points shown beside the labels, after labelling
+  void setShowAll(bool on);  // every target offered, not only the ones the annotation shows
 
  signals:
   void imageShown(int index);
@@ -63,6 +64,8 @@ class LabellingView : public QWidget {
   void onReleased(int view, QPointF at, Qt::MouseButton button);
   void refresh();
   void refreshList();
+  void act(const std::function<void()>& change);  // a session change; a failed write is said
+  void stepTo(int index);                          // another image, this one not finished
   void updateTiming();
   QIcon iconFor(std::size_t target, int size);
   Eigen::Vector2d toPixels(QPointF at) const;

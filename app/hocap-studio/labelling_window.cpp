@@ -1,6 +1,7 @@
 #include "labelling_window.h"
 
 #include <QApplication>
+#include <QMessageBox>
 #include <QTimer>
 #include <cstdio>
 #include <QStatusBar>
@@ -23,8 +24,12 @@ LabellingWindow::LabellingWindow(const std::filesystem::path& registry, const QS
   view_ = new views::LabellingView(*session_, *source_, this);
   setCentralWidget(view_);
   setWindowTitle(QStringLiteral("Label set %1 — %2 — HO-Cap Studio").arg(set, annotator));
-  statusBar()->showMessage(QStringLiteral("Click where the target is · drag to move · Space not visible · Enter next image · PgUp previous · "
-                                          "C compare · A every target · wheel zoom, Z reset"));
+  statusBar()->showMessage(QStringLiteral("Click where the target is · drag to move · Space not visible · Enter finish, next · PgUp/PgDn previous/next "
+                                          "image · C compare · A every target · wheel zoom, Z reset"));
+  connect(view_, &views::LabellingView::failed, this, [this](const QString& message) {
+    statusBar()->showMessage(message);
+    QMessageBox::warning(this, QStringLiteral("Labelling"), message + QStringLiteral("\n\nThe screen shows what is stored."));
+  });
   connect(view_, &views::LabellingView::allFinished, this, [this] {
     statusBar()->showMessage(QStringLiteral("Every image of the set is finished; Validation > Quality report measures the annotation against them"));
   });

@@ -63,6 +63,15 @@ void MainWindow::buildValidation() {
     showPicked();
   });
   connect(scene_, &views::SceneView::objectPicked, this, &MainWindow::onKeypointPicked);
+  // Another recording: the picks were on this one's mesh, and are dropped.
+  connect(this, &MainWindow::sequenceOpened, this, [this] {
+    if (!pickAction_->isChecked()) return;
+    const QSignalBlocker b(pickAction_);
+    pickAction_->setChecked(false);
+    scene_->setPicking(false);
+    pickObject_ = -1;
+    picked_.clear();
+  });
   menu->addSeparator();
   menu->addAction(QStringLiteral("Quality &report..."), QKeySequence(QStringLiteral("Ctrl+Shift+Q")), this, &MainWindow::chooseQualityReport);
 
@@ -153,6 +162,13 @@ void MainWindow::stopPicking() {
   }
   try {
     objects::ObjectRegistry reg(objects::ObjectRegistry::defaultPath());
+    // Labels name keypoints by their place in the list: new ones would give old clicks new points.
+    if (eval::LabelStore(reg).hasLabelsOf(id) &&
+        QMessageBox::question(this, QStringLiteral("Pick keypoints"),
+                              QStringLiteral("Label sets hold labels of %1's keypoints. They are stored by number, so the new keypoints "
+                                             "would give those labels other points. Save anyway?")
+                                  .arg(QString::fromStdString(id))) != QMessageBox::Yes)
+      return;
     auto record = reg.find(id);
     if (!record) throw objects::RegistryError(reg.file(), id + " is not registered");
     record->keypoint_vertices = picked_;
@@ -240,10 +256,15 @@ void MainWindow::chooseQualityReport() {
   if (fs::exists(data_->sequence().folder / "ground_truth")) items << QStringLiteral("Ground truth"), refs.emplace_back();
   try {
     objects::ObjectRegistry reg(objects::ObjectRegistry::defaultPath());
-    for (const auto& s : eval::LabelStore(reg).sets())
+    eval::LabelStore store(reg);
+    const std::string here = fs::absolute(data_->sequence().folder).lexically_normal().generic_string();
+    for (const auto& s : store.sets()) {
+      const auto images = store.images(s.name);
+      if (std::none_of(images.begin(), images.end(), [&](const auto& i) { return i.sequence == here; })) continue;  // none of this recording
       for (const auto& a : s.annotators)
         items << QStringLiteral("Label set %1, labels of %2").arg(QString::fromStdString(s.name), QString::fromStdString(a)),
             refs.emplace_back(QString::fromStdString(s.name), QString::fromStdString(a));
+    }
   } catch (const std::exception& e) {
     statusBar()->showMessage(QString::fromUtf8(e.what()), 8000);
   }

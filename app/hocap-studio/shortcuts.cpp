@@ -32,6 +32,13 @@ const std::vector<ShortcutInfo>& shortcutList() {
       {QStringLiteral("Ctrl+Z / Ctrl+Shift+Z"), QStringLiteral("Undo / redo (prompts, masks, fixes, runs)")},
       {QStringLiteral("F4"), QStringLiteral("Pipeline panel")},
       {QStringLiteral("Ctrl+Shift+O"), QStringLiteral("Object registry")},
+      {QStringLiteral("Ctrl+L"), QStringLiteral("Label the images of a validation set")},
+      {QStringLiteral("Ctrl+K"), QStringLiteral("Pick the chosen object's keypoints in the 3D view (again: save)")},
+      {QStringLiteral("Ctrl+Backspace"), QStringLiteral("Remove the last picked keypoint")},
+      {QStringLiteral("Ctrl+Shift+Q"), QStringLiteral("Quality report against ground truth or labels")},
+      {QStringLiteral("Labelling: click / drag"), QStringLiteral("Place the current target / move a placed one")},
+      {QStringLiteral("Labelling: Space, Enter"), QStringLiteral("Not visible; finish the image and go to the next unfinished")},
+      {QStringLiteral("Labelling: PgUp / PgDn, C, A"), QStringLiteral("Previous / next image; compare with the annotation; offer every target")},
       {QStringLiteral("F1"), QStringLiteral("This list")},
   };
   return list;

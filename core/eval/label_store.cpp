@@ -83,6 +83,9 @@ void LabelStore::createSet(const std::string& name, std::uint64_t seed, const st
   sqlite3* db = registry_.connection();
   const auto& file = registry_.file();
   if (name.empty()) throw objects::RegistryError(file, "a label set needs a name");
+  // The labelling order is the index: 0..n-1, each once.
+  for (std::size_t i = 0; i < images.size(); ++i)
+    if (images[i].index != static_cast<int>(i)) throw objects::RegistryError(file, "label set '" + name + "': image " + std::to_string(i) + " has index " + std::to_string(images[i].index));
   WriteTransaction tx(db, file);
   {
     Statement exists(db, file, "SELECT 1 FROM label_sets WHERE name = ?1");
@@ -106,7 +109,8 @@ std::vector<LabelSetInfo> LabelStore::sets() const {
   std::vector<LabelSetInfo> out;
   Statement s(db, file,
               "SELECT name, seed, created, (SELECT count(*) FROM label_images i WHERE i.set_name = s.name),"
-              " (SELECT count(DISTINCT idx) FROM labels l WHERE l.set_name = s.name) FROM label_sets s ORDER BY created, name");
+              " (SELECT count(DISTINCT idx) FROM labels l WHERE l.set_name = s.name AND l.target != ?1) FROM label_sets s ORDER BY created, name");
+  s.bind(1, std::string(kImageFinished));
   while (s.step()) {
     LabelSetInfo info;
     info.name = s.text(0);
@@ -114,8 +118,8 @@ std::vector<LabelSetInfo> LabelStore::sets() const {
     info.created = s.text(2);
     info.images = s.integer(3);
     info.labelled_images = s.integer(4);
-    Statement a(db, file, "SELECT DISTINCT annotator FROM labels WHERE set_name = ?1 ORDER BY annotator");
-    a.bind(1, info.name);
+    Statement a(db, file, "SELECT DISTINCT annotator FROM labels WHERE set_name = ?1 AND target != ?2 ORDER BY annotator");
+    a.bind(1, info.name).bind(2, std::string(kImageFinished));
     while (a.step()) info.annotators.push_back(a.text(0));
     out.push_back(std::move(info));
   }
@@ -248,7 +252,9 @@ int LabelStore::importJson(const std::string& set, const io::Sequence& seq, cons
   sqlite3* db = registry_.connection();
   WriteTransaction tx(db, registry_.file());
   for (const auto& [index, l] : pending) {
+    // A finished mark already there keeps its seconds (an import over work done in the view).
     Statement s(db, registry_.file(),
+                l.target == kImageFinished ? "INSERT OR IGNORE INTO labels (set_name, idx, annotator, target, u, v, seconds, modified) VALUES (?1,?2,?3,?4,?5,?6,?7,?8)" :
                 "INSERT OR REPLACE INTO labels (set_name, idx, annotator, target, u, v, seconds, modified) VALUES (?1,?2,?3,?4,?5,?6,?7,?8)");
     s.bind(1, set).bind(2, static_cast<std::int64_t>(index)).bind(3, annotator).bind(4, l.target);
     if (l.uv) s.bind(5, l.uv->x()).bind(6, l.uv->y());
@@ -258,6 +264,12 @@ int LabelStore::importJson(const std::string& set, const io::Sequence& seq, cons
   }
   tx.commit();
   return points;
+}
+
+bool LabelStore::hasLabelsOf(const std::string& objectId) const {
+  Statement s(registry_.connection(), registry_.file(), "SELECT 1 FROM labels WHERE substr(target, 1, ?2) = ?1 LIMIT 1");
+  s.bind(1, objectId + "/").bind(2, static_cast<std::int64_t>(objectId.size() + 1));
+  return s.step();
 }
 
 std::map<int, double> LabelStore::finishedImages(const std::string& set, const std::string& annotator) const {

@@ -90,6 +90,9 @@ class LabelStore {
   // naming the file for a malformed file or an image that is not in the set.
   int importJson(const std::string& set, const io::Sequence& seq, const std::string& annotator, const std::filesystem::path& file);
 
+  // Whether any set holds a label of one of the object's keypoints: they are stored by index, so
+  // picking the keypoints again changes what those labels mean.
+  bool hasLabelsOf(const std::string& objectId) const;
   // The images `annotator` finished (index -> seconds spent on it).
   std::map<int, double> finishedImages(const std::string& set, const std::string& annotator) const;
 

@@ -76,64 +76,64 @@ void LabellingSession::advance() {
   current_.reset();
 }
 
-void LabellingSession::store(std::size_t i, double seconds) {
-  store_.setLabel(set_, index_, annotator_, {targets_[i], uv_[i], seconds});
-}
-
 void LabellingSession::select(std::size_t i) {
   if (i >= targets_.size()) return;
   ++actions_;
   current_ = i;
 }
 
+// Stored first, shown after: a write that fails (a busy or read-only registry) throws before
+// the screen claims a label that is not kept.
 void LabellingSession::place(const Eigen::Vector2d& uv, double seconds) {
   if (!current_) return;
-  ++actions_;
-  const std::size_t i = *current_;
-  uv_[i] = uv;
-  state_[i] = TargetState::Placed;
-  store(i, seconds);
+  move(*current_, uv, seconds);
   advance();
 }
 
 void LabellingSession::move(std::size_t i, const Eigen::Vector2d& uv, double seconds) {
   if (i >= targets_.size()) return;
+  store_.setLabel(set_, index_, annotator_, {targets_[i], uv, seconds});
   ++actions_;
   uv_[i] = uv;
   state_[i] = TargetState::Placed;
-  store(i, seconds);
+  offered_[i] = true;  // placed while every target was offered: it stays in the list
 }
 
 void LabellingSession::notVisible(double seconds) {
   if (!current_) return;
-  ++actions_;
   const std::size_t i = *current_;
+  store_.setLabel(set_, index_, annotator_, {targets_[i], std::nullopt, seconds});
+  ++actions_;
   uv_[i].reset();
   state_[i] = TargetState::NotVisible;
-  store(i, seconds);
+  offered_[i] = true;
   advance();
 }
 
 void LabellingSession::clear(std::size_t i) {
   if (i >= targets_.size()) return;
+  // The image is open again: a target without a label is not a finished image's.
+  store_.clearLabel(set_, index_, annotator_, targets_[i]);
+  store_.clearLabel(set_, index_, annotator_, kImageFinished);
   ++actions_;
+  finished_ = false;
   uv_[i].reset();
   state_[i] = TargetState::Open;
-  store_.clearLabel(set_, index_, annotator_, targets_[i]);
   current_ = i;
 }
 
 void LabellingSession::finish(double seconds) {
   if (index_ < 0) return;
   ++actions_;
+  // Only what was offered is judged: a target the annotation did not show stays unlabelled
+  // (neither seen nor not seen), so a miss of the annotation is not recorded as "not visible".
   std::vector<Label> rest;
   for (std::size_t i = 0; i < targets_.size(); ++i)
-    if (state_[i] == TargetState::Open) {
-      state_[i] = TargetState::NotVisible;
-      rest.push_back({targets_[i], std::nullopt, seconds});
-    }
+    if (state_[i] == TargetState::Open && offered(i)) rest.push_back({targets_[i], std::nullopt, seconds});
   rest.push_back({kImageFinished, std::nullopt, seconds});
   store_.setLabels(set_, index_, annotator_, rest);
+  for (std::size_t i = 0; i < targets_.size(); ++i)
+    if (state_[i] == TargetState::Open && offered(i)) state_[i] = TargetState::NotVisible;
   finished_ = true;
   current_.reset();
 }

@@ -6,7 +6,8 @@
 //
 // Clicks: the offered targets are the ones the annotation predicts in the image (the view
 // never shows where), in a fixed order; a click places the current target and moves on to the
-// next open one; "next" finishes the image and stores every target not placed as not visible.
+// next open one; "next" finishes the image and stores every offered target not placed as not
+// visible (a target the annotation did not show stays unlabelled, neither seen nor unseen).
 // An image whose prediction is right thus costs one click per visible target plus one.
 #include <Eigen/Core>
 #include <optional>
@@ -49,7 +50,8 @@ class LabellingSession {
   void move(std::size_t i, const Eigen::Vector2d& uv, double seconds);  // a drag: the current target stays
   void notVisible(double seconds);                             // the current target, then the next open one
   void clear(std::size_t i);                                   // back to open, and current
-  // Every target not placed is stored as not visible; the image counts as finished.
+  // Every offered target not placed is stored as not visible (the others stay unlabelled);
+  // the image counts as finished.
   void finish(double seconds);
   bool finished() const { return finished_; }
   // The time stored for the image when it was begun (a second visit adds to it).
@@ -61,7 +63,6 @@ class LabellingSession {
 
  private:
   void advance();
-  void store(std::size_t i, double seconds);
 
   LabelStore& store_;
   std::string set_, annotator_;

@@ -104,7 +104,7 @@ struct LabellingSource::Recording {
   std::vector<std::vector<Eigen::Vector3d>> keypoints;
   std::vector<LabelTarget> targets;
   AnnotationSet annotation;
-  std::map<std::string, cv::Mat> thumbnails;  // by target id and size
+  std::vector<cv::Mat> thumbnails;  // per target, made once
 };
 
 LabellingSource::LabellingSource(fs::path registry, fs::path manoDir, int minVisiblePx)
@@ -113,8 +113,13 @@ LabellingSource::~LabellingSource() = default;
 
 LabellingSource::Recording& LabellingSource::recording(const std::string& folder) {
   if (const auto it = recordings_.find(folder); it != recordings_.end()) return *it->second;
+  if (const auto it = failed_.find(folder); it != failed_.end()) throw io::FormatError(folder, it->second);
   auto load = io::loadSequence(folder);
-  if (!load.sequence) throw io::FormatError(folder, load.problems.empty() ? "not a recording" : load.problems.front().message);
+  if (!load.sequence) {
+    // Said once per recording, not re-read for each of its images.
+    failed_[folder] = load.problems.empty() ? "not a recording" : load.problems.front().message;
+    throw io::FormatError(folder, failed_[folder]);
+  }
   auto rec = std::make_unique<Recording>();
   rec->seq = std::move(*load.sequence);
   std::vector<std::string> skipped;  // a recording without MANO files still labels its objects
@@ -128,6 +133,10 @@ LabellingSource::Recording& LabellingSource::recording(const std::string& folder
     rec->keypoints.push_back(objectKeypoints(obj.cleaned_mesh, rec->scene->object(k), it == records.end() ? std::vector<int>{} : it->second.keypoint_vertices));
   }
   rec->targets = labellingTargets(rec->seq, rec->keypoints);
+  for (const auto& t : rec->targets)
+    rec->thumbnails.push_back(t.object < 0 ? cv::Mat()
+                                           : keypointThumbnail(rec->scene->object(t.object),
+                                                               rec->keypoints[static_cast<std::size_t>(t.object)][static_cast<std::size_t>(t.keypoint)], kThumbnailSize));
   // The latest annotation there is predicts what is seen: the joint stage's, else earlier ones.
   for (auto stage : {PipelineStage::Joint, PipelineStage::Sdf, PipelineStage::Initial}) {
     rec->annotation = readStageSet(rec->seq, rec->seq.folder, stage, *rec->scene);
@@ -156,6 +165,7 @@ PreparedImage LabellingSource::prepare(const LabelImage& image) {
   }
   const auto& seq = rec->seq;
   out.targets = rec->targets;
+  out.thumbnails = rec->thumbnails;  // cv::Mat shares the pixels
   out.predicted.assign(out.targets.size(), std::nullopt);
   out.annotation = rec->annotation.name;
   const auto cam = std::find_if(seq.realsense.begin(), seq.realsense.end(), [&](const auto& c) { return c.serial == image.serial; });
@@ -199,23 +209,6 @@ PreparedImage LabellingSource::prepare(const LabelImage& image) {
     }
   }
   return out;
-}
-
-cv::Mat LabellingSource::thumbnail(const std::string& sequence, const LabelTarget& target, int size) {
-  std::lock_guard lock(mutex_);
-  if (target.object < 0) return {};
-  Recording* rec = nullptr;
-  try {
-    rec = &recording(sequence);
-  } catch (const std::exception&) {
-    return {};
-  }
-  const std::string key = target.id + "@" + std::to_string(size);
-  auto& cached = rec->thumbnails[key];
-  if (cached.empty())
-    cached = keypointThumbnail(rec->scene->object(target.object),
-                               rec->keypoints[static_cast<std::size_t>(target.object)][static_cast<std::size_t>(target.keypoint)], size);
-  return cached;
 }
 
 }  // namespace hocap::eval

@@ -27,6 +27,8 @@ struct LabelTarget {
   int side = -1, joint = -1;       // a hand joint (side 0 right)
 };
 
+// Object keypoints first, then the right hand's joints, then the left's: the order a click
+// moves through, the same for every image of a recording.
 std::vector<LabelTarget> labellingTargets(const io::Sequence& seq, const std::vector<std::vector<Eigen::Vector3d>>& objectKeypoints);
 
 // A small picture of where keypoint `k` is on the mesh: the mesh shaded, seen from the
@@ -41,7 +43,12 @@ struct PreparedImage {
   std::vector<LabelTarget> targets;                        // all of the recording's targets
   std::vector<std::optional<Eigen::Vector2d>> predicted;   // per target: the annotation's point where it counts as seen
   std::string annotation;                                  // which annotation predicted ("Jointly refined", ...; empty: none)
+  // Per target: keypointThumbnail at kThumbnailSize for object keypoints, empty for joints.
+  // Rendered with the image, off the UI thread.
+  std::vector<cv::Mat> thumbnails;
 };
+
+inline constexpr int kThumbnailSize = 132;
 
 // Loads recordings on first use and keeps them (meshes, MANO, the latest annotation), so that
 // going from image to image costs one JPEG decode and one render. prepare() may be called from
@@ -54,8 +61,6 @@ class LabellingSource {
   ~LabellingSource();
 
   PreparedImage prepare(const LabelImage& image);
-  // The keypoint thumbnail of an object target of `sequence` (cached); empty for a hand target.
-  cv::Mat thumbnail(const std::string& sequence, const LabelTarget& target, int size);
 
  private:
   struct Recording;
@@ -65,6 +70,7 @@ class LabellingSource {
   int minVisiblePx_;
   std::mutex mutex_;
   std::map<std::string, std::unique_ptr<Recording>> recordings_;
+  std::map<std::string, std::string> failed_;  // recordings that could not be loaded, and why
 };
 
 }  // namespace hocap::eval

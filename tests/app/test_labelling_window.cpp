@@ -10,6 +10,8 @@
 #include "camera_grid.h"
 #include "scene_view.h"
 #include <QAction>
+#include <QMessageBox>
+#include <QPushButton>
 #include "camera_tile.h"
 #include "eval/sequence_evaluation.h"
 #include "main_window.h"
@@ -163,8 +165,9 @@ void TestLabellingWindow::labellingStory() {
       QCOMPARE(session.placedCount(), truth.size());
       drag(view->canvas(), to, from);  // and back, a second action
     }
-    const int actions = session.actions() + 1;  // with the Enter below
-    const int allowed = static_cast<int>(truth.size()) + 1 + (n == 0 && !truth.empty() ? 2 : 0) + (missing ? 2 : 0);
+    // With the Enter below, and the two A presses where every target had to be offered.
+    const int actions = session.actions() + 1 + (missing ? 2 : 0);
+    const int allowed = static_cast<int>(truth.size()) + 1 + (n == 0 && !truth.empty() ? 2 : 0);  // the drag there and back
     qInfo("image %d: %zu visible targets, %d actions", n, truth.size(), actions);
     QVERIFY2(actions <= allowed, qPrintable(QStringLiteral("image %1: %2 actions for %3 visible targets").arg(n).arg(actions).arg(truth.size())));
 
@@ -317,11 +320,20 @@ void TestLabellingWindow::keypointsPickedInTheSceneAreSaved() {
   window.pickKeypointsAction()->trigger();
   QVERIFY(window.scene()->picking());
   const std::vector<int> want{3, 17, 42, 99};
-  // A pick near each vertex (1 mm off) stores that vertex; a pick on another object does nothing.
-  for (int v : want) emit window.scene()->objectPicked(0, mesh.vertices[static_cast<std::size_t>(v)].cast<double>() + Eigen::Vector3d(0.001, 0, 0) * 0.1);
+  // A pick near each vertex (0.1 mm off) stores that vertex; a pick on another object does nothing.
+  for (int v : want) emit window.scene()->objectPicked(0, mesh.vertices[static_cast<std::size_t>(v)].cast<double>() + Eigen::Vector3d(0.0001, 0, 0));
   if (seq_.objects.size() > 1) emit window.scene()->objectPicked(1, Eigen::Vector3d::Zero());
   QSignalSpy saved(&window, &studio::MainWindow::keypointsSaved);
+  // The story labelled this object's keypoints: saving new ones asks first; the test says yes.
+  bool asked = false;
+  QTimer::singleShot(300, &window, [&asked] {
+    if (auto* box = qobject_cast<QMessageBox*>(QApplication::activeModalWidget())) {
+      asked = box->text().contains("stored by number");
+      box->button(QMessageBox::Yes)->click();
+    }
+  });
   window.pickKeypointsAction()->trigger();
+  QVERIFY(asked);
   QCOMPARE(saved.count(), 1);
   QVERIFY(!window.scene()->picking());
   objects::ObjectRegistry reg(registry_);

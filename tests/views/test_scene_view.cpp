@@ -296,14 +296,20 @@ void TestSceneView::clickPicksAKeypointOnTheObject() {
   const auto p = picked.front().at(1).value<Eigen::Vector3d>();
   qInfo("picked (%.4f, %.4f, %.4f) in the cube's frame", p.x(), p.y(), p.z());
   QVERIFY2(std::abs(p.cwiseAbs().maxCoeff() - 0.06) < 1e-3, "on a face of the 12 cm cube");
-  // Nothing is picked off the objects, or by a drag.
+  // Nothing is picked off the objects, by a drag that ends on the cube, or with picking off.
   QTest::mouseClick(view_.get(), Qt::LeftButton, {}, QPoint(3, 3));
+  const QPoint end = centre + QPoint(8, 0);
   QTest::mousePress(view_.get(), Qt::LeftButton, {}, centre);
-  QMouseEvent move(QEvent::MouseMove, QPointF(centre + QPoint(40, 0)), view_->mapToGlobal(QPointF(centre + QPoint(40, 0))), Qt::NoButton, Qt::LeftButton, {});
+  QMouseEvent move(QEvent::MouseMove, QPointF(end), view_->mapToGlobal(QPointF(end)), Qt::NoButton, Qt::LeftButton, {});
   QCoreApplication::sendEvent(view_.get(), &move);
-  QTest::mouseRelease(view_.get(), Qt::LeftButton, {}, centre + QPoint(40, 0));
+  QTest::mouseRelease(view_.get(), Qt::LeftButton, {}, end);
   QCOMPARE(picked.count(), 1);
   view_->lookThroughCamera(0);  // the drag turned the view
+  QVERIFY(view_->pickObject(QPointF(centre)).has_value());  // still on the cube
+  view_->setPicking(false);
+  QTest::mouseClick(view_.get(), Qt::LeftButton, {}, centre);
+  QCOMPARE(picked.count(), 1);
+  view_->lookThroughCamera(0);
 
   // The markers: red spheres on the cube's corners, following its pose.
   std::vector<Eigen::Vector3d> corners;

@@ -57,22 +57,44 @@ void TestLabellingSession::clicksPlaceTargetsInOrder() {
   QCOMPARE(session.finishedImages(), 1);
   QCOMPARE(session.meanSecondsPerImage(), 4.0);
 
-  // Stored: the two points, and "not visible" for the others, the one not offered included.
+  // Stored: the two points and the "not visible"; the target not offered has no label at all
+  // (an annotation's miss is not a "not visible").
   std::map<std::string, std::optional<Eigen::Vector2d>> stored;
   for (const auto& l : store.labels("s", 0, "a")) stored[l.target] = l.uv;
-  QCOMPARE(stored.size(), std::size_t{4});
+  QCOMPARE(stored.size(), std::size_t{3});
   QCOMPARE(*stored["obj/0"], Eigen::Vector2d(11, 21));
   QCOMPARE(*stored["right/1"], Eigen::Vector2d(30, 40));
-  QVERIFY(!stored["obj/1"] && !stored["right/0"]);
+  QVERIFY(!stored["right/0"]);
+  QVERIFY(!stored.count("obj/1"));
+  const auto info = store.sets().front();
+  QCOMPARE(info.labelled_images, 1);
+  QCOMPARE(info.annotators, std::vector<std::string>{"a"});
 
   // A second visit shows what was stored and adds to the time.
   session.begin(0, targets, {true, false, true, true});
   QCOMPARE(session.placedCount(), std::size_t{2});
   QCOMPARE(session.secondsBefore(), 4.0);
   QVERIFY(!session.current());
-  session.clear(3);  // reopened, and current
+  session.clear(3);  // reopened, and current; the image is not finished any more
   QCOMPARE(session.current().value(), std::size_t{3});
   QCOMPARE(session.state(3), eval::TargetState::Open);
+  QVERIFY(!session.finished());
+  QCOMPARE(session.firstUnfinished().value(), 0);
+  session.finish(6.0);
+
+  // An import over finished work keeps the time it took.
+  const fs::path file = fs::path(tmp.path().toStdString()) / "in.json";
+  test::writeText(file, R"({"images": [{"serial": "cam", "frame": 3, "right": [[1, 2]]}]})");
+  io::Sequence fake;
+  fake.folder = "/x/seq";
+  QCOMPARE(store.importJson("s", fake, "a", file), 1);
+  QCOMPARE(store.finishedImages("s", "a").at(0), 6.0);
+  // Only a mark: another annotator with nothing but a finished empty image is not listed.
+  store.setLabel("s", 1, "b", {eval::kImageFinished, std::nullopt, 1.0});
+  QCOMPARE(store.sets().front().annotators, std::vector<std::string>{"a"});
+  QVERIFY_THROWS_EXCEPTION(objects::RegistryError, store.createSet("bad", 1, {{3, "/x/seq", "cam", 1}}));  // indices are 0..n-1
+  QVERIFY(store.hasLabelsOf("obj"));
+  QVERIFY(!store.hasLabelsOf("ob"));
 
   // Offering every target brings the one not expected in.
   session.begin(1, targets, {false, false, false, false});

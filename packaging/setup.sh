@@ -24,6 +24,7 @@ packages=(
   xvfb xauth x11-utils
   python3 python3-numpy python3-scipy python3-yaml python3-pil
   opencv-doc libcgal-demo
+  slurm-wlm munge
 )
 
 missing=()

@@ -64,6 +64,9 @@ hocap_add_qtest(test_run_segment SOURCES app/test_run_segment.cpp FIXTURES synth
 hocap_add_qtest(test_run_hand_detect SOURCES app/test_run_hand_detect.cpp FIXTURES synth)
 hocap_add_qtest(test_run_workers SOURCES app/test_run_workers.cpp FIXTURES synth)
 hocap_add_qtest(test_run_constraints SOURCES app/test_run_constraints.cpp FIXTURES synth)
+# A real local Slurm (tests/fixtures/local_slurm.sh) runs hocap submit's job arrays.
+hocap_add_qtest(test_submit SOURCES app/test_submit.cpp FIXTURES synth LABELS slurm)
+set_tests_properties(test_submit PROPERTIES TIMEOUT 900 RESOURCE_LOCK slurm)
 # The synthetic recording through every stage, once per run and shared (the exports and the
 # evaluation read it): synth_a copied to annotated_a, then `hocap run --stages all`.
 add_test(NAME fixture_annotated

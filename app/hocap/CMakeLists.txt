@@ -22,4 +22,4 @@ target_sources(hocap PRIVATE hands_command.cpp)
 target_link_libraries(hocap PRIVATE opencv_imgcodecs)
 install(TARGETS hocap RUNTIME DESTINATION bin)
 # `hocap objects list|show|add`: the object registry (core/objects).
-target_sources(hocap PRIVATE objects_command.cpp labels_command.cpp)
+target_sources(hocap PRIVATE objects_command.cpp labels_command.cpp submit_command.cpp)

@@ -17,5 +17,7 @@ CommandRunner addExportCommand(CLI::App& app);
 CommandRunner addHandsCommand(CLI::App& app);
 CommandRunner addObjectsCommand(CLI::App& app);
 CommandRunner addLabelsCommand(CLI::App& app);
+CommandRunner addSubmitCommand(CLI::App& app);
+CommandRunner addJobsCommand(CLI::App& app);
 
 }  // namespace hocap::cli

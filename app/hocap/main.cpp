@@ -20,6 +20,8 @@ int main(int argc, char** argv) {
   add(hocap::cli::addHandsCommand(app));
   add(hocap::cli::addObjectsCommand(app));
   add(hocap::cli::addLabelsCommand(app));
+  add(hocap::cli::addSubmitCommand(app));
+  add(hocap::cli::addJobsCommand(app));
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {

@@ -21,6 +21,9 @@ target_sources(hocap_core PRIVATE
   quality.cpp
   result_arrays.cpp
   runner.cpp
+  chunk_plan.cpp
+  chunk_merge.cpp
+  cluster_job.cpp
   segment_builtin.cpp
   segment_import_stage.cpp
   segment_worker.cpp

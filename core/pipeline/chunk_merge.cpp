@@ -1,0 +1,168 @@
+#include "pipeline/chunk_merge.h"
+
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <set>
+
+#include "io/format_error.h"
+#include "io/npy.h"
+#include "pipeline/quality.h"
+#include "pipeline/stage_outputs.h"
+
+namespace hocap::pipeline {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::vector<std::byte> readBytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) throw io::FormatError(p, "cannot be read");
+  std::vector<char> chars((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<std::byte> out(chars.size());
+  if (!chars.empty()) std::memcpy(out.data(), chars.data(), chars.size());
+  return out;
+}
+
+nlohmann::json readJson(const fs::path& p) {
+  std::ifstream in(p);
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw io::FormatError(p, std::string("not JSON: ") + e.what());
+  }
+}
+
+// The axis that counts frames: the second for (objects|sides, N, ...), else the first.
+int frameAxis(const std::vector<std::size_t>& shape, int numFrames) {
+  const auto n = static_cast<std::size_t>(numFrames);
+  if (shape.size() >= 2 && shape[1] == n && shape[0] != n) return 1;
+  if (!shape.empty() && shape[0] == n) return 0;
+  if (shape.size() >= 2 && shape[1] == n) return 1;
+  return -1;
+}
+
+// Frames [range) of `from` copied into `into` (same shape and dtype).
+void splice(io::NpyArray& into, const io::NpyArray& from, int axis, FrameRange range) {
+  std::size_t outer = 1, inner = from.itemsize;
+  for (int a = 0; a < axis; ++a) outer *= from.shape[static_cast<std::size_t>(a)];
+  for (std::size_t a = static_cast<std::size_t>(axis) + 1; a < from.shape.size(); ++a) inner *= from.shape[a];
+  const std::size_t n = from.shape[static_cast<std::size_t>(axis)];
+  for (std::size_t o = 0; o < outer; ++o) {
+    const std::size_t at = (o * n + static_cast<std::size_t>(range.begin)) * inner;
+    std::memcpy(into.data.data() + at, from.data.data() + at, static_cast<std::size_t>(range.size()) * inner);
+  }
+}
+
+const std::regex kFrameInName(R"((?:^|[^0-9])([0-9]{6})(?:[^0-9]|$))");
+
+}  // namespace
+
+MergeReport mergeChunks(const io::Sequence& seq, const std::vector<Chunk>& all, const std::vector<ChunkResult>& finished,
+                        const std::string& jobName) {
+  MergeReport report;
+  const int N = seq.numFrames();
+  const fs::path processed = seq.folder / "processed";
+  std::set<int> done;
+  for (const auto& r : finished) done.insert(r.chunk.index);
+  for (const auto& c : all)
+    if (!done.count(c.index)) report.missing.push_back(c.core);
+
+  // Every result file any finished chunk wrote, relative to processed/.
+  std::set<fs::path> files;
+  for (const auto& r : finished) {
+    const fs::path root = r.workspace / "processed";
+    if (!fs::exists(root)) continue;
+    for (const auto& e : fs::recursive_directory_iterator(root)) {
+      if (!e.is_regular_file()) continue;
+      const fs::path rel = fs::relative(e.path(), root);
+      if (*rel.begin() == "backup") continue;
+      files.insert(rel);
+    }
+  }
+
+  StageOutputs outputs;
+  std::map<fs::path, nlohmann::json> runs;  // the merged run.json of each stage folder
+  for (const auto& rel : files) {
+    const fs::path target = processed / rel;
+    const std::string name = rel.filename().string();
+    if (name == "run.json") {
+      auto& merged = runs[rel];
+      for (const auto& r : finished) {
+        const fs::path p = r.workspace / "processed" / rel;
+        if (!fs::exists(p)) continue;
+        auto j = readJson(p);
+        if (merged.is_null()) {
+          merged = j;
+          merged["frames"] = {0, N};
+          merged["failures"] = nlohmann::json::array();
+          merged["chunks"] = nlohmann::json::array();
+          merged["job"] = jobName;
+        }
+        merged["chunks"].push_back({{"chunk", r.chunk.index}, {"frames", {r.chunk.frames.begin, r.chunk.frames.end}},
+                                    {"core", {r.chunk.core.begin, r.chunk.core.end}}, {"seconds", j.value("seconds", 0.0)}});
+        for (const auto& f : j.value("failures", nlohmann::json::array()))
+          if (r.chunk.core.contains(f.value("frame", -1)) || f.value("frame", -1) < 0) merged["failures"].push_back(f);
+      }
+      continue;
+    }
+    if (name == "quality.json") {
+      std::optional<QualityTable> q;
+      if (fs::exists(target)) q = QualityTable::fromJson(readJson(target));
+      for (const auto& r : finished) {
+        const fs::path p = r.workspace / "processed" / rel;
+        if (!fs::exists(p)) continue;
+        const auto part = QualityTable::fromJson(readJson(p));
+        q = q ? part.mergedOver(*q, r.chunk.core) : part.mergedOver(QualityTable(part.stage(), part.numFrames()), r.chunk.core);
+      }
+      if (q) outputs.add(target, q->toJson().dump(1) + "\n");
+      continue;
+    }
+    std::smatch m;
+    if (std::regex_search(name, m, kFrameInName)) {
+      // A per-frame file: from the chunk whose core holds its frame.
+      const int f = std::stoi(m[1].str());
+      for (const auto& r : finished) {
+        const fs::path p = r.workspace / "processed" / rel;
+        if (r.chunk.core.contains(f) && fs::exists(p)) {
+          outputs.add(target, readBytes(p));
+          break;
+        }
+      }
+      continue;
+    }
+    if (rel.extension() == ".npy") {
+      std::optional<io::NpyArray> merged;
+      if (fs::exists(target)) {
+        try {
+          merged = io::readNpy(target);
+        } catch (const std::exception&) {
+          merged.reset();  // replaced whole below; the old file goes to backup
+        }
+      }
+      for (const auto& r : finished) {
+        const fs::path p = r.workspace / "processed" / rel;
+        if (!fs::exists(p)) continue;
+        const auto part = io::readNpy(p);
+        const int axis = frameAxis(part.shape, N);
+        if (axis < 0) throw io::FormatError(p, "has no axis of " + std::to_string(N) + " frames (shape " + part.shapeString() + ")");
+        if (!merged || merged->shape != part.shape || merged->dtype != part.dtype) merged = part;
+        splice(*merged, part, axis, r.chunk.core);
+      }
+      if (merged) outputs.add(target, io::serializeNpy(*merged));
+      continue;
+    }
+    report.notes.push_back(rel.string() + ": not a per-frame result; not merged");
+  }
+  for (auto& [rel, j] : runs) {
+    j["missing_frames"] = nlohmann::json::array();
+    for (const auto& r : report.missing) j["missing_frames"].push_back({r.begin, r.end});
+    outputs.add(processed / rel, j.dump(1) + "\n");
+  }
+  report.files = static_cast<int>(outputs.paths().size());
+  if (!outputs.empty()) report.backup = outputs.commit(processed, "merge-" + jobName);
+  return report;
+}
+
+}  // namespace hocap::pipeline

@@ -60,6 +60,7 @@ set(HOCAP_RESOURCES_DIR ${CMAKE_CURRENT_SOURCE_DIR}/resources)
 add_subdirectory(core)
 add_subdirectory(views)
 add_subdirectory(app)
+include(packaging/cpack.cmake)
 
 if(HOCAP_BUILD_TESTS)
   enable_testing()

@@ -144,3 +144,7 @@ set_tests_properties(test_no_qt5_linked PROPERTIES TIMEOUT 120)
 # The fixtures and acceptance scripts run the stages too: the build's registry for them as well.
 set_tests_properties(fixture_annotated fixture_bad_stretch fixture_story acceptance_object_poses_300 acceptance_hands_300
                      acceptance_pipeline_300 PROPERTIES ENVIRONMENT_MODIFICATION "${HOCAP_TEST_REGISTRY_ENV}")
+
+# The Debian package built, installed by dpkg into its own root, and run from there.
+add_test(NAME test_deb_package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/packaging/test_deb.sh ${CMAKE_BINARY_DIR} ${HOCAP_TEST_DATA}/deb)
+set_tests_properties(test_deb_package PROPERTIES TIMEOUT 600 LABELS packaging)

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <regex>
@@ -177,7 +178,11 @@ std::vector<std::string> ClusterJob::submitGroup(int g, const std::vector<int>& 
     for (int k = 0; k < tasks(g); ++k) list.push_back(k);
   std::string array;
   for (int k : list) array += (array.empty() ? "" : ",") + std::to_string(k);
-  const auto a = run({"sbatch", "--parsable", "--array=" + array, groupScript(g).string()});
+  std::vector<std::string> argv{"sbatch", "--parsable", "--array=" + array};
+  // Submitted by a finish job: the group starts once that job has ended well (its merge is in).
+  if (const char* self = std::getenv("SLURM_JOB_ID"); self && *self) argv.push_back(std::string("--dependency=afterok:") + self);
+  argv.push_back(groupScript(g).string());
+  const auto a = run(argv);
   if (a.exit_code != 0) throw std::runtime_error("sbatch " + groupScript(g).string() + ": " + a.out);
   const std::string id = a.out.substr(0, a.out.find_first_of(";\n"));
   const auto f = run({"sbatch", "--parsable", "--dependency=afterany:" + id, finishScript(g).string()});

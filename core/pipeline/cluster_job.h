@@ -55,7 +55,7 @@ class ClusterJob {
   std::filesystem::path finishScript(int group) const;
 
   // Submits group `group` (only `tasks` of it when given) and its finish job; returns the ids.
-  // `dependency`: a Slurm job id the group waits for (afterok), or empty.
+  // From inside a Slurm job (a finish job) the group waits for that job to end well (afterok).
   std::vector<std::string> submitGroup(int group, const std::vector<int>& tasks, const CommandRunnerFn& run);
 
   // Whether chunk (or the single task) `task` of `group` finished, by its status file.

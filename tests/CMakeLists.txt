@@ -146,5 +146,5 @@ set_tests_properties(fixture_annotated fixture_bad_stretch fixture_story accepta
                      acceptance_pipeline_300 PROPERTIES ENVIRONMENT_MODIFICATION "${HOCAP_TEST_REGISTRY_ENV}")
 
 # The Debian package built, installed by dpkg into its own root, and run from there.
-add_test(NAME test_deb_package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/packaging/test_deb.sh ${CMAKE_BINARY_DIR} ${HOCAP_TEST_DATA}/deb)
+add_test(NAME test_deb_package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/packaging/test_deb.sh ${CMAKE_BINARY_DIR} ${HOCAP_TEST_DATA}/deb ${PROJECT_VERSION})
 set_tests_properties(test_deb_package PROPERTIES TIMEOUT 600 LABELS packaging)

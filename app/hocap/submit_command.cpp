@@ -24,6 +24,7 @@ struct SubmitArgs {
   std::string stages;
   pipeline::SubmitOptions options;
   std::vector<std::string> params;
+  std::string manoDir;
   bool dryRun = false;
   bool json = false;
 };
@@ -45,6 +46,7 @@ int submit(const SubmitArgs& a) {
   auto o = a.options;
   o.hocap = selfExe();
   for (const auto& p : a.params) o.run_args.insert(o.run_args.end(), {"--param", p});
+  if (!a.manoDir.empty()) o.run_args.insert(o.run_args.end(), {"--mano-dir", fs::absolute(a.manoDir).string()});
   try {
     o.stages = pipeline::parseStageList(a.stages);
   } catch (const std::exception& e) {
@@ -63,34 +65,49 @@ int submit(const SubmitArgs& a) {
   }
   nlohmann::json out = nlohmann::json::array();
   const std::string name = io::utcStamp(std::chrono::system_clock::now(), io::StampStyle::Compact);
+  o.dry_run = a.dryRun;
+  // Every plan written before anything is submitted: a recording that cannot take one stops all.
+  std::vector<pipeline::ClusterJob> made;
   for (const auto& seq : seqs) {
+    auto mine = o;
+    // `all` on a recording without a HoloLens leaves its stage out, as `hocap run` does.
+    if (a.stages == "all" && !seq.hololens && std::erase(mine.stages, "hololens") > 0)
+      std::cerr << "hocap submit: no HoloLens camera in " << (seq.folder / "meta.yaml").string() << ": stage hololens left out\n";
     try {
-      auto job = pipeline::ClusterJob::create(seq, o, name);
-      nlohmann::json j{{"sequence", seq.folder.string()}, {"job", job.name()}, {"folder", job.folder().string()}, {"chunks", job.plan()["chunks"].size()},
-                       {"groups", job.plan()["groups"]}};
-      if (a.dryRun) {
-        j["scripts"] = nlohmann::json::array();
-        for (int g = 0; g < job.groups(); ++g) j["scripts"].push_back({job.groupScript(g).string(), job.finishScript(g).string()});
-        if (!a.json)
-          for (int g = 0; g < job.groups(); ++g) {
-            std::cout << "# " << job.groupScript(g).string() << "\n" << std::ifstream(job.groupScript(g)).rdbuf() << "\n";
-            std::cout << "# " << job.finishScript(g).string() << "\n" << std::ifstream(job.finishScript(g)).rdbuf() << "\n";
-          }
-      } else {
-        const auto ids = job.submitGroup(0, {}, pipeline::runCommand);
-        j["slurm"] = ids;
-        if (!a.json)
-          std::cout << seq.folder.string() << ": job " << job.name() << ", " << job.plan()["chunks"].size() << " chunks, Slurm jobs " << ids[0] << " (then "
-                    << ids[1] << "); hocap jobs " << seq.folder.string() << " shows it\n";
-      }
-      out.push_back(j);
+      made.push_back(pipeline::ClusterJob::create(seq, mine, name));
     } catch (const io::FormatError& e) {
       std::cerr << "hocap submit: " << e.what() << "\n";
       return 2;
-    } catch (const std::exception& e) {
-      std::cerr << "hocap submit: " << seq.folder.string() << ": " << e.what() << "\n";
-      return 1;
+    } catch (const std::invalid_argument& e) {
+      std::cerr << "hocap submit: " << e.what() << "\n";
+      return 2;
     }
+  }
+  for (auto& job : made) {
+    const std::string folder = job.plan()["sequence"].get<std::string>();
+    nlohmann::json j{{"sequence", folder}, {"job", job.name()}, {"folder", job.folder().string()}, {"chunks", job.plan()["chunks"].size()},
+                     {"groups", job.plan()["groups"]}};
+    if (a.dryRun) {
+      j["scripts"] = nlohmann::json::array();
+      for (int g = 0; g < job.groups(); ++g) j["scripts"].push_back({job.groupScript(g).string(), job.finishScript(g).string()});
+      if (!a.json)
+        for (int g = 0; g < job.groups(); ++g) {
+          std::cout << "# " << job.groupScript(g).string() << "\n" << std::ifstream(job.groupScript(g)).rdbuf() << "\n";
+          std::cout << "# " << job.finishScript(g).string() << "\n" << std::ifstream(job.finishScript(g)).rdbuf() << "\n";
+        }
+    } else {
+      try {
+        const auto ids = job.submit(pipeline::runCommand);
+        j["slurm"] = ids;
+        if (!a.json)
+          std::cout << folder << ": job " << job.name() << ", " << job.plan()["chunks"].size() << " chunks, Slurm jobs " << ids[0] << " (then " << ids[1]
+                    << "); hocap jobs " << folder << " shows it\n";
+      } catch (const std::exception& e) {
+        std::cerr << "hocap submit: " << folder << ": " << e.what() << "\n";
+        return 1;
+      }
+    }
+    out.push_back(j);
   }
   if (a.json) std::cout << nlohmann::json{{"jobs", out}, {"dry_run", a.dryRun}}.dump(2) << "\n";
   return 0;
@@ -125,10 +142,11 @@ int jobs(const JobsArgs& a) {
       std::cout << summary << "\n";
       return rc;
     }
+    if (job.plan()["state"] == "dry-run") std::cerr << "hocap jobs: " << job.name() << " was written by --dry-run and never submitted\n";
     const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<long long>(a.wait * 1000));
     while (a.wait > 0 && std::chrono::steady_clock::now() < until) {
       const auto state = pipeline::ClusterJob::open(a.sequence, job.name()).plan()["state"];
-      if (state == "done" || state == "failed") break;
+      if (state == "done" || state == "failed" || state == "merge failed" || state == "dry-run") break;
       std::this_thread::sleep_for(std::chrono::seconds(1));
     }
     job = pipeline::ClusterJob::open(a.sequence, job.name());
@@ -160,6 +178,7 @@ CommandRunner addSubmitCommand(CLI::App& app) {
   cmd->add_option("--threads", a->options.threads, "threads (and Slurm CPUs) per task (default 1)")->check(CLI::PositiveNumber);
   cmd->add_option("--partition", a->options.partition, "the Slurm partition (default: the cluster's)");
   cmd->add_option("--param", a->params, "STAGE.KEY=VALUE, as hocap run --param");
+  cmd->add_option("--mano-dir", a->manoDir, "the MANO model folder, as hocap run --mano-dir");
   cmd->add_flag("--dry-run", a->dryRun, "write the plan and the sbatch scripts and print them; submit nothing");
   cmd->add_flag("--json", a->json, "print one JSON document on stdout");
   return [a] { return submit(*a); };

@@ -1,5 +1,6 @@
 #include "pipeline/chunk_merge.h"
 
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <map>
@@ -34,13 +35,30 @@ nlohmann::json readJson(const fs::path& p) {
   }
 }
 
-// The axis that counts frames: the second for (objects|sides, N, ...), else the first.
+// The axis that counts frames. Every per-frame array of the layout has it second when it has
+// three or more axes ((objects|sides, N, ...), even when there are as many objects as frames),
+// first when it has two (poses_pv (N, 7)); -1: not a per-frame array.
 int frameAxis(const std::vector<std::size_t>& shape, int numFrames) {
   const auto n = static_cast<std::size_t>(numFrames);
-  if (shape.size() >= 2 && shape[1] == n && shape[0] != n) return 1;
-  if (!shape.empty() && shape[0] == n) return 0;
-  if (shape.size() >= 2 && shape[1] == n) return 1;
+  if (shape.size() >= 3) return shape[1] == n ? 1 : -1;
+  if (shape.size() == 2) return shape[0] == n ? 0 : shape[1] == n ? 1 : -1;
+  if (shape.size() == 1) return shape[0] == n ? 0 : -1;
   return -1;
+}
+
+// An array like `like` with every value -1, the layout's "not set": frames no chunk brought.
+io::NpyArray unset(const io::NpyArray& like) {
+  io::NpyArray a = like;
+  if (a.dtype == io::DType::Float32) {
+    std::vector<float> v(a.size(), -1.f);
+    std::memcpy(a.data.data(), v.data(), a.data.size());
+  } else if (a.dtype == io::DType::Float64) {
+    std::vector<double> v(a.size(), -1.0);
+    std::memcpy(a.data.data(), v.data(), a.data.size());
+  } else {
+    std::fill(a.data.begin(), a.data.end(), std::byte{0});
+  }
+  return a;
 }
 
 // Frames [range) of `from` copied into `into` (same shape and dtype).
@@ -55,7 +73,8 @@ void splice(io::NpyArray& into, const io::NpyArray& from, int axis, FrameRange r
   }
 }
 
-const std::regex kFrameInName(R"((?:^|[^0-9])([0-9]{6})(?:[^0-9]|$))");
+// The layout's per-frame names: 000012.txt, mask_000012.png, label_000012.npz (io::frameId).
+const std::regex kFrameInName(R"(^(?:[A-Za-z]+_)?([0-9]{6})\.[A-Za-z0-9]+$)");
 
 }  // namespace
 
@@ -109,27 +128,42 @@ MergeReport mergeChunks(const io::Sequence& seq, const std::vector<Chunk>& all, 
     }
     if (name == "quality.json") {
       std::optional<QualityTable> q;
-      if (fs::exists(target)) q = QualityTable::fromJson(readJson(target));
+      if (fs::exists(target)) {
+        try {
+          q = QualityTable::fromJson(readJson(target));
+        } catch (const std::exception&) {
+          q.reset();  // unreadable: replaced, as an unreadable array is; the old file goes to backup
+        }
+      }
       for (const auto& r : finished) {
         const fs::path p = r.workspace / "processed" / rel;
         if (!fs::exists(p)) continue;
-        const auto part = QualityTable::fromJson(readJson(p));
+        const auto part = [&] {
+          try {
+            return QualityTable::fromJson(readJson(p));
+          } catch (const nlohmann::json::exception& e) {
+            throw io::FormatError(p, e.what());
+          }
+        }();
         q = q ? part.mergedOver(*q, r.chunk.core) : part.mergedOver(QualityTable(part.stage(), part.numFrames()), r.chunk.core);
       }
       if (q) outputs.add(target, q->toJson().dump(1) + "\n");
       continue;
     }
     std::smatch m;
-    if (std::regex_search(name, m, kFrameInName)) {
+    if (std::regex_match(name, m, kFrameInName)) {
       // A per-frame file: from the chunk whose core holds its frame.
       const int f = std::stoi(m[1].str());
+      bool taken = false;
       for (const auto& r : finished) {
         const fs::path p = r.workspace / "processed" / rel;
         if (r.chunk.core.contains(f) && fs::exists(p)) {
           outputs.add(target, readBytes(p));
+          taken = true;
           break;
         }
       }
+      if (!taken && f >= N) report.notes.push_back(rel.string() + ": frame " + std::to_string(f) + " is past the recording's " + std::to_string(N));
       continue;
     }
     if (rel.extension() == ".npy") {
@@ -138,19 +172,30 @@ MergeReport mergeChunks(const io::Sequence& seq, const std::vector<Chunk>& all, 
         try {
           merged = io::readNpy(target);
         } catch (const std::exception&) {
-          merged.reset();  // replaced whole below; the old file goes to backup
+          merged.reset();  // unreadable: replaced below, and the old file goes to backup
         }
       }
+      bool perFrame = true, spliced = false;
       for (const auto& r : finished) {
         const fs::path p = r.workspace / "processed" / rel;
         if (!fs::exists(p)) continue;
         const auto part = io::readNpy(p);
         const int axis = frameAxis(part.shape, N);
-        if (axis < 0) throw io::FormatError(p, "has no axis of " + std::to_string(N) + " frames (shape " + part.shapeString() + ")");
-        if (!merged || merged->shape != part.shape || merged->dtype != part.dtype) merged = part;
+        if (axis < 0) {
+          report.notes.push_back(rel.string() + ": shape " + part.shapeString() + " has no axis of " + std::to_string(N) + " frames; not merged");
+          perFrame = false;
+          break;
+        }
+        // The earlier result where it fits, else "unset": a missing chunk's frames stay as they were or unset.
+        const bool fits = merged && merged->shape == part.shape && merged->dtype == part.dtype && merged->itemsize == part.itemsize;
+        if (!fits) {
+          if (spliced) throw io::FormatError(p, "shape " + part.shapeString() + " differs from the other chunks' " + merged->shapeString());
+          merged = unset(part);
+        }
         splice(*merged, part, axis, r.chunk.core);
+        spliced = true;
       }
-      if (merged) outputs.add(target, io::serializeNpy(*merged));
+      if (merged && perFrame) outputs.add(target, io::serializeNpy(*merged));
       continue;
     }
     report.notes.push_back(rel.string() + ": not a per-frame result; not merged");

@@ -6,7 +6,7 @@
 namespace hocap::pipeline {
 
 bool runsInChunks(const std::string& stage) {
-  return stage == "object-init" || stage == "object-track" || stage == "labels";
+  return stage == "object-init" || stage == "object-track";
 }
 
 std::vector<Chunk> planChunks(int numFrames, int chunkFrames, int overlap) {

@@ -12,8 +12,8 @@
 
 namespace hocap::pipeline {
 
-// object-init, object-track and labels give the same frames cut into chunks as in one run. The
-// others need the whole sequence: segment (SAM2 propagates from the first frame's prompts),
+// object-init and object-track give the same frames cut into chunks as in one run. The others
+// run on the whole sequence: labels (it writes beside processed/, at the recording's root), segment (SAM2 propagates from the first frame's prompts),
 // hand-detect (one npz for the whole sequence), hand-triangulate (its smoothing spline spans
 // the track), hand-fit and joint (each frame's fit starts from the previous frame's: started
 // elsewhere they settle 2 to 4 mm apart in every frame, measured on synth_a in 8-frame chunks)

@@ -1,8 +1,14 @@
 #include "pipeline/cluster_job.h"
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
+#include <algorithm>
 #include <array>
+#include <cctype>
+#include <optional>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -53,6 +59,34 @@ std::vector<int> expandTasks(std::string text) {
   return out;
 }
 
+// sbatch --parsable prints "<id>" or "<id>;<cluster>" on a line of its own; a site's
+// job_submit messages may come before it.
+std::optional<std::string> jobIdIn(const std::string& out) {
+  std::istringstream lines(out);
+  std::optional<std::string> id;
+  for (std::string line; std::getline(lines, line);) {
+    const std::string head = line.substr(0, line.find(';'));
+    if (!head.empty() && std::all_of(head.begin(), head.end(), [](unsigned char c) { return std::isdigit(c); })) id = head;
+  }
+  return id;
+}
+
+// One writer of a job's plan at a time (a finish job, `hocap jobs --finish`, the submitter).
+class PlanLock {
+ public:
+  explicit PlanLock(const fs::path& folder) : fd_(::open((folder / "plan.lock").c_str(), O_CREAT | O_RDWR, 0644)) {
+    if (fd_ < 0 || ::flock(fd_, LOCK_EX) != 0) throw io::FormatError(folder / "plan.lock", "cannot be locked");
+  }
+  ~PlanLock() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  PlanLock(const PlanLock&) = delete;
+  PlanLock& operator=(const PlanLock&) = delete;
+
+ private:
+  int fd_;
+};
+
 }  // namespace
 
 CommandResult runCommand(const std::vector<std::string>& argv) {
@@ -71,7 +105,13 @@ CommandResult runCommand(const std::vector<std::string>& argv) {
 
 ClusterJob ClusterJob::create(const io::Sequence& seq, const SubmitOptions& o, const std::string& name) {
   const fs::path folder = seq.folder / "processed" / "jobs" / name;
-  if (fs::exists(folder)) throw io::FormatError(folder, "a job of that name exists already");
+  // Written into shell scripts: a newline would end a line there.
+  if (fs::absolute(seq.folder).string().find('\n') != std::string::npos || o.hocap.string().find('\n') != std::string::npos)
+    throw io::FormatError(seq.folder, "a path with a newline cannot go into a job script");
+  if (!std::all_of(o.partition.begin(), o.partition.end(), [](unsigned char c) { return std::isalnum(c) || c == '_' || c == '-' || c == '.' || c == ','; }))
+    throw std::invalid_argument("--partition " + o.partition + ": not a Slurm partition name");
+  fs::create_directories(folder.parent_path());
+  if (!fs::create_directory(folder)) throw io::FormatError(folder, "a job of that name exists already");
   const auto chunks = planChunks(seq.numFrames(), o.chunk_frames, o.overlap);
   nlohmann::json plan{{"job", name},
                       {"sequence", fs::absolute(seq.folder).lexically_normal().string()},
@@ -84,7 +124,7 @@ ClusterJob ClusterJob::create(const io::Sequence& seq, const SubmitOptions& o, c
                       {"threads", o.threads},
                       {"partition", o.partition},
                       {"run_args", o.run_args},
-                      {"state", "submitted"},
+                      {"state", o.dry_run ? "dry-run" : "submitted"},
                       {"chunks", nlohmann::json::array()},
                       {"groups", nlohmann::json::array()},
                       {"slurm", nlohmann::json::array()}};
@@ -92,6 +132,7 @@ ClusterJob ClusterJob::create(const io::Sequence& seq, const SubmitOptions& o, c
   for (const auto& g : groupStages(o.stages))
     plan["groups"].push_back({{"stages", g.stages}, {"chunked", g.chunked}, {"state", "waiting"}, {"attempts", nlohmann::json::object()}});
   fs::create_directories(folder / "logs");
+  if (o.dry_run) io::writeFileAtomic(folder / "dry-run", std::string_view("written by hocap submit --dry-run; never submitted\n"));
   ClusterJob job(folder, plan);
   const std::string seqPath = plan["sequence"].get<std::string>();
   std::string extra;
@@ -104,7 +145,6 @@ ClusterJob ClusterJob::create(const io::Sequence& seq, const SubmitOptions& o, c
     s << "#!/bin/bash\n"
       << "# hocap submit: stages " << stages << " of " << seqPath << (chunked ? ", one array task per chunk of frames" : ", once on all frames")
       << "\n#SBATCH --job-name=hocap-" << name << "-g" << g << "\n"
-      << "#SBATCH --output=" << (folder / "logs").string() << "/g" << g << "_%a_%A.log\n"
       << "#SBATCH --cpus-per-task=" << o.threads << "\n";
     if (!o.partition.empty()) s << "#SBATCH --partition=" << o.partition << "\n";
     s << "set -u\nk=${SLURM_ARRAY_TASK_ID:-0}\n";
@@ -129,8 +169,8 @@ ClusterJob ClusterJob::create(const io::Sequence& seq, const SubmitOptions& o, c
     std::ostringstream f;
     f << "#!/bin/bash\n# hocap submit: after group " << g << " ended, retry or merge, and go on\n"
       << "#SBATCH --job-name=hocap-" << name << "-f" << g << "\n"
-      << "#SBATCH --output=" << (folder / "logs").string() << "/finish_g" << g << "_%j.log\n"
-      << "#SBATCH --cpus-per-task=1\n";
+      << "#SBATCH --cpus-per-task=1\n"
+      << "#SBATCH --no-requeue\n";
     if (!o.partition.empty()) f << "#SBATCH --partition=" << o.partition << "\n";
     f << quote(o.hocap.string()) << " jobs " << quote(seqPath) << " --job " << name << " --finish " << g << "\n";
     io::writeFileAtomic(job.finishScript(g), f.str());
@@ -146,7 +186,8 @@ ClusterJob ClusterJob::open(const fs::path& sequenceFolder, const std::string& n
   if (!name.empty()) folder = jobs / name;
   else if (fs::exists(jobs))
     for (const auto& e : fs::directory_iterator(jobs))  // names are UTC stamps: the largest is the newest
-      if (fs::exists(e.path() / "plan.json") && (folder.empty() || e.path().filename() > folder.filename())) folder = e.path();
+      if (fs::exists(e.path() / "plan.json") && (folder.empty() || e.path().filename() > folder.filename()) && !fs::exists(e.path() / "dry-run"))
+        folder = e.path();
   if (folder.empty() || !fs::exists(folder / "plan.json")) throw io::FormatError(jobs, name.empty() ? "no job was submitted" : "no job named " + name);
   std::ifstream in(folder / "plan.json");
   try {
@@ -172,30 +213,53 @@ bool ClusterJob::finished(int g, int k) const {
   return in && (in >> s) && s == "0";
 }
 
-std::vector<std::string> ClusterJob::submitGroup(int g, const std::vector<int>& only, const CommandRunnerFn& run) {
+std::vector<std::string> ClusterJob::submitGroup(int g, const std::vector<int>& only, const CommandRunnerFn& run, const std::string& afterJob) {
   std::vector<int> list = only;
   if (list.empty())
     for (int k = 0; k < tasks(g); ++k) list.push_back(k);
   std::string array;
   for (int k : list) array += (array.empty() ? "" : ",") + std::to_string(k);
-  std::vector<std::string> argv{"sbatch", "--parsable", "--array=" + array};
-  // Submitted by a finish job: the group starts once that job has ended well (its merge is in).
-  if (const char* self = std::getenv("SLURM_JOB_ID"); self && *self) argv.push_back(std::string("--dependency=afterok:") + self);
+  const std::string logs = (folder_ / "logs").string();
+  // The log paths go as arguments (quoted), not into the scripts: any folder name works.
+  std::vector<std::string> argv{"sbatch", "--parsable", "--array=" + array, "--output=" + logs + "/g" + std::to_string(g) + "_%a_%A.log"};
+  if (!afterJob.empty()) argv.push_back("--dependency=afterok:" + afterJob);
   argv.push_back(groupScript(g).string());
   const auto a = run(argv);
-  if (a.exit_code != 0) throw std::runtime_error("sbatch " + groupScript(g).string() + ": " + a.out);
-  const std::string id = a.out.substr(0, a.out.find_first_of(";\n"));
-  const auto f = run({"sbatch", "--parsable", "--dependency=afterany:" + id, finishScript(g).string()});
-  if (f.exit_code != 0) throw std::runtime_error("sbatch " + finishScript(g).string() + ": " + f.out);
-  const std::string fid = f.out.substr(0, f.out.find_first_of(";\n"));
+  const auto id = jobIdIn(a.out);
+  if (a.exit_code != 0 || !id) throw std::runtime_error("sbatch " + groupScript(g).string() + ": " + a.out);
+  const auto f = run({"sbatch", "--parsable", "--dependency=afterany:" + *id, "--output=" + logs + "/finish_g" + std::to_string(g) + "_%j.log",
+                      finishScript(g).string()});
+  const auto fid = jobIdIn(f.out);
+  if (f.exit_code != 0 || !fid) {
+    run({"scancel", *id});  // no array without the job that finishes it
+    throw std::runtime_error("sbatch " + finishScript(g).string() + ": " + f.out);
+  }
   plan_["groups"][static_cast<std::size_t>(g)]["state"] = "queued";
-  plan_["slurm"].push_back({{"group", g}, {"tasks", list}, {"array_job", id}, {"finish_job", fid}, {"submitted", io::utcStamp()}});
+  plan_["slurm"].push_back({{"group", g}, {"tasks", list}, {"array_job", *id}, {"finish_job", *fid}, {"submitted", io::utcStamp()}});
   save();
-  return {id, fid};
+  return {*id, *fid};
+}
+
+std::vector<std::string> ClusterJob::submit(const CommandRunnerFn& run) {
+  const PlanLock lock(folder_);
+  return submitGroup(0, {}, run, {});
 }
 
 int ClusterJob::finishGroup(int g, const CommandRunnerFn& run, std::string& summary) {
+  const PlanLock lock(folder_);
+  *this = open(folder_.parent_path().parent_path().parent_path(), name());  // as it is now, under the lock
   auto& group = plan_["groups"][static_cast<std::size_t>(g)];
+  // Only the group's latest finish job acts (or a person, outside Slurm): a second one, or a
+  // requeued one, must not merge twice or submit the next group twice.
+  const char* self = std::getenv("SLURM_JOB_ID");
+  std::string latest;
+  for (const auto& e : plan_["slurm"])
+    if (e["group"].get<int>() == g) latest = e["finish_job"].get<std::string>();
+  if (group["state"] != "queued" || (self && *self && latest != self)) {
+    summary = "group " + std::to_string(g) + ": " + group["state"].get<std::string>() + "; this finish job has nothing to do";
+    return 0;
+  }
+  const std::string after = self && *self ? std::string(self) : std::string();
   std::vector<int> failed, retry;
   for (int k = 0; k < tasks(g); ++k)
     if (!finished(g, k)) failed.push_back(k);
@@ -209,7 +273,7 @@ int ClusterJob::finishGroup(int g, const CommandRunnerFn& run, std::string& summ
   std::ostringstream out;
   if (!retry.empty()) {
     save();
-    submitGroup(g, retry, run);
+    submitGroup(g, retry, run, after);
     out << "group " << g << ": " << retry.size() << " task(s) resubmitted:";
     for (int k : retry) out << " " << k << " (attempt " << group["attempts"][std::to_string(k)].get<int>() + 1 << ")";
     summary = out.str();
@@ -226,7 +290,17 @@ int ClusterJob::finishGroup(int g, const CommandRunnerFn& run, std::string& summ
       all.push_back(chunkFromJson(c));
       if (finished(g, all.back().index)) done.push_back({all.back(), workspace(g, all.back().index)});
     }
-    const auto merged = mergeChunks(*loaded.sequence, all, done, name() + "-g" + std::to_string(g));
+    MergeReport merged;
+    try {
+      merged = mergeChunks(*loaded.sequence, all, done, name() + "-g" + std::to_string(g));
+    } catch (const std::exception& e) {
+      // Said in the plan, so that `hocap jobs` shows it; `hocap jobs SEQ --finish G` tries again.
+      group["state"] = "queued";
+      plan_["state"] = "merge failed";
+      group["summary"] = summary = "group " + std::to_string(g) + ": the merge failed: " + e.what() + " (hocap jobs SEQ --finish " + std::to_string(g) + " retries it)";
+      save();
+      return 1;
+    }
     out << "group " << g << " (" << joined(group["stages"].get<std::vector<std::string>>(), ",") << "): " << done.size() << " of " << all.size()
         << " chunks merged, " << merged.files << " files written";
     group["merged_files"] = merged.files;
@@ -249,7 +323,7 @@ int ClusterJob::finishGroup(int g, const CommandRunnerFn& run, std::string& summ
   }
   if (g + 1 < groups()) {
     save();
-    submitGroup(g + 1, {}, run);
+    submitGroup(g + 1, {}, run, after);
   } else {
     plan_["state"] = "done";
     plan_["finished"] = io::utcStamp();
@@ -261,7 +335,7 @@ int ClusterJob::finishGroup(int g, const CommandRunnerFn& run, std::string& summ
 nlohmann::json ClusterJob::status(const CommandRunnerFn& run) const {
   // What Slurm still holds of this job: task -> state, per array job id.
   std::map<std::string, std::map<int, std::string>> queued;
-  const auto q = run({"squeue", "-h", "-r", "-o", "%i %T"});
+  const auto q = run({"squeue", "--me", "-h", "-r", "-o", "%i %T"});
   std::set<std::string> ids;
   for (const auto& s : plan_["slurm"]) ids.insert(s["array_job"].get<std::string>());
   std::istringstream lines(q.out);
@@ -287,7 +361,11 @@ nlohmann::json ClusterJob::status(const CommandRunnerFn& run) const {
           if (s["group"].get<int>() == g)
             if (const auto it = queued.find(s["array_job"].get<std::string>()); it != queued.end() && it->second.count(k)) state = it->second.at(k);
       if (state.empty()) state = group["state"] == "waiting" ? "waiting" : "not finished";
-      nlohmann::json t{{"task", k}, {"state", state}, {"attempts", group["attempts"].value(std::to_string(k), 0) + (group["state"] == "waiting" ? 0 : 1)}};
+      int runs = 0;  // submissions that held this task
+      for (const auto& e : plan_["slurm"])
+        if (e["group"].get<int>() == g)
+          for (const auto& t : e["tasks"]) runs += t.get<int>() == k;
+      nlohmann::json t{{"task", k}, {"state", state}, {"attempts", runs}};
       if (group["chunked"].get<bool>()) t["frames"] = plan_["chunks"][static_cast<std::size_t>(k)]["core"];
       gj["tasks"].push_back(t);
     }

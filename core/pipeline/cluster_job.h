@@ -27,6 +27,7 @@ struct SubmitOptions {
   std::string partition;    // empty: the cluster's default
   std::filesystem::path hocap;  // the hocap binary the tasks run
   std::vector<std::string> run_args;  // passed on to each `hocap run` (--param, --mano-dir, ...)
+  bool dry_run = false;     // the plan and scripts only; `hocap jobs` does not take it for the newest job
 };
 
 // Runs a command (argv) and gives its exit code and stdout; the seam tests could replace, but
@@ -54,9 +55,8 @@ class ClusterJob {
   std::filesystem::path groupScript(int group) const;
   std::filesystem::path finishScript(int group) const;
 
-  // Submits group `group` (only `tasks` of it when given) and its finish job; returns the ids.
-  // From inside a Slurm job (a finish job) the group waits for that job to end well (afterok).
-  std::vector<std::string> submitGroup(int group, const std::vector<int>& tasks, const CommandRunnerFn& run);
+  // Submits the first group and its finish job; returns their Slurm ids.
+  std::vector<std::string> submit(const CommandRunnerFn& run);
 
   // Whether chunk (or the single task) `task` of `group` finished, by its status file.
   bool finished(int group, int task) const;
@@ -71,6 +71,9 @@ class ClusterJob {
  private:
   ClusterJob(std::filesystem::path folder, nlohmann::json plan) : folder_(std::move(folder)), plan_(std::move(plan)) {}
   void save() const;
+  // Group `group` (only `tasks` of it when given) and its finish job; with `afterJob` (the finish
+  // job that submits it) the group waits for that job to end well (afterok).
+  std::vector<std::string> submitGroup(int group, const std::vector<int>& tasks, const CommandRunnerFn& run, const std::string& afterJob);
   std::filesystem::path statusFile(int group, int task) const;
   std::filesystem::path workspace(int group, int task) const;
 

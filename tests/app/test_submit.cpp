@@ -112,7 +112,7 @@ void TestSubmit::chunkedRunMatchesALocalRun() {
   QVERIFY2(killed, "chunk 1 was seen running and cancelled");
 
   for (const auto& seq : cluster_) {
-    const auto w = test::runCli({"jobs", test::qs(seq), "--wait", "300", "--json"});
+    const auto w = test::runCli({"jobs", test::qs(seq), "--wait", "240", "--json"});
     QVERIFY2(w.exitCode == 0, qPrintable(w.out + w.err));
     const auto s = nlohmann::json::parse(w.out.toStdString());
     QCOMPARE(s["state"].get<std::string>(), std::string("done"));
@@ -121,6 +121,16 @@ void TestSubmit::chunkedRunMatchesALocalRun() {
     if (seq == cluster_[0]) {
       QCOMPARE(s["groups"][1]["tasks"][1]["attempts"].get<int>(), 2);  // cancelled, then resubmitted once
       QCOMPARE(s["groups"][1]["tasks"][0]["attempts"].get<int>(), 1);  // a finished chunk is not redone
+      // Only the cancelled chunk went to Slurm again, and chunk 0 ran once.
+      const auto p = nlohmann::json::parse(test::readText(plan));
+      std::vector<std::vector<int>> submissions;
+      for (const auto& e : p["slurm"])
+        if (e["group"].get<int>() == 1) submissions.push_back(e["tasks"].get<std::vector<int>>());
+      QCOMPARE(submissions.size(), std::size_t{2});
+      QCOMPARE(submissions[1], std::vector<int>{1});
+      int chunk0Logs = 0;
+      for (const auto& e : fs::directory_iterator(plan.parent_path() / "logs")) chunk0Logs += e.path().filename().string().rfind("g1_0_", 0) == 0;
+      QCOMPARE(chunk0Logs, 1);
     }
     // Human-readable too, and it names the chunks.
     const auto text = test::runCli({"jobs", test::qs(seq)});

@@ -31,9 +31,10 @@ void TestChunkMerge::chunksTileTheFrames() {
   QCOMPARE(c[3].frames, (pipeline::FrameRange{21, 30}));
   QVERIFY_THROWS_EXCEPTION(std::invalid_argument, pipeline::planChunks(30, 0, 3));
   const auto g = pipeline::groupStages({"segment", "hand-detect", "object-init", "object-track", "hand-fit", "joint", "labels"});
-  QCOMPARE(g.size(), std::size_t{4});
+  QCOMPARE(g.size(), std::size_t{3});
   QCOMPARE(g[0].stages, (std::vector<std::string>{"segment", "hand-detect"}));
-  QVERIFY(g[1].chunked && !g[2].chunked && g[3].chunked);
+  QVERIFY(!g[0].chunked && g[1].chunked && !g[2].chunked);
+  QCOMPARE(g[2].stages, (std::vector<std::string>{"hand-fit", "joint", "labels"}));
   QCOMPARE(pipeline::chunkFromJson(pipeline::toJson(c[2])).frames, c[2].frames);
 }
 
@@ -66,7 +67,17 @@ void TestChunkMerge::mergeSplicesCoresAndReportsMissingChunks() {
     test::writeText(ws / "processed" / "object_pose_solver" / "run.json", R"({"stage": "object-track", "seconds": 1.5, "failures": [{"frame": 9, "track": "A", "reason": "x"}, {"frame": 2, "track": "A", "reason": "y"}]})");
     finished.push_back({c, ws});
   }
+  // As many objects as frames: the frame axis is still the second.
+  for (auto& r : finished) {
+    std::vector<float> v(12 * 12, -1.f);
+    for (int k = 0; k < 12; ++k)
+      for (int f = r.chunk.frames.begin; f < r.chunk.frames.end; ++f) v[static_cast<std::size_t>(k * 12 + f)] = static_cast<float>(100 * k + f);
+    io::writeNpy(r.workspace / "processed" / "object_pose_solver" / "square.npy", io::NpyArray::from<float>({12, 12, 1}, v));
+  }
   const auto report = pipeline::mergeChunks(seq, chunks, finished, "t");
+  const auto square = io::readNpy(seq.folder / "processed" / "object_pose_solver" / "square.npy").values<float>();
+  QCOMPARE(square[3 * 12 + 10], 310.f);
+  QCOMPARE(square[3 * 12 + 5], -1.f);  // the missing chunk's frames, no earlier file: unset
   QCOMPARE(report.missing.size(), std::size_t{1});
   QCOMPARE(report.missing[0], (pipeline::FrameRange{4, 8}));
   QVERIFY(!report.backup.empty() && fs::exists(report.backup));  // the old poses_o.npy is kept

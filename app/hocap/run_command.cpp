@@ -71,11 +71,9 @@ int runRun(const RunArgs& a) {
   std::vector<std::string> stages;
   pipeline::FrameRange range = pipeline::FrameRange::all(seq.numFrames());
   try {
-    stages = pipeline::parseStageList(a.stages);
-    // `all` on a recording without a HoloLens (RealSense only, e.g. a bag import) leaves its
-    // stage out rather than failing there and stopping before the labels.
-    if (a.stages == "all" && !seq.hololens && std::erase(stages, "hololens") > 0)
-      std::cerr << "hocap run: no HoloLens camera in " << (seq.folder / "meta.yaml").string() << ": stage hololens left out\n";
+    std::string note;
+    stages = pipeline::stagesFor(seq, a.stages, &note);
+    if (!note.empty()) std::cerr << "hocap run: " << note << "\n";
     if (!a.frames.empty()) range = pipeline::parseFrameRange(a.frames, seq.numFrames());
   } catch (const std::invalid_argument& e) {
     std::cerr << "hocap run: " << e.what() << "\n";

@@ -70,9 +70,9 @@ int submit(const SubmitArgs& a) {
   std::vector<pipeline::ClusterJob> made;
   for (const auto& seq : seqs) {
     auto mine = o;
-    // `all` on a recording without a HoloLens leaves its stage out, as `hocap run` does.
-    if (a.stages == "all" && !seq.hololens && std::erase(mine.stages, "hololens") > 0)
-      std::cerr << "hocap submit: no HoloLens camera in " << (seq.folder / "meta.yaml").string() << ": stage hololens left out\n";
+    std::string note;
+    mine.stages = pipeline::stagesFor(seq, a.stages, &note);  // as hocap run takes them
+    if (!note.empty()) std::cerr << "hocap submit: " << note << "\n";
     try {
       made.push_back(pipeline::ClusterJob::create(seq, mine, name));
     } catch (const io::FormatError& e) {

@@ -86,6 +86,13 @@ std::vector<std::string> parseStageList(const std::string& list) {
   return ordered;
 }
 
+std::vector<std::string> stagesFor(const io::Sequence& seq, const std::string& list, std::string* note) {
+  auto stages = parseStageList(list);
+  if (list == "all" && !seq.hololens && std::erase(stages, "hololens") > 0 && note)
+    *note = "no HoloLens camera in " + (seq.folder / "meta.yaml").string() + ": stage hololens left out";
+  return stages;
+}
+
 StageRun runStage(Stage& stage, const StageContext& ctx) {
   StageRun result;
   result.stage = stage.name();

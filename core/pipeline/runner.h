@@ -16,6 +16,10 @@ const std::vector<std::string>& stageOrder();
 std::unique_ptr<Stage> makeStage(const std::string& name);
 // "all" or a comma-separated list; throws std::invalid_argument naming an unknown stage.
 std::vector<std::string> parseStageList(const std::string& list);
+// parseStageList for one recording: `all` on a recording without a HoloLens (RealSense only,
+// e.g. a bag import) leaves its stage out rather than failing there and stopping before the
+// labels; `note` then says so, naming meta.yaml.
+std::vector<std::string> stagesFor(const io::Sequence& seq, const std::string& list, std::string* note = nullptr);
 
 struct StageRun {
   std::string stage;

@@ -43,9 +43,13 @@ find_package(CLI11 REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
+# Depth PNGs of bag imports (core/io/depth_png.cpp).
+pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 # The object registry (core/objects/object_registry.cpp) through the sqlite3 C API.
 find_package(SQLite3 REQUIRED)
 find_package(Qt6 6.4 REQUIRED COMPONENTS Core Gui Widgets OpenGLWidgets Concurrent Sql Test)
+# ROS 1 bags (core/capture) through Debian's librosbag-storage; see core/capture/CMakeLists.txt.
+include(cmake/rosbag.cmake)
 
 # Warnings apply to our targets only; third-party headers come in as SYSTEM.
 add_library(hocap_warnings INTERFACE)

@@ -7,6 +7,7 @@ add_library(hocap_core STATIC
   io/annotation_files.cpp
   io/atomic_write.cpp
   io/calibration.cpp
+  io/depth_png.cpp
   io/image_io.cpp
   io/mesh_io.cpp
   io/npy.cpp
@@ -24,7 +25,7 @@ add_library(hocap_core STATIC
 target_include_directories(hocap_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(hocap_core
   PUBLIC Eigen3::Eigen opencv_core nlohmann_json::nlohmann_json yaml-cpp Ceres::ceres
-  PRIVATE hocap_warnings opencv_imgcodecs opencv_imgproc opencv_surface_matching assimp::assimp PkgConfig::LIBZIP ZLIB::ZLIB)
+  PRIVATE hocap_warnings opencv_imgcodecs opencv_imgproc opencv_surface_matching assimp::assimp PkgConfig::LIBZIP ZLIB::ZLIB PkgConfig::LIBDEFLATE)
 set_target_properties(hocap_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # Each concern adds its sources to hocap_core from its own folder.
@@ -40,3 +41,4 @@ add_subdirectory(eval)
 add_subdirectory(detect)
 add_subdirectory(export)
 add_subdirectory(review)
+add_subdirectory(capture)

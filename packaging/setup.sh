@@ -14,7 +14,8 @@ case "$mode" in
   *) echo "setup.sh: unknown option '$mode' (use --demo, --test or nothing)" >&2; exit 2 ;;
 esac
 
-# The packages of the design card, the build tools, and what the tests use.
+# The packages of the design card, the build tools, and what the tests use. ROS 1's bag
+# library reads capture bags (hocap import-bag); its headers include ROS 2's pluginlib stack.
 packages=(
   build-essential cmake ninja-build pkg-config ccache file
   qt6-base-dev qt6-base-dev-tools libqt6opengl6-dev libqt6sql6-sqlite
@@ -25,6 +26,9 @@ packages=(
   python3 python3-numpy python3-scipy python3-yaml python3-pil
   opencv-doc libcgal-demo
   slurm-wlm munge
+  librosbag-storage-dev libsensor-msgs-dev libgeometry-msgs-dev
+  pluginlib-dev libclass-loader-dev librcpputils-dev librcutils-dev libament-index-cpp-dev
+  libdeflate-dev
 )
 
 missing=()

@@ -66,6 +66,7 @@ hocap_add_qtest(test_run_workers SOURCES app/test_run_workers.cpp FIXTURES synth
 hocap_add_qtest(test_run_constraints SOURCES app/test_run_constraints.cpp FIXTURES synth)
 # A real local Slurm (tests/fixtures/local_slurm.sh) runs hocap submit's job arrays.
 hocap_add_qtest(test_submit SOURCES app/test_submit.cpp FIXTURES synth LABELS slurm)
+hocap_add_qtest(test_import_bag SOURCES app/test_import_bag.cpp)
 set_tests_properties(test_submit PROPERTIES TIMEOUT 900 RESOURCE_LOCK slurm)
 # The synthetic recording through every stage, once per run and shared (the exports and the
 # evaluation read it): synth_a copied to annotated_a, then `hocap run --stages all`.
@@ -120,6 +121,7 @@ add_subdirectory(core/export)
 add_subdirectory(core/eval)
 add_subdirectory(core/detect)
 add_subdirectory(core/review)
+add_subdirectory(core/capture)
 
 hocap_add_qtest(test_stack_links SOURCES test_stack_links.cpp
   LIBS ${VTK_LIBRARIES} ${PCL_LIBRARIES} opencv_dnn Ceres::ceres assimp::assimp glm::glm)

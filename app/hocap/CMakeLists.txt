@@ -23,3 +23,5 @@ target_link_libraries(hocap PRIVATE opencv_imgcodecs)
 install(TARGETS hocap RUNTIME DESTINATION bin)
 # `hocap objects list|show|add`: the object registry (core/objects).
 target_sources(hocap PRIVATE objects_command.cpp labels_command.cpp submit_command.cpp)
+# `hocap import-bag`: a ROS bag of the rig to a recording (core/capture).
+target_sources(hocap PRIVATE import_bag_command.cpp bench_import_bag.cpp)

@@ -19,5 +19,6 @@ CommandRunner addObjectsCommand(CLI::App& app);
 CommandRunner addLabelsCommand(CLI::App& app);
 CommandRunner addSubmitCommand(CLI::App& app);
 CommandRunner addJobsCommand(CLI::App& app);
+CommandRunner addImportBagCommand(CLI::App& app);
 
 }  // namespace hocap::cli

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   add(hocap::cli::addLabelsCommand(app));
   add(hocap::cli::addSubmitCommand(app));
   add(hocap::cli::addJobsCommand(app));
+  add(hocap::cli::addImportBagCommand(app));
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {

@@ -1,14 +1,12 @@
 // `hocap synth --out DIR ...`: a synthetic recording in the HO-Cap layout with ground truth and
 // simulated detector outputs; the ground for tests, benchmarks and the demo.
-#include <unistd.h>
-
 #include <cstdio>
 #include <iostream>
-#include <mutex>
 #include <nlohmann/json.hpp>
 #include <thread>
 
 #include "commands.h"
+#include "progress_bar.h"
 #include "io/format_error.h"
 #include "synth/synth_world.h"
 
@@ -25,27 +23,6 @@ struct SynthArgs {
   std::string badStretch;
   int threads = 0;
   bool json = false;
-};
-
-// A progress bar on stderr when it is a terminal, a line every 10% otherwise.
-class ProgressBar {
- public:
-  void update(int done, int total) {
-    std::lock_guard lock(mutex_);
-    if (isatty(STDERR_FILENO)) {
-      const int width = 40, filled = width * done / total;
-      std::fprintf(stderr, "\rsynth [%s%s] %d/%d frames", std::string(static_cast<std::size_t>(filled), '#').c_str(),
-                   std::string(static_cast<std::size_t>(width - filled), '.').c_str(), done, total);
-      if (done == total) std::fprintf(stderr, "\n");
-    } else if (done * 10 / total != last_ || done == total) {
-      last_ = done * 10 / total;
-      std::fprintf(stderr, "synth: %d/%d frames\n", done, total);
-    }
-  }
-
- private:
-  std::mutex mutex_;
-  int last_ = -1;
 };
 
 int runSynth(const SynthArgs& a) {
@@ -66,7 +43,7 @@ int runSynth(const SynthArgs& a) {
     }
     o.bad_stretch = std::make_pair(first, last);
   }
-  ProgressBar bar;
+  ProgressBar bar("synth", "frames");
   const auto result = synth::generateSynthetic(o, [&](int d, int t) { bar.update(d, t); });
   if (a.json) {
     std::cout << nlohmann::json{{"sequence", result.sequence.string()}, {"root", a.out}, {"frames", a.frames}, {"seconds", result.seconds}}.dump(2) << "\n";

@@ -23,7 +23,7 @@ std::filesystem::path temporaryPathFor(const std::filesystem::path& path) {
 
 }  // namespace
 
-void writeFileAtomic(const std::filesystem::path& path, std::span<const std::byte> bytes) {
+void writeFileAtomic(const std::filesystem::path& path, std::span<const std::byte> bytes, FileSync sync) {
   if (path.has_parent_path()) {
     std::error_code ec;
     std::filesystem::create_directories(path.parent_path(), ec);
@@ -46,7 +46,7 @@ void writeFileAtomic(const std::filesystem::path& path, std::span<const std::byt
     p += n;
     left -= static_cast<std::size_t>(n);
   }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
+  if ((sync == FileSync::Now && ::fsync(fd) != 0) || ::close(fd) != 0) {
     const std::string why = std::strerror(errno);
     ::unlink(tmp.c_str());
     throw FormatError(path, "flush failed: " + why);
@@ -58,8 +58,17 @@ void writeFileAtomic(const std::filesystem::path& path, std::span<const std::byt
   }
 }
 
-void writeFileAtomic(const std::filesystem::path& path, std::string_view text) {
-  writeFileAtomic(path, std::as_bytes(std::span<const char>(text.data(), text.size())));
+void writeFileAtomic(const std::filesystem::path& path, std::string_view text, FileSync sync) {
+  writeFileAtomic(path, std::as_bytes(std::span<const char>(text.data(), text.size())), sync);
+}
+
+void syncFileSystem(const std::filesystem::path& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw FormatError(path, std::string("cannot open to flush: ") + std::strerror(errno));
+  const int rc = ::syncfs(fd);
+  const std::string why = rc != 0 ? std::strerror(errno) : "";
+  ::close(fd);
+  if (rc != 0) throw FormatError(path, "flush failed: " + why);
 }
 
 }  // namespace hocap::io

@@ -9,7 +9,13 @@
 
 namespace hocap::io {
 
-void writeFileAtomic(const std::filesystem::path& path, std::span<const std::byte> bytes);
-void writeFileAtomic(const std::filesystem::path& path, std::string_view text);
+// Later: no flush before the rename, for bulk writers (an import writes hundreds of images a
+// second) that flush the whole file system at their checkpoints with syncFileSystem().
+enum class FileSync { Now, Later };
+
+void writeFileAtomic(const std::filesystem::path& path, std::span<const std::byte> bytes, FileSync sync = FileSync::Now);
+void writeFileAtomic(const std::filesystem::path& path, std::string_view text, FileSync sync = FileSync::Now);
+// Flushes every file written on the file system that holds `path` (syncfs). Throws FormatError.
+void syncFileSystem(const std::filesystem::path& path);
 
 }  // namespace hocap::io

@@ -99,6 +99,10 @@ void writeEncoded(const std::filesystem::path& path, const cv::Mat& img, const c
 
 }  // namespace
 
+ImageProbe probeImageBytes(const std::vector<unsigned char>& bytes, const std::filesystem::path& source) {
+  return probeBytes(bytes, source);
+}
+
 ImageProbe probeImage(const std::filesystem::path& path) {
   // Only the head and the tail are needed; reading them is far cheaper than a full decode.
   std::ifstream in(path, std::ios::binary);

@@ -21,6 +21,8 @@ struct ImageProbe {
 
 // Throws FormatError: missing, not a JPEG/PNG, truncated (no end marker), no size found.
 ImageProbe probeImage(const std::filesystem::path& path);
+// The same checks on an image held in memory; `source` names it in errors.
+ImageProbe probeImageBytes(const std::vector<unsigned char>& bytes, const std::filesystem::path& source);
 
 cv::Mat readColorImage(const std::filesystem::path& path);  // CV_8UC3, BGR
 cv::Mat readDepthImage(const std::filesystem::path& path);  // CV_16UC1, mm

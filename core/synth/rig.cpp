@@ -4,6 +4,7 @@
 #include <random>
 
 #include "geometry/se3.h"
+#include "io/calibration.h"
 
 namespace hocap::synth {
 
@@ -50,6 +51,36 @@ std::vector<Eigen::Isometry3d> hololensTrajectory(int frames, std::uint64_t seed
     out.push_back(geometry::lookAt(eye, target));
   }
   return out;
+}
+
+void writeRigCalibration(const std::filesystem::path& calib, const std::vector<RigCamera>& rig,
+                         const geometry::PinholeCamera& pv, const std::vector<double>& betas) {
+  using Iso = Eigen::Isometry3d;
+  for (const auto& c : rig) {
+    io::CameraIntrinsics intr;
+    intr.serial = c.serial;
+    intr.color = {c.camera.width, c.camera.height, c.camera.K(0, 0), c.camera.K(1, 1), c.camera.K(0, 2), c.camera.K(1, 2), {0, 0, 0, 0, 0}};
+    intr.depth = intr.color;  // depth is registered to colour
+    intr.depth2color = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
+    io::writeIntrinsicsYaml(calib / "intrinsics" / (c.serial + ".yaml"), intr);
+  }
+  io::CameraIntrinsics hl;
+  hl.serial = kHololensSerial;
+  hl.color = {pv.width, pv.height, pv.K(0, 0), pv.K(1, 1), pv.K(0, 2), pv.K(1, 2), {0, 0, 0, 0, 0}};
+  hl.depth = hl.color;
+  hl.depth2color = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
+  io::writeIntrinsicsYaml(calib / "intrinsics" / (std::string(kHololensSerial) + ".yaml"), hl);
+  // World = tag_1; the master is the first camera: tag_1's entry is master_from_world.
+  io::Extrinsics e;
+  e.rs_master = rig.front().serial;
+  const Iso masterFromWorld = rig.front().camera.world_from_cam.inverse();
+  for (const auto& c : rig) e.entries.emplace_back(c.serial, io::toRigid34(masterFromWorld * c.camera.world_from_cam));
+  Iso tag0 = Iso::Identity();
+  tag0.translation() << 0.3, 0.2, 0.0;
+  e.entries.emplace_back("tag_0", io::toRigid34(masterFromWorld * tag0));
+  e.entries.emplace_back("tag_1", io::toRigid34(masterFromWorld));
+  io::writeExtrinsicsYaml(calib / "extrinsics" / "extrinsics_20231014.yaml", e);
+  io::writeManoBetasYaml(calib / "mano" / "subject_1.yaml", betas);
 }
 
 }  // namespace hocap::synth

@@ -94,32 +94,7 @@ std::vector<std::array<int, 3>> promptClicks(const cv::Mat& mask) {
 }
 
 void writeCalibration(const World& w, const std::filesystem::path& root) {
-  const auto calib = root / "calibration";
-  for (const auto& c : w.rig) {
-    io::CameraIntrinsics intr;
-    intr.serial = c.serial;
-    intr.color = {c.camera.width, c.camera.height, c.camera.K(0, 0), c.camera.K(1, 1), c.camera.K(0, 2), c.camera.K(1, 2), {0, 0, 0, 0, 0}};
-    intr.depth = intr.color;  // depth is registered to colour
-    intr.depth2color = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
-    io::writeIntrinsicsYaml(calib / "intrinsics" / (c.serial + ".yaml"), intr);
-  }
-  io::CameraIntrinsics hl;
-  hl.serial = kHololensSerial;
-  hl.color = {w.pv.width, w.pv.height, w.pv.K(0, 0), w.pv.K(1, 1), w.pv.K(0, 2), w.pv.K(1, 2), {0, 0, 0, 0, 0}};
-  hl.depth = hl.color;
-  hl.depth2color = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
-  io::writeIntrinsicsYaml(calib / "intrinsics" / (std::string(kHololensSerial) + ".yaml"), hl);
-  // World = tag_1; the master is the first camera: tag_1's entry is master_from_world.
-  io::Extrinsics e;
-  e.rs_master = w.rig.front().serial;
-  const Iso masterFromWorld = w.rig.front().camera.world_from_cam.inverse();
-  for (const auto& c : w.rig) e.entries.emplace_back(c.serial, io::toRigid34(masterFromWorld * c.camera.world_from_cam));
-  Iso tag0 = Iso::Identity();
-  tag0.translation() << 0.3, 0.2, 0.0;
-  e.entries.emplace_back("tag_0", io::toRigid34(masterFromWorld * tag0));
-  e.entries.emplace_back("tag_1", io::toRigid34(masterFromWorld));
-  io::writeExtrinsicsYaml(calib / "extrinsics" / "extrinsics_20231014.yaml", e);
-  io::writeManoBetasYaml(calib / "mano" / "subject_1.yaml", std::vector<double>(kBetas.begin(), kBetas.end()));
+  writeRigCalibration(root / "calibration", w.rig, w.pv, std::vector<double>(kBetas.begin(), kBetas.end()));
 }
 
 void writeModels(const World& w, const std::filesystem::path& root) {

@@ -1,9 +1,15 @@
 #include "capture/bag_import.h"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cerrno>
 #include <condition_variable>
+#include <cstring>
 #include <ctime>
 #include <deque>
 #include <fstream>
@@ -191,8 +197,8 @@ class FrameWriterPool {
   }
   void submit(int frame, fs::path path, Encode encode) {
     std::unique_lock lock(mutex_);
-    space_.wait(lock, [&] { return queue_.size() < kQueue || !error_.empty(); });
-    if (!error_.empty()) return;
+    space_.wait(lock, [&] { return queue_.size() < kQueue || error_; });
+    if (error_) return;
     queue_.push_back({frame, std::move(path), std::move(encode)});
     ready_.notify_one();
   }
@@ -201,7 +207,8 @@ class FrameWriterPool {
     std::lock_guard lock(mutex_);
     return contiguous_;
   }
-  std::string error() {
+  // The first job's failure, kept with its type (BagError: bad data; FormatError: a write).
+  std::exception_ptr error() {
     std::lock_guard lock(mutex_);
     return error_;
   }
@@ -240,18 +247,20 @@ class FrameWriterPool {
         queue_.pop_front();
         space_.notify_one();
       }
-      std::string failure;
+      std::exception_ptr failure;
       try {
         const auto bytes = job.encode();
         io::writeFileAtomic(job.path, std::as_bytes(std::span<const unsigned char>(bytes)), io::FileSync::Later);
-      } catch (const std::exception& e) {
-        failure = e.what();
+      } catch (...) {
+        failure = std::current_exception();
       }
       std::lock_guard lock(mutex_);
-      if (!failure.empty() && error_.empty()) {
-        error_ = failure;
+      if (failure) {
+        // The frame keeps its pending count, so no checkpoint ever passes a file that failed.
+        if (!error_) error_ = failure;
         queue_.clear();
         space_.notify_all();
+        continue;
       }
       --pending_[static_cast<std::size_t>(job.frame)];
       advance();
@@ -265,9 +274,19 @@ class FrameWriterPool {
   int contiguous_ = 0;
   int announced_ = 0;
   bool stopping_ = false;
-  std::string error_;
+  std::exception_ptr error_;
   std::vector<std::thread> workers_;
 };
+
+// OpenCV's own exceptions (a step that does not fit the pixel type, a failed conversion) say
+// nothing of where the image came from.
+template <typename F> std::vector<unsigned char> namingWhere(const std::string& where, F&& f) {
+  try {
+    return f();
+  } catch (const cv::Exception& e) {
+    throw BagError(where + ": " + e.what());
+  }
+}
 
 // --- Resumption state -------------------------------------------------------------------------
 
@@ -291,6 +310,36 @@ nlohmann::json identityOf(const BagImportOptions& o, const fs::path& bag, const 
 void writeState(const fs::path& file, const nlohmann::json& identity, int numFrames, int checkpoint, bool finished) {
   io::writeFileAtomic(file, nlohmann::json{{"identity", identity}, {"num_frames", numFrames}, {"checkpoint", checkpoint}, {"finished", finished}}.dump(2) + "\n");
 }
+
+// A run that died before its first state file leaves only processed/import/ behind.
+bool onlyImportRecords(const fs::path& seq) {
+  std::error_code ec;
+  for (auto it = fs::recursive_directory_iterator(seq, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+    const auto rel = it->path().lexically_relative(seq).string();
+    if (rel != "processed" && rel.rfind("processed/import", 0) != 0) return false;
+  }
+  return !ec;
+}
+
+// Two imports into one recording would delete each other's temporary files: one at a time.
+class ImportLock {
+ public:
+  explicit ImportLock(const fs::path& file) {
+    fs::create_directories(file.parent_path());
+    fd_ = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw io::FormatError(file, std::string("cannot create: ") + std::strerror(errno));
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      ::close(fd_);
+      throw io::FormatError(file, "another import is writing this recording now");
+    }
+  }
+  ~ImportLock() { ::close(fd_); }
+  ImportLock(const ImportLock&) = delete;
+  ImportLock& operator=(const ImportLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
 
 // A crashed run leaves temporary files beside the frames (atomic_write's ".<name>.tmp.*").
 void removeStaleTemporaries(const fs::path& seq) {
@@ -328,6 +377,8 @@ BagImportResult importBag(const BagImportOptions& o) {
     streams.push_back({c.depth, c.serial, StreamKind::Depth});
   }
   if (map.hololens) streams.push_back({map.hololens->color, map.hololens->serial, StreamKind::Pv});
+  if (streams.empty() || streams[0].serial != map.master)
+    throw io::FormatError(calib.extrinsics, "rs_master " + map.master + " is not one of its cameras");
   for (const auto& s : streams)
     requireTopic(bag, s.topic, std::string(kindName(s.kind)) + " of " + s.serial, imageTypes);
   if (map.hololens)
@@ -431,6 +482,9 @@ BagImportResult importBag(const BagImportOptions& o) {
   if (fs::exists(seq / "meta.yaml"))
     throw io::FormatError(seq / "meta.yaml", "a finished recording is already here; remove " + seq.string() + " to import again");
   const nlohmann::json identity = identityOf(o, o.bag, map);
+  if (fs::exists(seq) && !fs::exists(stateFile) && !onlyImportRecords(seq))
+    throw io::FormatError(seq, "exists and is not an import in progress; import into another --out or remove it");
+  const ImportLock lock(importDir / "lock");  // before anything of an earlier run is touched
   int firstFrame = 0;
   if (fs::exists(stateFile)) {
     const auto state = io::loadJsonFile(stateFile);
@@ -441,8 +495,6 @@ BagImportResult importBag(const BagImportOptions& o) {
     result.resumed = true;
     removeStaleTemporaries(seq);
     result.notes.push_back("resuming an interrupted import at frame " + std::to_string(firstFrame) + " of " + std::to_string(N));
-  } else if (fs::exists(seq) && !fs::is_empty(seq)) {
-    throw io::FormatError(seq, "exists and is not an import in progress; import into another --out or remove it");
   }
 
   copyCalibration(calib, o.out / "calibration", o.subject, map.hololens ? map.hololens->serial : "", result.notes);
@@ -474,8 +526,8 @@ BagImportResult importBag(const BagImportOptions& o) {
   nlohmann::json sync = summary;
   sync["per_frame"] = perFrame;
   sync["gaps"] = gaps;
-  io::writeFileAtomic(importDir / "sync.json", sync.dump(1) + "\n");
   if (!result.resumed) writeState(stateFile, identity, N, 0, false);
+  io::writeFileAtomic(importDir / "sync.json", sync.dump(1) + "\n");
 
   // Pass 2: the frames, from the last checkpoint on.
   const int threads = o.threads > 0 ? o.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -488,7 +540,7 @@ BagImportResult importBag(const BagImportOptions& o) {
     checkpoint = done;
   };
   std::map<std::pair<std::size_t, long>, std::shared_ptr<const BagImage>> pvCache;  // a slower PV serves several frames
-  for (int f = firstFrame; f < N && !cancelled() && pool.error().empty(); ++f) {
+  for (int f = firstFrame; f < N && !cancelled() && !pool.error(); ++f) {
     const auto& set = plan.frames[static_cast<std::size_t>(f)];
     std::vector<std::pair<std::size_t, long>> files;
     for (std::size_t k = 0; k < streams.size(); ++k)
@@ -508,12 +560,14 @@ BagImportResult importBag(const BagImportOptions& o) {
       switch (streams[k].kind) {
         case StreamKind::Depth:
           pool.submit(f, seq / streams[k].serial / ("depth_" + id + ".png"), [im, at, script = o.script_encoders] {
-            return script ? depthPngOpenCv(*im, at) : depthPng(*im, at);
+            return namingWhere(at, [&] { return script ? depthPngOpenCv(*im, at) : depthPng(*im, at); });
           });
           break;
         case StreamKind::Color:
         case StreamKind::Pv:
-          pool.submit(f, seq / streams[k].serial / ("color_" + id + ".jpg"), [im, at, pass = !o.script_encoders] { return colorJpeg(*im, at, pass); });
+          pool.submit(f, seq / streams[k].serial / ("color_" + id + ".jpg"), [im, at, pass = !o.script_encoders] {
+            return namingWhere(at, [&] { return colorJpeg(*im, at, pass); });
+          });
           break;
       }
     }
@@ -525,8 +579,15 @@ BagImportResult importBag(const BagImportOptions& o) {
   pool.finish();
   const int done = pool.contiguousDone();
   result.frames_written = done - firstFrame;
+  if (const auto e = pool.error()) {
+    try {
+      flushCheckpoint(done);  // the frames before the failed one are good
+    } catch (const std::exception&) {
+      // the same full disk, say: the worker's error is the one to report
+    }
+    std::rethrow_exception(e);
+  }
   flushCheckpoint(done);
-  if (const auto e = pool.error(); !e.empty()) throw BagError(e);
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   if (done < N) {
     result.cancelled = true;

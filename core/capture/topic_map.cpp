@@ -11,6 +11,8 @@ TopicMap defaultTopicMap(const std::vector<std::string>& serials, const std::str
                          const std::string& hololensSerial) {
   TopicMap map;
   map.master = master;
+  for (const auto& s : serials)
+    if (io::serialsMatch(s, master)) map.master = s;  // the extrinsics key's spelling, leading zeros and all
   for (const auto& s : serials) map.realsense.push_back({s, "/" + s + "/color/image_raw", "/" + s + "/aligned_depth_to_color/image_raw"});
   if (!hololensSerial.empty()) map.hololens = HololensTopics{hololensSerial, "/hololens/pv/image_raw", "/hololens/pv/pose", Eigen::Isometry3d::Identity(), false};
   return map;

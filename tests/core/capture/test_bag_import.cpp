@@ -230,10 +230,20 @@ class TestBagImport : public QObject {
     // A run with other options refuses to mix into it.
     QVERIFY(errorOf([&] { importInto(spec, dir.path() / "data", [](BagImportOptions& o) { o.keep_gaps = true; }); })
                 .contains("an unfinished import of another bag or with other options"));
+    // A file that cannot be written (a folder in its place): the import fails naming it, and
+    // its checkpoint never passes that frame.
+    const fs::path blocker = first.sequence / truth.serials[5] / "color_000050.jpg";
+    fs::create_directories(blocker);
+    const auto failed = errorOf([&] { importInto(spec, dir.path() / "data"); });
+    QVERIFY2(failed.contains("color_000050.jpg"), qPrintable(failed));
+    const auto afterFailure = nlohmann::json::parse(test::readText(first.sequence / "processed" / "import" / "state.json"));
+    QVERIFY(afterFailure["checkpoint"].get<int>() <= 50);
+    QVERIFY(!fs::exists(first.sequence / "meta.yaml"));
+    fs::remove(blocker);
     const auto second = importInto(spec, dir.path() / "data");
     QVERIFY(second.resumed && !second.cancelled);
     QCOMPARE(second.num_frames, 90);
-    QVERIFY(second.frames_written < 90 && second.frames_written >= 90 - first.frames_written);
+    QVERIFY(second.frames_written <= 60 && second.frames_written >= 90 - first.frames_written - 20);
     checkFrames(second.sequence, truth, expectedMaster(90, -1), true);
     QVERIFY(fs::exists(second.sequence / "meta.yaml"));
   }

@@ -67,6 +67,7 @@ hocap_add_qtest(test_run_constraints SOURCES app/test_run_constraints.cpp FIXTUR
 # A real local Slurm (tests/fixtures/local_slurm.sh) runs hocap submit's job arrays.
 hocap_add_qtest(test_submit SOURCES app/test_submit.cpp FIXTURES synth LABELS slurm)
 hocap_add_qtest(test_import_bag SOURCES app/test_import_bag.cpp)
+hocap_add_qtest(test_import_bag_dialog SOURCES app/test_import_bag_dialog.cpp LIBS hocap_studio_window LABELS gui)
 set_tests_properties(test_submit PROPERTIES TIMEOUT 900 RESOURCE_LOCK slurm)
 # The synthetic recording through every stage, once per run and shared (the exports and the
 # evaluation read it): synth_a copied to annotated_a, then `hocap run --stages all`.

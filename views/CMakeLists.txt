@@ -7,6 +7,7 @@ add_library(hocap_views STATIC
   labelling_view.cpp
   pipeline_panel.cpp
   quality_report_view.cpp
+  sync_offset_plot.cpp
   problem_table_model.cpp
   scene_view.cpp
   timeline.cpp

@@ -3,6 +3,7 @@
 add_library(hocap_studio_window STATIC
   annotation_controller.cpp
   demo_sequence.cpp
+  import_bag_dialog.cpp
   main_window.cpp
   labelling_window.cpp
   main_window_annotate.cpp

@@ -28,6 +28,7 @@
 #include "pipeline_panel.h"
 #include "demo_sequence.h"
 #include "frame_prefetcher.h"
+#include "import_bag_dialog.h"
 #include "problem_table_model.h"
 #include "review/scene_builder.h"
 #include "scene_feeder.h"
@@ -139,6 +140,7 @@ void MainWindow::buildMenus() {
     if (!dir.isEmpty()) openSequence(dir);
   });
   file->addAction(QStringLiteral("Open &demo"), this, &MainWindow::openDemo);
+  file->addAction(QStringLiteral("&Import ROS bag..."), QKeySequence(QStringLiteral("Ctrl+I")), this, &MainWindow::showImportBag);
   recentMenu_ = file->addMenu(QStringLiteral("Open &recent"));
   refreshRecentMenu();
   file->addSeparator();
@@ -335,6 +337,19 @@ void MainWindow::adopt(OpenedSequence o) {
   grid_->setFocus();
   if (reload) emit sequenceReloaded();
   else emit sequenceOpened(folder_);
+}
+
+ImportBagDialog* MainWindow::showImportBag() {
+  if (!importBag_) {
+    importBag_ = new ImportBagDialog(this);
+    connect(importBag_, &ImportBagDialog::openRequested, this, [this](const QString& seq) {
+      importBag_->close();
+      openSequence(seq);
+    });
+  }
+  importBag_->show();
+  importBag_->raise();
+  return importBag_;
 }
 
 void MainWindow::openDemo() {

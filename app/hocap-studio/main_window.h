@@ -38,6 +38,7 @@ class Timeline;
 namespace hocap::studio {
 
 class AnnotationController;
+class ImportBagDialog;
 class SceneFeeder;
 
 // What opening a sequence produces off the UI thread.
@@ -58,6 +59,8 @@ class MainWindow : public QMainWindow {
 
   void openSequence(const QString& folder);  // in the background; sequenceOpened or openFailed follow
   void openDemo();                           // makes the demo on first use, with a progress dialog
+  // File > Import ROS bag: one dialog per window, kept between uses; its result opens here.
+  ImportBagDialog* showImportBag();
 
   bool isLoaded() const { return static_cast<bool>(data_); }
   std::shared_ptr<const review::ReviewData> data() const { return data_; }
@@ -109,6 +112,7 @@ class MainWindow : public QMainWindow {
   void closeEvent(QCloseEvent* event) override;
 
  private:
+  ImportBagDialog* importBag_ = nullptr;
   void buildMenus();
   void buildAnnotation();  // main_window_annotate.cpp
   void buildValidation();  // main_window_validation.cpp

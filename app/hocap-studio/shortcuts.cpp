@@ -19,6 +19,7 @@ const std::vector<ShortcutInfo>& shortcutList() {
       {QStringLiteral("R"), QStringLiteral("Reset the 3D view")},
       {QStringLiteral("3D view: drag / wheel"), QStringLiteral("Rotate (trackball) / zoom; shift+drag pans")},
       {QStringLiteral("Ctrl+O"), QStringLiteral("Open a sequence")},
+      {QStringLiteral("Ctrl+I"), QStringLiteral("Import a ROS bag of the rig as a recording")},
       {QStringLiteral("V / P / B / E / J"), QStringLiteral("Mode: view / prompt / brush / erase / drag hand joints")},
       {QStringLiteral("Prompt: left / right click"), QStringLiteral("Positive / negative point; drag moves it, double-click removes it")},
       {QStringLiteral("[ / ]"), QStringLiteral("Previous / next object")},

@@ -19,6 +19,7 @@ struct Timed {
   double ratio = 0;  // import seconds per second of recording
   double seconds = 0;
   int frames = 0;
+  double bag_seconds = 0;
 };
 
 Timed timeImport(const fs::path& bag, const fs::path& calib, const fs::path& out, int threads, bool script) {
@@ -30,7 +31,7 @@ Timed timeImport(const fs::path& bag, const fs::path& calib, const fs::path& out
   o.threads = threads;
   o.script_encoders = script;
   const auto r = capture::importBag(o);
-  return {r.seconds / r.bag_seconds, r.seconds, r.num_frames};
+  return {r.bag_seconds > 0 ? r.seconds / r.bag_seconds : 0.0, r.seconds, r.num_frames, r.bag_seconds};
 }
 
 }  // namespace
@@ -55,12 +56,12 @@ std::vector<nlohmann::json> benchImportBag() {
       const Timed ours = timeImport(spec.bag, spec.calibration, dir / "ours", cores, false);
       const Timed base = timeImport(spec.bag, spec.calibration, dir / "base", 1, true);
       const std::string name = compressed ? "import-bag-compressed" : "import-bag-raw";
-      out.push_back(benchEntry(name, "s per s of recording", ours.ratio, "1 thread, colour decoded and re-encoded, depth by OpenCV imwrite (a cv_bridge script)",
+      out.push_back(benchEntry(name, "s per s of recording", ours.ratio, "1 encoder thread, colour decoded and re-encoded, depth by OpenCV imwrite (a cv_bridge script)",
                                base.ratio,
                                std::to_string(ours.frames) + " frames of 8 RealSense " + (compressed ? "JPEG" : "raw bgr8") +
                                    " colour + 16UC1 depth, HoloLens PV 15 Hz, poses 60 Hz; bag " + fixed(mb, 0) + " MB (in the page cache); " +
                                    std::to_string(cores) + " cores: " + fixed(ours.seconds) + " s for " +
-                                   fixed(static_cast<double>(ours.frames) / 30.0) + " s of recording (" +
+                                   fixed(ours.bag_seconds) + " s of recording (" +
                                    (ours.ratio < 1 ? "faster than real time" : "slower than real time") + "); baseline " + fixed(base.seconds) + " s"));
       fs::remove(spec.bag);
     }

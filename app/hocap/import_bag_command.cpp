@@ -9,6 +9,7 @@
 
 #include "capture/bag_import.h"
 #include "capture/bag_reader.h"
+#include "capture/stream_sync.h"
 #include "commands.h"
 #include "io/format_error.h"
 #include "progress_bar.h"
@@ -17,12 +18,16 @@ namespace hocap::cli {
 namespace {
 
 std::atomic<bool> gInterrupted{false};
-extern "C" void onInterrupt(int) { gInterrupted = true; }
+// A first Ctrl+C stops at the next checkpoint; a second one ends the process at once.
+extern "C" void onInterrupt(int sig) {
+  gInterrupted = true;
+  std::signal(sig, SIG_DFL);  // async-signal-safe (POSIX)
+}
 
 struct ImportArgs {
   std::string bag, out, calibration, topics, subject = "subject_1", name, objects, hands = "both", task;
   double toleranceMs = 0;
-  bool keepGaps = false, json = false;
+  bool keepGaps = false, json = false, list = false;
   int threads = 0;
 };
 
@@ -51,7 +56,33 @@ void printSummary(const capture::BagImportResult& r) {
   for (const auto& n : r.notes) std::fprintf(stderr, "  note: %s\n", n.c_str());
 }
 
+// --list: what the bag holds, to write a topic map from.
+int listTopics(const ImportArgs& a) {
+  const capture::BagReader bag(a.bag);
+  nlohmann::json topics = nlohmann::json::array();
+  for (const auto& t : bag.topics()) {
+    std::vector<std::int64_t> stamps;
+    for (const auto& s : bag.stamps(t.topic)) stamps.push_back(s.stamp_ns ? s.stamp_ns : s.record_ns);
+    const auto period = capture::medianPeriod(stamps);
+    topics.push_back({{"topic", t.topic}, {"datatype", t.datatype}, {"messages", t.messages}, {"rate_hz", period > 0 ? 1e9 / static_cast<double>(period) : 0.0}});
+  }
+  if (a.json) {
+    std::cout << nlohmann::json{{"bag", a.bag}, {"seconds", bag.durationSeconds()}, {"topics", topics}}.dump(2) << "\n";
+    return 0;
+  }
+  std::printf("%s: %.2f s\n", a.bag.c_str(), bag.durationSeconds());
+  for (const auto& t : topics)
+    std::printf("  %-56s %-30s %6zu msgs %7.2f Hz\n", t["topic"].get<std::string>().c_str(), t["datatype"].get<std::string>().c_str(),
+                t["messages"].get<std::size_t>(), t["rate_hz"].get<double>());
+  return 0;
+}
+
 int runImport(const ImportArgs& a) {
+  if (a.list) return listTopics(a);
+  if (a.out.empty() || a.calibration.empty()) {
+    std::cerr << "hocap import-bag: --out and --calibration are required (or --list to see the bag's topics)\n";
+    return 2;
+  }
   capture::BagImportOptions o;
   o.bag = a.bag;
   o.out = a.out;
@@ -104,11 +135,12 @@ CommandRunner addImportBagCommand(CLI::App& app) {
   auto a = std::make_shared<ImportArgs>();
   auto* cmd = app.add_subcommand("import-bag", "Turn a ROS 1 bag of the capture rig into a synchronised HO-Cap recording");
   cmd->add_option("bag", a->bag, "the .bag file")->required();
-  cmd->add_option("--out", a->out, "dataset root: writes <out>/<subject>/<date>/ and <out>/calibration/")->required();
-  cmd->add_option("--calibration", a->calibration, "calibration folder of the rig (intrinsics/, extrinsics/, mano/)")->required();
+  cmd->add_option("--out", a->out, "dataset root: writes <out>/<subject>/<date>/ and <out>/calibration/ (required)");
+  cmd->add_option("--calibration", a->calibration, "calibration folder of the rig: intrinsics/, extrinsics/, mano/ (required)");
+  cmd->add_flag("--list", a->list, "only list the bag's topics with their types, counts and rates");
   cmd->add_option("--topics", a->topics, "YAML topic map (default: realsense2_camera names; see the README)");
   cmd->add_option("--tolerance-ms", a->toleranceMs, "largest stamp offset to the master frame (default: half a frame period)")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(0.001, 1e6));
   cmd->add_flag("--keep-gaps", a->keepGaps, "keep frames missing a stream (the gap is listed in processed/import/sync.json)");
   cmd->add_option("--subject", a->subject, "subject folder and meta subject_id (default subject_1)");
   cmd->add_option("--name", a->name, "recording folder name (default: the first frame's UTC time, YYYYMMDD_HHMMSS)");

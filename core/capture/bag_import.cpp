@@ -136,7 +136,7 @@ StreamStamps readStamps(const BagReader& bag, const std::string& topic, double t
   const auto raw = bag.stamps(topic);
   StreamStamps s;
   s.name = topic;
-  s.tolerance_ns = static_cast<std::int64_t>(toleranceMs * 1e6);
+  s.tolerance_ns = static_cast<std::int64_t>(std::clamp(toleranceMs, 0.0, 1e6) * 1e6);  // at most 1000 s
   const bool unstamped = std::all_of(raw.begin(), raw.end(), [](const BagStamp& b) { return b.stamp_ns == 0; });
   if (unstamped) notes.push_back(topic + " has no header stamps: its record times are used");
   for (const auto& b : raw) s.stamps_ns.push_back(unstamped ? b.record_ns : b.stamp_ns);
@@ -511,7 +511,8 @@ BagImportResult importBag(const BagImportOptions& o) {
                        {"max_gap_ms", static_cast<double>(poses->maxGapNs()) * 1e-6}};
   summary["notes"] = result.notes;
   result.summary = summary;
-  nlohmann::json perFrame = {{"master_stamp_ns", nlohmann::json::array()}, {"picks", nlohmann::json::object()}};
+  nlohmann::json perFrame = {{"master_stamp_ns", nlohmann::json::array()}, {"picks", nlohmann::json::object()}, {"offsets_ms", nlohmann::json::object()}};
+  result.offsets_ms.assign(streams.size(), std::vector<double>(static_cast<std::size_t>(N), std::nan("")));
   nlohmann::json gaps = nlohmann::json::array();
   for (int f = 0; f < N; ++f) {
     const auto& fs_ = plan.frames[static_cast<std::size_t>(f)];
@@ -519,6 +520,13 @@ BagImportResult importBag(const BagImportOptions& o) {
     for (std::size_t k = 0; k < streams.size(); ++k) {
       const long idx = messageIndex(fs_, k);
       perFrame["picks"][streams[k].topic].push_back(idx);
+      if (idx >= 0) {
+        const double off = static_cast<double>(stamps[k].stamps_ns[static_cast<std::size_t>(idx)] - master.stamps_ns[fs_.master]) * 1e-6;
+        result.offsets_ms[k][static_cast<std::size_t>(f)] = off;
+        perFrame["offsets_ms"][streams[k].topic].push_back(off);
+      } else {
+        perFrame["offsets_ms"][streams[k].topic].push_back(nullptr);
+      }
       if (idx < 0) gaps.push_back({{"frame", f}, {"topic", streams[k].topic}});
     }
     if (map.hololens && !pvPoses[static_cast<std::size_t>(f)]) gaps.push_back({{"frame", f}, {"topic", map.hololens->pose}});

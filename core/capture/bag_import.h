@@ -43,6 +43,9 @@ struct BagImportResult {
   double seconds = 0;          // this run
   double bag_seconds = 0;      // the master stream's span
   nlohmann::json summary;      // sync.json without its per-frame lists
+  // Per stream (the order of summary["streams"]), per frame: its stamp minus the master's, ms;
+  // NaN where a kept gap has none. What the import dialog plots.
+  std::vector<std::vector<double>> offsets_ms;
   std::vector<std::string> notes;
 };
 

@@ -42,6 +42,15 @@ class TestImportBag : public QObject {
     QVERIFY(r.err.contains("synchronised 29 frames"));
     QVERIFY(r.err.contains("/046122250168/color/image_raw/compressed"));
     QVERIFY(r.err.contains("x the bag's"));
+    // --list: the bag's topics with types and rates, for writing a topic map.
+    const auto list = test::runCli({"import-bag", test::qs(spec.bag), "--list", "--json"});
+    QVERIFY2(list.exitCode == 0, qPrintable(list.err));
+    const auto topics = nlohmann::json::parse(list.out.toStdString())["topics"];
+    QCOMPARE(topics.size(), std::size_t{18});  // 16 RealSense, PV, pose
+    for (const auto& t : topics) {
+      if (t["topic"] == "/hololens/pv/pose") QVERIFY(std::abs(t["rate_hz"].get<double>() - 60) < 2);
+      if (t["topic"] == "/hololens/pv/image_raw/compressed") QCOMPARE(t["datatype"].get<std::string>(), std::string("sensor_msgs/CompressedImage"));
+    }
     const auto meta = test::readText(seq / "meta.yaml");
     QVERIFY(meta.find("subject_2") != std::string::npos);
     QVERIFY(meta.find("mano_sides: [right]") != std::string::npos || meta.find("- right") != std::string::npos);

@@ -47,6 +47,7 @@ QTableWidgetItem* number(double v, int decimals = 0) {
 }  // namespace
 
 ImportBagDialog::ImportBagDialog(QWidget* parent) : QDialog(parent), watcher_(new QFutureWatcher<ImportOutcome>(this)) {
+  pool_.setMaxThreadCount(1);
   setWindowTitle(QStringLiteral("Import ROS bag"));
   setObjectName(QStringLiteral("importBagDialog"));
   QSettings settings;
@@ -183,12 +184,16 @@ void ImportBagDialog::startImport() {
   import_->setEnabled(false);
   cancel_->setEnabled(true);
   status_->setText(QStringLiteral("Opening the bag..."));
-  watcher_->setFuture(QtConcurrent::run([o, flag = cancel_flag_] {
+  // Its own pool: the import would otherwise hold one of the global pool's two threads for its
+  // whole run, and opening the recording or the annotation tools would wait behind it.
+  watcher_->setFuture(QtConcurrent::run(&pool_, [o, flag = cancel_flag_] {
     ImportOutcome out;
     try {
       out.result = capture::importBag(o);
     } catch (const std::exception& e) {
       out.error = QString::fromStdString(e.what());
+    } catch (...) {
+      out.error = QStringLiteral("the import failed with an unknown error");
     }
     return out;
   }));

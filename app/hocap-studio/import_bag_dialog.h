@@ -5,6 +5,7 @@
 // the new recording opens in the review window with one click.
 #include <QDialog>
 #include <QFutureWatcher>
+#include <QThreadPool>
 #include <atomic>
 #include <memory>
 
@@ -61,6 +62,7 @@ class ImportBagDialog : public QDialog {
   QPushButton *import_, *cancel_, *open_;
   QString sequence_;
   std::shared_ptr<std::atomic<bool>> cancel_flag_;
+  QThreadPool pool_;
   QFutureWatcher<ImportOutcome>* watcher_;
 };
 

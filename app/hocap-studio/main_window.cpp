@@ -540,6 +540,8 @@ void MainWindow::updateStatus() {
 
 void MainWindow::closeEvent(QCloseEvent* event) {
   annotation_->autosaveNow();
+  // A running bag import stops at its next checkpoint (Import resumes it next time).
+  if (importBag_ && importBag_->running()) importBag_->cancelImport();
   QSettings s;
   s.setValue("window/geometry", saveGeometry());
   s.setValue("window/state", saveState());

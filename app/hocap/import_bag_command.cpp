@@ -1,6 +1,7 @@
 // `hocap import-bag BAG --out DIR --calibration DIR`: a ROS 1 bag of the capture rig to a
 // synchronised HO-Cap recording (core/capture). Ctrl+C stops at a checkpoint; the same command
 // resumes.
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <iostream>
@@ -83,6 +84,10 @@ int runImport(const ImportArgs& a) {
     std::cerr << "hocap import-bag: --out and --calibration are required (or --list to see the bag's topics)\n";
     return 2;
   }
+  if (!std::isfinite(a.toleranceMs)) {
+    std::cerr << "hocap import-bag: --tolerance-ms must be a number of milliseconds\n";
+    return 2;
+  }
   capture::BagImportOptions o;
   o.bag = a.bag;
   o.out = a.out;
@@ -101,11 +106,15 @@ int runImport(const ImportArgs& a) {
   ProgressBar bar("import-bag", "frames");
   o.progress = [&](int d, int t, const std::string& what) { bar.update(d, t, what); };
   o.cancel = &gInterrupted;
-  std::signal(SIGINT, onInterrupt);
-  std::signal(SIGTERM, onInterrupt);
-  const auto r = capture::importBag(o);
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
+  // Ctrl+C stops at a checkpoint while the import runs, and only then.
+  struct InterruptScope {
+    InterruptScope() { std::signal(SIGINT, onInterrupt), std::signal(SIGTERM, onInterrupt); }
+    ~InterruptScope() { std::signal(SIGINT, SIG_DFL), std::signal(SIGTERM, SIG_DFL); }
+  };
+  const auto r = [&] {
+    const InterruptScope scope;
+    return capture::importBag(o);
+  }();
   printSummary(r);
   const double ratio = r.bag_seconds > 0 ? r.seconds / r.bag_seconds : 0;
   if (a.json) {

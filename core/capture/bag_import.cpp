@@ -136,6 +136,7 @@ StreamStamps readStamps(const BagReader& bag, const std::string& topic, double t
   const auto raw = bag.stamps(topic);
   StreamStamps s;
   s.name = topic;
+  if (!std::isfinite(toleranceMs)) toleranceMs = 0;  // the default
   s.tolerance_ns = static_cast<std::int64_t>(std::clamp(toleranceMs, 0.0, 1e6) * 1e6);  // at most 1000 s
   const bool unstamped = std::all_of(raw.begin(), raw.end(), [](const BagStamp& b) { return b.stamp_ns == 0; });
   if (unstamped) notes.push_back(topic + " has no header stamps: its record times are used");
@@ -315,8 +316,10 @@ void writeState(const fs::path& file, const nlohmann::json& identity, int numFra
 bool onlyImportRecords(const fs::path& seq) {
   std::error_code ec;
   for (auto it = fs::recursive_directory_iterator(seq, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
-    const auto rel = it->path().lexically_relative(seq).string();
-    if (rel != "processed" && rel.rfind("processed/import", 0) != 0) return false;
+    const auto rel = it->path().lexically_relative(seq);
+    auto part = rel.begin();
+    if (part == rel.end() || *part != "processed") return false;
+    if (++part != rel.end() && *part != "import") return false;
   }
   return !ec;
 }
@@ -329,10 +332,16 @@ class ImportLock {
     fd_ = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
     if (fd_ < 0) throw io::FormatError(file, std::string("cannot create: ") + std::strerror(errno));
     if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-      ::close(fd_);
-      throw io::FormatError(file, "another import is writing this recording now");
+      const int why = errno;
+      if (why == EWOULDBLOCK) {
+        ::close(fd_);
+        throw io::FormatError(file, "another import is writing this recording now");
+      }
+      // Some cluster file systems (Lustre without -o flock, some NFS) have no flock at all.
+      note = "no lock on " + file.string() + " (" + std::strerror(why) + "): do not run two imports of this recording at once";
     }
   }
+  std::string note;  // set when the file system cannot lock
   ~ImportLock() { ::close(fd_); }
   ImportLock(const ImportLock&) = delete;
   ImportLock& operator=(const ImportLock&) = delete;
@@ -485,9 +494,13 @@ BagImportResult importBag(const BagImportOptions& o) {
   if (fs::exists(seq) && !fs::exists(stateFile) && !onlyImportRecords(seq))
     throw io::FormatError(seq, "exists and is not an import in progress; import into another --out or remove it");
   const ImportLock lock(importDir / "lock");  // before anything of an earlier run is touched
+  if (!lock.note.empty()) result.notes.push_back(lock.note);
   int firstFrame = 0;
   if (fs::exists(stateFile)) {
     const auto state = io::loadJsonFile(stateFile);
+    // Looked at again under the lock: another import may have finished it meanwhile.
+    if (fs::exists(seq / "meta.yaml") || state.value("finished", false))
+      throw io::FormatError(seq / "meta.yaml", "a finished recording is already here; remove " + seq.string() + " to import again");
     if (state.value("identity", nlohmann::json()) != identity || state.value("num_frames", -1) != N)
       throw io::FormatError(stateFile, "an unfinished import of another bag or with other options is in " + seq.string() +
                                            "; run it with the same options to finish it, or remove the folder");

@@ -26,7 +26,7 @@ class TestImportBagDialog : public QObject {
     capture::RigBagSpec spec;
     spec.bag = dir.path() / "rig.bag";
     spec.calibration = dir.path() / "calib";
-    spec.seconds = 6.0;
+    spec.seconds = 10.0;
     spec.width = 320, spec.height = 240, spec.pv_width = 320, spec.pv_height = 180;
     spec.dropped = {{2, 40}};
     capture::writeRigBag(spec);
@@ -41,12 +41,18 @@ class TestImportBagDialog : public QObject {
     auto* progress = dialog->findChild<QProgressBar*>(QStringLiteral("progress"));
     auto* status = dialog->findChild<QLabel*>(QStringLiteral("status"));
 
-    // Start, then cancel once frames are being written: the UI stays responsive meanwhile.
+    // Start, then cancel as soon as 5 frames are written (from the progress bar's own signal,
+    // so the cancel lands with ~290 frames still to go): the UI stays responsive meanwhile.
+    bool clicked = false;
+    connect(progress, &QProgressBar::valueChanged, dialog, [&](int v) {
+      if (clicked || v < 5 || !status->text().startsWith(QStringLiteral("Writing frames"))) return;
+      clicked = true;
+      QTest::mouseClick(dialog->findChild<QPushButton*>(QStringLiteral("cancel")), Qt::LeftButton);
+    });
     QTest::mouseClick(dialog->findChild<QPushButton*>(QStringLiteral("import")), Qt::LeftButton);
     QVERIFY(dialog->running());
-    QTRY_VERIFY_WITH_TIMEOUT(status->text().startsWith(QStringLiteral("Writing frames")) && progress->value() >= 5, 60000);
-    QTest::mouseClick(dialog->findChild<QPushButton*>(QStringLiteral("cancel")), Qt::LeftButton);
     QTRY_COMPARE_WITH_TIMEOUT(finished.count(), 1, 60000);
+    QVERIFY(clicked);
     QCOMPARE(finished.at(0).at(0).toBool(), false);
     QVERIFY2(status->text().contains(QStringLiteral("Import again to resume")), qPrintable(status->text()));
     const fs::path seq = finished.at(0).at(1).toString().toStdString();
@@ -56,7 +62,7 @@ class TestImportBagDialog : public QObject {
     QTest::mouseClick(dialog->findChild<QPushButton*>(QStringLiteral("import")), Qt::LeftButton);
     QTRY_COMPARE_WITH_TIMEOUT(finished.count(), 2, 120000);
     QVERIFY2(finished.at(1).at(0).toBool(), qPrintable(status->text()));
-    QVERIFY(status->text().contains(QStringLiteral("179 frames")));
+    QVERIFY(status->text().contains(QStringLiteral("299 frames")));
     QVERIFY(status->text().contains(QStringLiteral("resumed")));
     auto* table = dialog->findChild<QTableWidget*>(QStringLiteral("streams"));
     QCOMPARE(table->rowCount(), 17);
@@ -78,7 +84,7 @@ class TestImportBagDialog : public QObject {
     QSignalSpy opened(&window, &studio::MainWindow::sequenceOpened);
     QTest::mouseClick(dialog->findChild<QPushButton*>(QStringLiteral("open")), Qt::LeftButton);
     QTRY_COMPARE_WITH_TIMEOUT(opened.count(), 1, 60000);
-    QCOMPARE(window.numFrames(), 179);
+    QCOMPARE(window.numFrames(), 299);
 
     // A bad bag: the error is shown in the dialog, nothing crashes.
     test::writeText(dir.path() / "bad.bag", "not a bag");

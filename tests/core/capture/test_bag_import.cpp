@@ -231,8 +231,9 @@ class TestBagImport : public QObject {
     QVERIFY(errorOf([&] { importInto(spec, dir.path() / "data", [](BagImportOptions& o) { o.keep_gaps = true; }); })
                 .contains("an unfinished import of another bag or with other options"));
     // A file that cannot be written (a folder in its place): the import fails naming it, and
-    // its checkpoint never passes that frame.
-    const fs::path blocker = first.sequence / truth.serials[5] / "color_000050.jpg";
+    // its checkpoint never passes that frame. The PV image is the frame's last file: were a
+    // failed file counted as written, frame 50 would count as done and the checkpoint reach 51.
+    const fs::path blocker = first.sequence / "hololens_kv5h72" / "color_000050.jpg";
     fs::create_directories(blocker);
     const auto failed = errorOf([&] { importInto(spec, dir.path() / "data"); });
     QVERIFY2(failed.contains("color_000050.jpg"), qPrintable(failed));

@@ -52,6 +52,9 @@ std::vector<nlohmann::json> benchImportBag() {
       spec.compressed_color = compressed;
       std::cerr << "bench import-bag: recording " << spec.bag.filename().string() << "\n";
       const auto truth = capture::writeRigBag(spec);
+      // A recorded bag is on disk before anyone imports it: flush it now, or the import's first
+      // checkpoint (syncfs) would pay for writing the bag too.
+      ::sync();
       const double mb = static_cast<double>(fs::file_size(spec.bag)) / 1e6;
       const Timed ours = timeImport(spec.bag, spec.calibration, dir / "ours", cores, false);
       const Timed base = timeImport(spec.bag, spec.calibration, dir / "base", 1, true);

@@ -4,10 +4,11 @@
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include "commands.h"
 #include "detect/hand_landmarker.h"
+#include "io/format_error.h"
+#include "io/image_io.h"
 
 namespace hocap::cli {
 namespace {
@@ -29,9 +30,11 @@ int runHands(const HandsOptions& opt) {
     std::cerr << "hocap hands: " << opt.image << ": no such file\n";
     return 2;
   }
-  const cv::Mat image = cv::imread(opt.image, cv::IMREAD_COLOR);
-  if (image.empty()) {
-    std::cerr << "hocap hands: " << opt.image << ": not an image OpenCV can read\n";
+  cv::Mat image;
+  try {
+    image = io::readColorImage(opt.image);
+  } catch (const io::FormatError& e) {
+    std::cerr << "hocap hands: " << e.what() << "\n";
     return 2;
   }
   detect::HandLandmarkerOptions options;
@@ -75,7 +78,7 @@ int runHands(const HandsOptions& opt) {
 CommandRunner addHandsCommand(CLI::App& app) {
   auto opt = std::make_shared<HandsOptions>();
   auto* cmd = app.add_subcommand("hands", "Find hands and their 21 MediaPipe landmarks in one image");
-  cmd->add_option("IMAGE", opt->image, "an image file (PNG, JPEG, ...)")->required();
+  cmd->add_option("IMAGE", opt->image, "a JPEG or PNG image")->required();
   cmd->add_flag("--json", opt->json, "print one JSON document on stdout (landmarks in pixels)");
   cmd->add_option("--model-dir", opt->modelDir,
                   "folder of npm @mediapipe/hands (default: $HOCAP_MEDIAPIPE_DIR, then "

@@ -29,15 +29,15 @@ cv::Mat rawView(const BagImage& im, int type, int bytesPerPixel, const std::stri
   return cv::Mat(im.height, im.width, type, const_cast<std::uint8_t*>(im.data.data()), im.step);
 }
 
+// Through io::decodeImageBytes: a cut-off image is refused before the decoder half-reads it,
+// a header claiming more than any camera has is refused before the decoder allocates it, and
+// the decoder's own exceptions become this message's error.
 cv::Mat decodeCompressed(const BagImage& im, int flags, const std::string& where) {
   try {
-    io::probeImageBytes(im.data, where);  // refuse a cut-off image before the decoder half-reads it
+    return io::decodeImageBytes(im.data, flags, std::nullopt, where);
   } catch (const io::FormatError& e) {
     throw BagError(where + ": compressed image (" + im.format + ") " + e.detail());
   }
-  cv::Mat out = cv::imdecode(im.data, flags);
-  if (out.empty()) throw BagError(where + ": compressed image (" + im.format + ") cannot be decoded");
-  return out;
 }
 
 }  // namespace
@@ -105,8 +105,9 @@ cv::Mat depthMillimetres(const BagImage& im, const std::string& where) {
 
 std::vector<unsigned char> colorJpeg(const BagImage& im, const std::string& where, bool passthrough, int quality) {
   if (im.compressed && isJpegFormat(im.format) && passthrough) {
+    // Written as it is, but only an image that a reader of the recording can decode.
     try {
-      io::probeImageBytes(im.data, where);
+      io::checkImageSize(io::probeImageBytes(im.data, where), std::nullopt, where);
     } catch (const io::FormatError& e) {
       throw BagError(where + ": compressed image (" + im.format + ") " + e.detail());
     }
@@ -133,6 +134,7 @@ cv::Size colorSize(const BagImage& im, const std::string& where) {
   if (!im.compressed) return {im.width, im.height};
   try {
     const auto probe = io::probeImageBytes(im.data, where);
+    io::checkImageSize(probe, std::nullopt, where);
     return {probe.width, probe.height};
   } catch (const io::FormatError& e) {
     throw BagError(where + ": compressed image (" + im.format + ") " + e.detail());

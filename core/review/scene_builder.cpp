@@ -6,6 +6,7 @@
 #include <unordered_set>
 
 #include "export/overlay.h"
+#include "io/format_error.h"
 #include "io/image_io.h"
 
 namespace fs = std::filesystem;
@@ -83,13 +84,19 @@ SceneFrame buildSceneFrame(const ReviewData& data, int frame, CloudDetail detail
     const auto& cam = seq.realsense[v];
     if (!cam.world_from_cam) continue;
     cv::Mat depth, color;
+    const cv::Size cameraSize(cam.width, cam.height);
     try {
-      depth = io::readDepthImage(seq.depthPath(cam.serial, frame));
+      depth = io::readDepthImage(seq.depthPath(cam.serial, frame), cameraSize);
     } catch (const std::exception&) {
       continue;
     }
-    // The colour at half size is enough for points taken every 2nd pixel or sparser.
-    color = cv::imread(seq.colorPath(cam.serial, frame).string(), cv::IMREAD_REDUCED_COLOR_2);
+    // The colour at half size is enough for points taken every 2nd pixel or sparser; a broken
+    // colour image leaves the points grey (the grid names the file).
+    try {
+      color = io::readImageFile(seq.colorPath(cam.serial, frame), cv::IMREAD_REDUCED_COLOR_2, cameraSize);
+    } catch (const io::FormatError&) {
+      color.release();
+    }
     const Eigen::Matrix3f R = cam.world_from_cam->linear().cast<float>();
     const Eigen::Vector3f t = cam.world_from_cam->translation().cast<float>();
     const float fx = static_cast<float>(cam.K(0, 0)), fy = static_cast<float>(cam.K(1, 1));

@@ -1,14 +1,13 @@
 #include "review/view_frame.h"
 
 #include <cmath>
-#include <fstream>
-#include <iterator>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "export/overlay.h"
 #include "geometry/rasterizer.h"
 #include "io/annotation_files.h"
+#include "io/format_error.h"
 #include "io/image_io.h"
 #include "pipeline/segmentation_source.h"
 
@@ -27,34 +26,22 @@ int reducedFlag(int reduce) {
   }
 }
 
-// One read of the file, checked for the end marker a truncated copy lacks (OpenCV would decode
-// the part that is there and show a grey band without a word), then decoded at 1/reduce:
-// libjpeg scales while it decodes, which is most of the grid's speed.
-cv::Mat readReducedColor(const fs::path& path, int reduce, std::string& error) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    error = path.filename().string() + ": missing";
-    return {};
-  }
-  std::vector<uchar> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const bool jpeg = bytes.size() > 4 && bytes[0] == 0xFF && bytes[1] == 0xD8;
-  const bool png = bytes.size() > 8 && bytes[0] == 0x89 && bytes[1] == 'P';
-  if (!jpeg && !png) {
-    error = path.filename().string() + ": not a JPEG or PNG image";
-    return {};
-  }
-  if (jpeg && !(bytes[bytes.size() - 2] == 0xFF && bytes[bytes.size() - 1] == 0xD9)) {
-    error = path.filename().string() + ": JPEG is truncated (no end marker)";
-    return {};
-  }
-  cv::Mat img = cv::imdecode(bytes, reducedFlag(reduce));
-  if (img.empty()) {
-    error = path.filename().string() + ": cannot be decoded";
+// One read of the file through io::readImageFile (a truncated copy is refused: OpenCV would
+// decode the part that is there and show a grey band without a word; a header larger than the
+// camera is refused before anything is allocated), decoded at 1/reduce: libjpeg scales while
+// it decodes, which is most of the grid's speed.
+cv::Mat readReducedColor(const fs::path& path, int reduce, cv::Size camera, std::string& error) {
+  io::ImageProbe probe;
+  cv::Mat img;
+  try {
+    img = io::readImageFile(path, reducedFlag(reduce), camera, &probe);
+  } catch (const io::FormatError& e) {
+    error = path.filename().string() + ": " + e.detail();
     return {};
   }
   // PNG has no reduced decoding: shrink after.
   const cv::Size want((img.cols + reduce - 1) / reduce, (img.rows + reduce - 1) / reduce);
-  if (png && reduce > 1) cv::resize(img, img, want, 0, 0, cv::INTER_AREA);
+  if (probe.format == io::ImageFormat::Png && reduce > 1) cv::resize(img, img, want, 0, 0, cv::INTER_AREA);
   return img;
 }
 
@@ -89,7 +76,8 @@ ViewFrame readViewFrame(const ReviewData& data, int view, int frame, int reduce,
     f.error = "the folder " + cam.serial + "/ is missing: no images of this view";
     return f;
   }
-  f.color = readReducedColor(seq.colorPath(cam.serial, frame), reduce, f.error);
+  const cv::Size cameraSize(cam.width, cam.height);
+  f.color = readReducedColor(seq.colorPath(cam.serial, frame), reduce, cameraSize, f.error);
   if (!f.color.empty() && f.color.size() != size) cv::resize(f.color, f.color, size, 0, 0, cv::INTER_AREA);
 
   if (layers & (kMasks | kKeypoints)) {
@@ -117,7 +105,7 @@ ViewFrame readViewFrame(const ReviewData& data, int view, int frame, int reduce,
       const auto maskPath = data.maskDir() / cam.serial / "mask" / ("mask_" + io::frameId(frame) + ".png");
       if (fs::exists(maskPath)) {
         try {
-          f.labels = toSize(io::readMaskImage(maskPath), size);
+          f.labels = toSize(io::readMaskImage(maskPath, cameraSize), size);
           f.labelSource = "masks";
         } catch (const std::exception& e) {
           appendError(f.error, maskPath.filename().string() + ": " + e.what());
@@ -142,7 +130,7 @@ ViewFrame readViewFrame(const ReviewData& data, int view, int frame, int reduce,
   if ((layers & kDepth) && !data.isHoloLens(view)) {
     const auto depthPath = seq.depthPath(cam.serial, frame);
     try {
-      f.depth = toSize(io::readDepthImage(depthPath), size);
+      f.depth = toSize(io::readDepthImage(depthPath, cameraSize), size);
     } catch (const std::exception& e) {
       appendError(f.error, depthPath.filename().string() + ": " + e.what());
     }

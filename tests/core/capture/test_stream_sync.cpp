@@ -184,6 +184,43 @@ class TestStreamSync : public QObject {
     QVERIFY(message([&] { colorJpeg(jpeg, "w"); }).contains("truncated"));
     QVERIFY(message([&] { depthMillimetres(raw(bgr, "bgr8"), "w"); }).contains("unknown depth encoding 'bgr8'"));
   }
+
+  // Compressed images whose headers claim 40000 x 40000: refused from the header with the
+  // message's place (OpenCV's decoder threw a cv::Exception out of the import before), and
+  // never passed through into a recording whose readers would refuse them.
+  void hugeCompressedImagesRefused() {
+    BagImage jpeg;
+    jpeg.compressed = true;
+    jpeg.format = "jpeg";
+    cv::imencode(".jpg", cv::Mat(16, 16, CV_8UC3, cv::Scalar(1, 2, 3)), jpeg.data);
+    for (std::size_t i = 2; i + 9 < jpeg.data.size(); ++i)
+      if (jpeg.data[i] == 0xFF && jpeg.data[i + 1] == 0xC0) jpeg.data[i + 5] = jpeg.data[i + 7] = 0x9C, jpeg.data[i + 6] = jpeg.data[i + 8] = 0x40;
+    auto message = [](auto&& f) {
+      try {
+        f();
+      } catch (const BagError& e) {
+        return QString(e.what());
+      } catch (const std::exception& e) {
+        return QString("NOT A BagError: ") + e.what();
+      }
+      return QString();
+    };
+    const char* where = "x.bag: topic /c at 1.000 s";
+    for (const QString& m : {message([&] { colorImage(jpeg, where); }), message([&] { colorJpeg(jpeg, where); }),
+                             message([&] { colorJpeg(jpeg, where, false); }), message([&] { colorSize(jpeg, where); })})
+      QVERIFY2(m.startsWith(QString(where) + ": compressed image (jpeg) image of 40000x40000 is beyond"), qPrintable(m));
+    // compressedDepth: a 12-byte header, then the PNG.
+    BagImage depth;
+    depth.compressed = true;
+    depth.format = "16UC1; compressedDepth png";
+    std::vector<uchar> png;
+    cv::imencode(".png", cv::Mat(4, 4, CV_16UC1, cv::Scalar(700)), png);
+    for (int k = 0; k < 4; ++k) png[static_cast<std::size_t>(16 + k)] = png[static_cast<std::size_t>(20 + k)] = static_cast<uchar>(40000u >> (24 - 8 * k));
+    depth.data.assign(12, 0);
+    depth.data.insert(depth.data.end(), png.begin(), png.end());
+    const QString m = message([&] { depthMillimetres(depth, where); });
+    QVERIFY2(m.contains("40000x40000 is beyond"), qPrintable(m));
+  }
 };
 
 QTEST_GUILESS_MAIN(TestStreamSync)

@@ -12,6 +12,7 @@
 #include <chrono>
 #include <memory>
 #include <cmath>
+#include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
@@ -148,6 +149,21 @@ class TestHandLandmarker : public QObject {
     const auto r = test::runCli({"hands", "/nonexistent/hand.png", "--json"});
     QCOMPARE(r.exitCode, 2);
     QVERIFY(r.err.contains("/nonexistent/hand.png"));
+  }
+
+  // A JPEG whose header claims 40000 x 40000: refused from the header (OpenCV's decoder threw
+  // out of the command), exit 2 naming the file.
+  void cliRejectsAHugeImageHeader() {
+    test::TempDir dir("hands-huge");
+    std::vector<uchar> jpg;
+    cv::imencode(".jpg", cv::Mat(16, 16, CV_8UC3, cv::Scalar(1, 2, 3)), jpg);
+    for (std::size_t i = 2; i + 9 < jpg.size(); ++i)
+      if (jpg[i] == 0xFF && jpg[i + 1] == 0xC0) jpg[i + 5] = jpg[i + 7] = 0x9C, jpg[i + 6] = jpg[i + 8] = 0x40;  // 40000
+    const auto file = dir.path() / "huge.jpg";
+    std::ofstream(file, std::ios::binary).write(reinterpret_cast<const char*>(jpg.data()), static_cast<std::streamsize>(jpg.size()));
+    const auto r = test::runCli({"hands", test::qs(file), "--json"});
+    QCOMPARE(r.exitCode, 2);
+    QVERIFY2(r.err.contains(test::qs(file)) && r.err.contains("40000x40000"), qPrintable(r.err));
   }
 };
 

@@ -20,6 +20,7 @@ class TestViewFrame : public QObject {
   void composesTheChosenLayers();
   void hololensFeed();
   void brokenFilesAreNamed();
+  void imagesLargerThanTheCameraAreNamed();
 };
 
 void TestViewFrame::readsReducedWithLayers() {
@@ -112,10 +113,40 @@ void TestViewFrame::brokenFilesAreNamed() {
   QVERIFY(truncated.color.empty());
   QVERIFY(review::composeViewFrame(truncated, layers).empty());
   QVERIFY(review::readViewFrame(*data, 0, 3, 2, layers).error.find("not a JPEG") != std::string::npos);
-  QVERIFY(review::readViewFrame(*data, 0, 4, 2, layers).error.find("color_000004.jpg: missing") != std::string::npos);
+  QVERIFY(review::readViewFrame(*data, 0, 4, 2, layers).error.find("color_000004.jpg: file is missing") != std::string::npos);
   const auto badLabel = review::readViewFrame(*data, 0, 5, 2, layers);
   QVERIFY2(badLabel.error.find("label_000005.npz") != std::string::npos, badLabel.error.c_str());
   QVERIFY(!badLabel.color.empty());  // the picture still shows, without its labels
+}
+
+// A colour image larger than its camera, and a depth PNG whose header claims 40000 x 30000:
+// refused from the header (never decoded, never allocated), each named in the view-frame's
+// error while the rest of the feed shows.
+void TestViewFrame::imagesLargerThanTheCameraAreNamed() {
+  QTemporaryDir tmp;
+  const fs::path src = testing::annotatedSequence();
+  const fs::path root = fs::path(tmp.path().toStdString()) / "root";
+  fs::copy(src.parent_path().parent_path(), root, fs::copy_options::recursive);
+  const fs::path seq = root / src.parent_path().filename() / src.filename();
+  io::Problems problems;
+  auto data = review::ReviewData::open(seq, {}, problems);
+  QVERIFY(data);
+  const auto& cam = data->camera(0);
+  cv::imwrite((seq / cam.serial / "color_000001.jpg").string(), cv::Mat(cam.height * 2, cam.width * 2, CV_8UC3, cv::Scalar(9, 9, 9)));
+  const auto big = review::readViewFrame(*data, 0, 1, 2, 0);
+  QVERIFY2(big.error.find("color_000001.jpg: image of " + std::to_string(cam.width * 2) + "x" + std::to_string(cam.height * 2) +
+                          " is larger than its camera's") != std::string::npos,
+           big.error.c_str());
+  QVERIFY(big.color.empty());
+
+  std::vector<uchar> png;
+  cv::imencode(".png", cv::Mat(4, 4, CV_16UC1, cv::Scalar(600)), png);
+  for (int k = 0; k < 4; ++k) png[static_cast<std::size_t>(16 + k)] = static_cast<uchar>(40000u >> (24 - 8 * k));
+  for (int k = 0; k < 4; ++k) png[static_cast<std::size_t>(20 + k)] = static_cast<uchar>(30000u >> (24 - 8 * k));
+  std::ofstream(seq / cam.serial / "depth_000002.png", std::ios::binary).write(reinterpret_cast<const char*>(png.data()), static_cast<std::streamsize>(png.size()));
+  const auto depth = review::readViewFrame(*data, 0, 2, 2, review::kDepth);
+  QVERIFY2(depth.error.find("depth_000002.png: image of 40000x30000 is larger than its camera's") != std::string::npos, depth.error.c_str());
+  QVERIFY(!depth.color.empty());
 }
 
 QTEST_GUILESS_MAIN(TestViewFrame)

@@ -4,11 +4,15 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
+#include "io/format_error.h"
+
 namespace hocap::detect {
 
 HandLandmarkModel::HandLandmarkModel(const TfliteModel& model) : net_(buildTfliteNet(model)) {
-  if (net_.inputShape.size() != 4 || net_.outputShapes.size() != 4) throw std::runtime_error("hand landmark model: unexpected inputs or outputs");
+  if (net_.inputShape.size() != 4 || net_.outputShapes.size() != 4)
+    throw io::FormatError(net_.file, "hand landmark model: unexpected inputs or outputs");
   size_ = net_.inputShape[1];
+  if (size_ < 16 || size_ > 4096) throw io::FormatError(net_.file, "hand landmark model: input of " + std::to_string(size_) + " pixels");
 }
 
 HandLandmarkResult HandLandmarkModel::run(const cv::Mat& rgb, const HandCrop& crop) {
@@ -23,6 +27,9 @@ HandLandmarkResult HandLandmarkModel::run(const cv::Mat& rgb, const HandCrop& cr
   std::vector<cv::Mat> outs;
   net_.net.forward(outs, std::vector<cv::String>(net_.outputNames.begin(), net_.outputNames.end()));
   // Outputs in the model's order: landmarks (63, crop pixels), presence, handedness, world (63).
+  // What the net computed is what is read: a model whose outputs are smaller is refused.
+  if (outs.size() != 4 || outs[0].total() < 63 || outs[1].total() < 1 || outs[2].total() < 1 || outs[3].total() < 63)
+    throw io::FormatError(net_.file, "hand landmark model: its outputs are smaller than 21 landmarks, presence, handedness, 21 world points");
   const float* lm = outs[0].ptr<float>();
   const float* world = outs[3].ptr<float>();
   HandLandmarkResult r;

@@ -6,6 +6,8 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
+#include "io/format_error.h"
+
 namespace hocap::detect {
 namespace {
 
@@ -34,12 +36,19 @@ std::vector<cv::Point2f> ssdAnchorCentres(int inputSize, const std::vector<int>&
   return out;
 }
 
+// Box outputs: 4 box coordinates then 7 keypoints (x, y) per anchor.
+constexpr int kPalmCoords = 4 + 2 * 7;
+
 PalmDetector::PalmDetector(const TfliteModel& model) : net_(buildTfliteNet(model)) {
-  if (net_.inputShape.size() != 4 || net_.outputShapes.size() != 2) throw std::runtime_error("palm model: unexpected inputs or outputs");
+  auto fail = [&](const std::string& what) { throw io::FormatError(net_.file, "palm model: " + what); };
+  if (net_.inputShape.size() != 4 || net_.outputShapes.size() != 2) fail("unexpected inputs or outputs");
   size_ = net_.inputShape[1];
+  if (size_ < 16 || size_ > 4096) fail("input of " + std::to_string(size_) + " pixels");
   anchors_ = ssdAnchorCentres(size_, {8, 16, 16, 16});
-  if (static_cast<int>(anchors_.size()) != net_.outputShapes[0][1])
-    throw std::runtime_error("palm model: " + std::to_string(net_.outputShapes[0][1]) + " boxes, expected " + std::to_string(anchors_.size()));
+  const auto& boxes = net_.outputShapes[0];
+  if (boxes.size() != 3 || boxes[2] < kPalmCoords) fail("box output is not [1, boxes, >= 18 coordinates]");
+  if (static_cast<int>(anchors_.size()) != boxes[1])
+    fail(std::to_string(boxes[1]) + " boxes, expected " + std::to_string(anchors_.size()));
 }
 
 std::vector<PalmDetection> PalmDetector::detect(const cv::Mat& rgb) {
@@ -53,9 +62,12 @@ std::vector<PalmDetection> PalmDetector::detect(const cv::Mat& rgb) {
   net_.net.setInput(cv::dnn::blobFromImage(input, 1.0 / 255.0), "input");  // values in [0, 1]
   std::vector<cv::Mat> outs;
   net_.net.forward(outs, std::vector<cv::String>(net_.outputNames.begin(), net_.outputNames.end()));
+  const int coords = net_.outputShapes[0][2];
+  // What the net computed, not what the model declared, is what is read below.
+  if (outs.size() != 2 || outs[0].total() < anchors_.size() * static_cast<std::size_t>(coords) || outs[1].total() < anchors_.size())
+    throw io::FormatError(net_.file, "palm model: its outputs are smaller than its declared shapes");
   const float* boxes = outs[0].ptr<float>();
   const float* scores = outs[1].ptr<float>();
-  const int coords = net_.outputShapes[0][2];
 
   // Decode: offsets in input pixels relative to the anchor centre (anchor size 1).
   std::vector<PalmDetection> candidates;

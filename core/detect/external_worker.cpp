@@ -21,7 +21,8 @@ using Clock = std::chrono::steady_clock;
 namespace {
 
 constexpr std::size_t kStderrTail = 2048;
-constexpr std::size_t kMaxLine = 64u << 20;  // an answer line longer than this is garbage
+// One drain reads at most this much, then returns to the poll that keeps the time-outs.
+constexpr std::size_t kDrainPerCall = std::size_t{1} << 20;
 
 std::string resolveExecutable(const std::string& name) {
   namespace fs = std::filesystem;
@@ -108,21 +109,39 @@ std::string ExternalWorker::timeoutText(std::chrono::milliseconds t) const {
   return buf;
 }
 
+// Up to kMaxStderrLog bytes, then one line saying the rest was dropped: a worker writing
+// without end must not fill the disk.
+void ExternalWorker::writeLog(const char* data, std::size_t n) {
+  if (log_ < 0 || logBytes_ > kMaxStderrLog) return;
+  std::string note;
+  if (n > kMaxStderrLog - logBytes_) {
+    n = kMaxStderrLog - logBytes_;
+    note = "\n[hocap: the worker's stderr passed " + std::to_string(kMaxStderrLog >> 20) + " MiB in this log; the rest is not logged]\n";
+  }
+  auto put = [&](const char* p, std::size_t len) {
+    std::size_t done = 0;
+    while (done < len) {
+      const ssize_t w = ::write(log_, p + done, len - done);
+      if (w < 0 && errno == EINTR) continue;
+      if (w <= 0) return;
+      done += static_cast<std::size_t>(w);
+    }
+  };
+  put(data, n);
+  put(note.data(), note.size());
+  logBytes_ += n + (note.empty() ? 0 : 1);  // past the cap once the note is written
+}
+
 void ExternalWorker::drainStderr() {
   if (err_ < 0) return;
   char buf[4096];
-  for (;;) {
+  for (std::size_t taken = 0; taken < kDrainPerCall;) {
     const ssize_t n = ::read(err_, buf, sizeof buf);
     if (n > 0) {
-      if (log_ >= 0) {
-        ssize_t done = 0;
-        while (done < n) {
-          const ssize_t w = ::write(log_, buf + done, static_cast<std::size_t>(n - done));
-          if (w <= 0) break;
-          done += w;
-        }
-      }
-      stderrTail_.append(buf, static_cast<std::size_t>(n));
+      const auto got = static_cast<std::size_t>(n);
+      taken += got;
+      writeLog(buf, got);
+      stderrTail_.append(buf, got);
       if (stderrTail_.size() > kStderrTail) stderrTail_.erase(0, stderrTail_.size() - kStderrTail);
       continue;
     }
@@ -130,6 +149,11 @@ void ExternalWorker::drainStderr() {
     else if (errno == EINTR) continue;
     return;
   }
+}
+
+void ExternalWorker::clearOutput() {
+  outBuffer_.clear();
+  outStart_ = outScanned_ = 0;
 }
 
 bool ExternalWorker::writeAll(const std::string& text, Clock::time_point deadline) {
@@ -157,16 +181,21 @@ bool ExternalWorker::writeAll(const std::string& text, Clock::time_point deadlin
 
 ExternalWorker::Read ExternalWorker::readLine(std::string& line, Clock::time_point deadline) {
   for (;;) {
-    const auto nl = outBuffer_.find('\n');
+    // Only bytes not searched before: a long line arriving in 64 KiB reads is scanned once,
+    // not once per read.
+    const auto nl = outBuffer_.find('\n', outScanned_);
     if (nl != std::string::npos) {
-      line = outBuffer_.substr(0, nl);
-      outBuffer_.erase(0, nl + 1);
+      line.assign(outBuffer_, outStart_, nl - outStart_);
+      outStart_ = outScanned_ = nl + 1;
       return Read::Line;
     }
+    // No whole line left: the consumed lines go now, once before each read (not per line).
+    outBuffer_.erase(0, outStart_);
+    outStart_ = 0;
+    outScanned_ = outBuffer_.size();
     if (outBuffer_.size() > kMaxLine) {
-      line = std::move(outBuffer_);
-      outBuffer_.clear();
-      return Read::Line;
+      clearOutput();
+      return Read::Oversize;
     }
     if (out_ < 0) return Read::Eof;
     pollfd fds[2] = {{out_, POLLIN, 0}, {err_, POLLIN, 0}};
@@ -185,7 +214,7 @@ ExternalWorker::Read ExternalWorker::readLine(std::string& line, Clock::time_poi
       if (n > 0) outBuffer_.append(buf, static_cast<std::size_t>(n));
       else if (n == 0) {
         closeFd(out_);
-        outBuffer_.clear();  // a half-written line of a dying worker is not an answer
+        clearOutput();  // a half-written line of a dying worker is not an answer
         return Read::Eof;
       } else if (errno != EINTR && errno != EAGAIN) {
         closeFd(out_);
@@ -231,7 +260,7 @@ std::string ExternalWorker::reap(bool kill) {
   drainStderr();
   closeFd(out_);
   closeFd(err_);
-  outBuffer_.clear();
+  clearOutput();
   pid_ = -1;
   return text;
 }
@@ -324,6 +353,10 @@ std::string ExternalWorker::spawn() {
       return "worker handshake failed: no \"ready\" within " + timeoutText(config_.handshake_timeout) +
              (lastGarbage.empty() ? "" : " (last line: " + excerpt(lastGarbage) + ")");
     }
+    if (r == Read::Oversize) {
+      reap(true);  // the rest of that line is still coming: nothing after it can be trusted
+      return "worker handshake failed: a line longer than " + std::to_string(kMaxLine >> 20) + " MiB (worker stopped)";
+    }
     if (r == Read::Eof) {
       const std::string status = reap(false);
       const std::string tail = trim(stderrTail_);
@@ -412,6 +445,11 @@ WorkerResult ExternalWorker::request(json request) {
     if (r == Read::Timeout) {
       reap(true);
       return fail("no answer within " + timeoutText(config_.request_timeout) + " (worker stopped)");
+    }
+    if (r == Read::Oversize) {
+      // The rest of the line would be read as the next answers: a fresh worker instead.
+      reap(true);
+      return fail("answer line longer than " + std::to_string(kMaxLine >> 20) + " MiB: worker stopped, restarted for the next request");
     }
     if (r == Read::Eof) return gone();
     line = trim(line);

@@ -7,7 +7,11 @@
 //
 // The worker's stdin is one end of a Unix socket pair (a write to a dead worker then fails
 // instead of raising SIGPIPE in the tool), stdout and stderr are pipes; stderr is drained while
-// waiting, into stderr_log if set, so a chatty worker cannot block. The worker runs in its own
+// waiting, into stderr_log if set, so a chatty worker cannot block: only its last 2 KiB are
+// kept in memory, at most kMaxStderrLog bytes go into the log, and each drain reads a bounded
+// amount, so a worker flooding stderr still meets its time-outs. An answer line longer than
+// kMaxLine cannot be an answer: the worker is stopped (the rest of that line would otherwise be
+// read as the next answers) and restarted for the next request. The worker runs in its own
 // process group, which is killed as a whole (children such as a `sleep` included).
 //
 // Thread-safety: an ExternalWorker is not thread-safe; use one per thread (each its own process).
@@ -47,6 +51,8 @@ struct WorkerResult {
 
 class ExternalWorker {
  public:
+  static constexpr std::size_t kMaxLine = std::size_t{64} << 20;       // bytes of one answer line
+  static constexpr std::size_t kMaxStderrLog = std::size_t{64} << 20;  // bytes written to stderr_log
   // Throws std::invalid_argument for a bad configuration: an empty command, a command not
   // found on PATH or not executable (the message names it). Does not start the process.
   explicit ExternalWorker(WorkerConfig config);
@@ -69,7 +75,7 @@ class ExternalWorker {
   std::string stderrTail() const { return stderrTail_; }  // the last ~2 KB the worker wrote to stderr
 
  private:
-  enum class Read { Line, Eof, Timeout };
+  enum class Read { Line, Eof, Timeout, Oversize };
   Read readLine(std::string& line, std::chrono::steady_clock::time_point deadline);
   bool writeAll(const std::string& text, std::chrono::steady_clock::time_point deadline);
   void drainStderr();
@@ -81,7 +87,13 @@ class ExternalWorker {
   std::string executable_;
   pid_t pid_ = -1;
   int in_ = -1, out_ = -1, err_ = -1, log_ = -1;
+  void clearOutput();
+  void writeLog(const char* data, std::size_t n);
+  // Bytes read from stdout: outBuffer_[outStart_, ...) is not consumed yet, and holds no
+  // newline before outScanned_ (so each byte is searched once however a line arrives).
   std::string outBuffer_;
+  std::size_t outStart_ = 0, outScanned_ = 0;
+  std::size_t logBytes_ = 0;  // written to stderr_log so far
   std::string stderrTail_;
   WorkerInfo info_;
   long long nextId_ = 1;

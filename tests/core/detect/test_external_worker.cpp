@@ -4,6 +4,7 @@
 #include <QElapsedTimer>
 #include <QtTest>
 #include <filesystem>
+#include <fstream>
 #include <opencv2/core.hpp>
 
 #include "detect/external_worker.h"
@@ -21,6 +22,7 @@ extern const char* const kCrashing;
 extern const char* const kAlwaysCrashing;
 extern const char* const kMute;
 extern const char* const kDead;
+extern const char* const kFlooding;
 
 namespace {
 
@@ -58,6 +60,8 @@ class TestExternalWorker : public QObject {
   void badConfigurationThrows();
   void framesCompleteAroundFailures();
   void validationOfShapes();
+  void stderrFloodIsBounded();
+  void oversizeLineRestartsTheWorker();
 };
 
 void TestExternalWorker::answersEveryTask() {
@@ -313,6 +317,68 @@ void TestExternalWorker::validationOfShapes() {
   QCOMPARE(detect::validateReady(json{{"ready", {{"name", "x"}, {"version", "1"}, {"kind", "sam3"}}}}, detect::WorkerKind::Segmenter, info),
            std::string("handshake names an unknown kind \"sam3\""));
   QCOMPARE(detect::helloMessage(detect::WorkerKind::PoseEstimator).dump(), std::string("{\"hello\":{\"kind\":\"pose_estimator\",\"protocol\":1}}"));
+}
+
+// stderr without end: the request still times out on time (each drain reads a bounded
+// amount, then the poll that keeps the deadline runs again), and the log stops at its cap
+// with a line saying so; a 100 MB burst before a good answer costs nothing but the log's rest.
+void TestExternalWorker::stderrFloodIsBounded() {
+  test::TempDir dir("external-worker-flood");
+  const fs::path d = dir.path();
+  auto c = config(writeScript(d, "flood.sh", kFlooding), detect::WorkerKind::HandLandmarker);
+  c.stderr_log = d / "worker.log";
+  c.request_timeout = std::chrono::milliseconds(20000);
+  {
+    detect::ExternalWorker worker(c);
+    QElapsedTimer t;
+    t.start();
+    auto r = worker.request(hands(d, "flood"));
+    QVERIFY2(r.ok, r.error.c_str());
+    QVERIFY2(t.elapsed() < 15000, std::to_string(t.elapsed()).c_str());
+    QCOMPARE(worker.stderrTail().size(), std::size_t(2048));  // the burst's last 2 KiB only
+    QVERIFY(worker.stderrTail().ends_with("yy\n"));
+  }
+  const auto logged = fs::file_size(d / "worker.log");
+  QVERIFY2(logged < detect::ExternalWorker::kMaxStderrLog + 200, std::to_string(logged).c_str());
+  QVERIFY(logged >= detect::ExternalWorker::kMaxStderrLog);
+  std::ifstream log(d / "worker.log");
+  log.seekg(static_cast<std::streamoff>(detect::ExternalWorker::kMaxStderrLog));
+  std::string note;
+  std::getline(log, note);
+  std::getline(log, note);
+  QVERIFY2(note.find("the rest is not logged") != std::string::npos, note.c_str());
+
+  c.request_timeout = std::chrono::milliseconds(1500);
+  detect::ExternalWorker worker(c);
+  QVERIFY2(worker.start().empty(), "start");
+  QElapsedTimer t;
+  t.start();
+  const auto r = worker.request(hands(d, "forever"));
+  QVERIFY2(r.error.starts_with("no answer within 1.5 s"), r.error.c_str());
+  QVERIFY2(t.elapsed() < 6000, std::to_string(t.elapsed()).c_str());
+  QCOMPARE(worker.stderrTail().size(), std::size_t(2048));
+  QVERIFY(worker.stderrTail().find("stderr without end") != std::string::npos);
+}
+
+// A line longer than any answer may be (70 MB): read in one linear pass (not rescanned from its
+// start after every read), then the worker is stopped (the rest of the line would be read as
+// the next answers) and a fresh one answers the next request.
+void TestExternalWorker::oversizeLineRestartsTheWorker() {
+  test::TempDir dir("external-worker-hugeline");
+  const fs::path d = dir.path();
+  auto c = config(writeScript(d, "flood.sh", kFlooding), detect::WorkerKind::HandLandmarker);
+  c.request_timeout = std::chrono::milliseconds(20000);
+  detect::ExternalWorker worker(c);
+  QElapsedTimer t;
+  t.start();
+  auto r = worker.request(hands(d, "hugeline"));
+  QVERIFY(!r.ok);
+  QVERIFY2(r.error == "answer line longer than 64 MiB: worker stopped, restarted for the next request", r.error.c_str());
+  QVERIFY2(t.elapsed() < 15000, std::to_string(t.elapsed()).c_str());
+  QVERIFY(!worker.running());
+  r = worker.request(hands(d, "fine"));
+  QVERIFY2(r.ok, r.error.c_str());
+  QCOMPARE(worker.restarts(), 1);
 }
 
 QTEST_GUILESS_MAIN(TestExternalWorker)

@@ -66,3 +66,20 @@ const char* const kMute = "read -r hello\nsleep 30\n";
 extern const char* const kDead;
 const char* const kDead = "echo 'cannot load weights' >&2\nexit 3\n";
 
+// Answers hand requests; the image's name picks a flood: "forever" writes stderr without end
+// (never answering), "flood" writes 100 MB on stderr then answers, "hugeline" prints a
+// 70 MB line on stdout (longer than any answer may be) then answers.
+extern const char* const kFlooding;
+const char* const kFlooding = R"(read -r hello || exit 2
+echo '{"ready": {"name": "flooder", "version": "1", "kind": "hand_landmarker"}}'
+while read -r line; do
+  [[ $line =~ \"id\":([0-9]+) ]] && id=${BASH_REMATCH[1]}
+  [[ $line =~ \"image\":\"([^\"]*)\" ]] && image=${BASH_REMATCH[1]}
+  case "${image##*/}" in
+    *forever*) yes 'stderr without end' >&2 ;;
+    *flood*) head -c 100000000 /dev/zero | tr '\0' 'y' >&2; echo >&2 ;;
+    *hugeline*) head -c 70000000 /dev/zero | tr '\0' 'z'; echo ;;
+  esac
+  echo "{\"id\": $id, \"ok\": true, \"hands\": []}"
+done
+)";

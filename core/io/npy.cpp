@@ -6,6 +6,8 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <optional>
+#include <stdexcept>
 #include <sstream>
 
 #include "io/atomic_write.h"
@@ -18,6 +20,10 @@ constexpr char kMagic[] = "\x93NUMPY";
 constexpr std::size_t kMagicLen = 6;
 constexpr std::size_t kAlign = 64;         // numpy >= 1.22 pads headers to 64 bytes
 constexpr std::size_t kGrowthDigits = 21;  // numpy leaves room to grow the first axis in place
+// numpy's own limits: NPY_MAXDIMS is 64 since numpy 2 (32 before), an item size fits an int.
+// Anything beyond is no numpy file, and bounding it keeps every product below in range.
+constexpr std::size_t kMaxDims = 64;
+constexpr std::size_t kMaxItemsize = std::numeric_limits<std::int32_t>::max();
 
 [[noreturn]] void fail(const std::string& source, const std::string& what) {
   throw FormatError(source, what);
@@ -69,13 +75,24 @@ std::string_view valueAfterKey(std::string_view header, std::string_view key, co
   return header.substr(pos);
 }
 
-std::size_t checkedProduct(const std::vector<std::size_t>& shape, const std::string& source) {
+// The element count of `shape`, or nothing when it does not fit in a size_t.
+std::optional<std::size_t> elementCount(const std::vector<std::size_t>& shape) {
   std::size_t n = 1;
   for (auto d : shape) {
-    if (d != 0 && n > std::numeric_limits<std::size_t>::max() / d) fail(source, "npy shape is too large");
+    if (d != 0 && n > std::numeric_limits<std::size_t>::max() / d) return std::nullopt;
     n *= d;
   }
   return n;
+}
+
+// Bytes the data of `h` takes; a product that wraps around would let a huge array pass as an
+// empty one (a '<U2305843009213693952' of 2 items "needs" 0 bytes).
+std::size_t dataBytes(const NpyHeader& h, const std::string& source) {
+  const auto n = elementCount(h.shape);
+  if (!n || (h.itemsize != 0 && *n > std::numeric_limits<std::size_t>::max() / h.itemsize))
+    fail(source, "npy shape " + NpyArray{h.dtype, h.itemsize, h.shape, {}}.shapeString() + " of " +
+                     dtypeName(h.dtype, h.itemsize) + " is too large");
+  return *n * h.itemsize;
 }
 
 NpyHeader parseHeaderText(std::string_view header, const std::string& source) {
@@ -99,6 +116,10 @@ NpyHeader parseHeaderText(std::string_view header, const std::string& source) {
   auto [ptr, ec] = std::from_chars(first, last, count);
   if (ec != std::errc() || ptr != last) fail(source, "npy dtype '" + descr + "' is not understood");
   if (!typeFromKind(kind, count, h.dtype)) fail(source, "npy dtype '" + descr + "' is not supported");
+  // '<U0' has no room for a character: numpy never writes it for an array.
+  if (count == 0) fail(source, "npy dtype '" + descr + "' has item size 0");
+  if (count > (h.dtype == DType::Unicode ? kMaxItemsize / 4 : kMaxItemsize))
+    fail(source, "npy dtype '" + descr + "' is larger than numpy allows");
   h.itemsize = h.dtype == DType::Unicode ? count * 4 : count;
   // fortran_order
   auto f = valueAfterKey(header, "fortran_order", source);
@@ -117,6 +138,7 @@ NpyHeader parseHeaderText(std::string_view header, const std::string& source) {
     std::size_t v = 0;
     auto [p, e] = std::from_chars(dims.data(), dims.data() + dims.size(), v);
     if (e != std::errc()) fail(source, "npy header is malformed (shape)");
+    if (h.shape.size() == kMaxDims) fail(source, "npy shape has more than " + std::to_string(kMaxDims) + " dimensions");
     h.shape.push_back(v);
     dims.remove_prefix(static_cast<std::size_t>(p - dims.data()));
     while (!dims.empty() && dims[0] == 'L') dims.remove_prefix(1);  // Python 2 longs
@@ -124,9 +146,13 @@ NpyHeader parseHeaderText(std::string_view header, const std::string& source) {
   return h;
 }
 
-// Fortran order to C order, for any element size.
+// Fortran order to C order, for any element size; `src` holds exactly the elements of `shape`
+// (so no stride below overflows).
 std::vector<std::byte> fortranToC(std::span<const std::byte> src, const std::vector<std::size_t>& shape, std::size_t item) {
-  const std::size_t n = src.size() / std::max<std::size_t>(item, 1);
+  const auto count = elementCount(shape);
+  if (item == 0 || !count || src.size() / item != *count || src.size() % item != 0)
+    throw std::invalid_argument("npy: Fortran-order data does not match its shape");
+  const std::size_t n = *count;
   std::vector<std::byte> out(src.size());
   const std::size_t nd = shape.size();
   std::vector<std::size_t> idx(nd, 0);
@@ -184,9 +210,28 @@ std::string dtypeName(DType type, std::size_t itemsize) {
 }
 
 std::size_t NpyArray::size() const {
-  std::size_t n = 1;
-  for (auto d : shape) n *= d;
-  return n;
+  const auto n = elementCount(shape);
+  if (!n) throw std::length_error("array shape " + shapeString() + " has more elements than memory can address");
+  return *n;
+}
+
+// What every accessor relies on: an item size that fits the dtype and exactly the bytes of the
+// shape. parseNpy only returns such arrays; a hand-made one that is not is refused, not overread.
+void NpyArray::checkData() const {
+  std::size_t natural = 0;
+  switch (dtype) {
+    case DType::Bool: case DType::Int8: case DType::UInt8: natural = 1; break;
+    case DType::Int16: case DType::UInt16: case DType::Float16: natural = 2; break;
+    case DType::Int32: case DType::UInt32: case DType::Float32: natural = 4; break;
+    case DType::Int64: case DType::UInt64: case DType::Float64: natural = 8; break;
+    case DType::Unicode: natural = itemsize != 0 && itemsize % 4 == 0 ? itemsize : 0; break;
+  }
+  if (natural == 0 || itemsize != natural)
+    throw std::invalid_argument("array has item size " + std::to_string(itemsize) + ", which dtype " + dtypeString() + " cannot have");
+  const std::size_t n = size();
+  if (n > data.size() / itemsize || data.size() != n * itemsize)
+    throw std::invalid_argument("array holds " + std::to_string(data.size()) + " bytes, shape " + shapeString() + " of " +
+                                dtypeString() + " needs " + std::to_string(n) + " items of " + std::to_string(itemsize));
 }
 
 std::string NpyArray::shapeString() const {
@@ -209,6 +254,8 @@ void NpyArray::checkCount(std::size_t count) const {
 }
 
 std::vector<double> NpyArray::asDoubles() const {
+  if (dtype == DType::Unicode) throw std::invalid_argument("array of strings has no numeric values");
+  checkData();
   const std::size_t n = size();
   std::vector<double> out(n);
   auto load = [&](auto tag) {
@@ -245,6 +292,7 @@ std::vector<double> NpyArray::asDoubles() const {
 
 std::vector<std::string> NpyArray::strings() const {
   if (dtype != DType::Unicode) throw std::invalid_argument("array has dtype " + dtypeString() + ", not a string dtype");
+  checkData();
   const std::size_t n = size(), chars = itemsize / 4;
   std::vector<std::string> out(n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -300,8 +348,7 @@ NpyHeader parseNpyHeader(std::span<const std::byte> bytes, const std::string& so
 
 NpyArray parseNpy(std::span<const std::byte> bytes, const std::string& source) {
   const NpyHeader h = parseNpyHeader(bytes, source);
-  const std::size_t n = checkedProduct(h.shape, source);
-  const std::size_t need = n * h.itemsize;
+  const std::size_t need = dataBytes(h, source);
   const std::size_t have = bytes.size() - h.dataOffset;
   if (have < need)
     fail(source, "npy data is truncated: shape " + NpyArray{h.dtype, h.itemsize, h.shape, {}}.shapeString() + " of " +
@@ -342,10 +389,17 @@ std::vector<std::byte> serializeNpy(const NpyArray& a) {
 }
 
 std::vector<std::byte> readFileBytes(const std::filesystem::path& path) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (!std::filesystem::exists(status)) throw FormatError(path, "file is missing");
+  // A folder or a device opens as a stream too, and its "size" (-1, or endless) is no file's.
+  if (!std::filesystem::is_regular_file(status)) throw FormatError(path, "is not a regular file");
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw FormatError(path, std::filesystem::exists(path) ? "cannot be opened" : "file is missing");
+  if (!in) throw FormatError(path, "cannot be opened");
   in.seekg(0, std::ios::end);
-  const auto size = static_cast<std::size_t>(in.tellg());
+  const std::streamoff end = in.tellg();
+  if (end < 0) throw FormatError(path, "cannot be read");
+  const auto size = static_cast<std::size_t>(end);
   in.seekg(0);
   std::vector<std::byte> bytes(size);
   if (size > 0 && !in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size)))
@@ -363,8 +417,8 @@ NpyHeader readNpyHeader(const std::filesystem::path& path) {
   head.resize(static_cast<std::size_t>(in.gcount()));
   const NpyHeader h = parseNpyHeader(head, path.string());
   const auto fileSize = std::filesystem::file_size(path);
-  const std::size_t need = checkedProduct(h.shape, path.string()) * h.itemsize;
-  if (fileSize < h.dataOffset + need)
+  const std::size_t need = dataBytes(h, path.string());
+  if (fileSize < h.dataOffset || fileSize - h.dataOffset < need)
     throw FormatError(path, "npy data is truncated: needs " + std::to_string(need) + " bytes, file holds " +
                                 std::to_string(fileSize - h.dataOffset));
   return h;

@@ -38,17 +38,20 @@ struct NpyArray {
   std::vector<std::size_t> shape;    // empty = a 0-d scalar
   std::vector<std::byte> data;       // C order, little-endian
 
-  std::size_t size() const;          // number of elements
+  std::size_t size() const;          // number of elements; std::length_error if that overflows
   std::string dtypeString() const { return dtypeName(dtype, itemsize); }
   std::string shapeString() const;   // "(2, 30, 7)" as numpy prints it
 
   template <typename T>
   std::vector<T> values() const {
     requireDType(dtypeOf<T>(), sizeof(T));
+    checkData();
     std::vector<T> out(size());
     if (!out.empty()) std::memcpy(out.data(), data.data(), out.size() * sizeof(T));
     return out;
   }
+  // Each accessor throws std::invalid_argument, never reads past `data`, when `data` does not
+  // hold exactly size() items of `itemsize` (parseNpy never returns such an array).
   // Any integer or float dtype, converted; for readers that accept float32 or float64.
   std::vector<double> asDoubles() const;
   std::vector<std::string> strings() const;  // Unicode arrays, as UTF-8
@@ -73,6 +76,7 @@ struct NpyArray {
 
  private:
   void requireDType(DType type, std::size_t size) const;
+  void checkData() const;
   void checkCount(std::size_t count) const;
 };
 

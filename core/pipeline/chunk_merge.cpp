@@ -51,24 +51,35 @@ io::NpyArray unset(const io::NpyArray& like) {
   io::NpyArray a = like;
   if (a.dtype == io::DType::Float32) {
     std::vector<float> v(a.size(), -1.f);
-    std::memcpy(a.data.data(), v.data(), a.data.size());
+    std::memcpy(a.data.data(), v.data(), std::min(a.data.size(), v.size() * sizeof(float)));
   } else if (a.dtype == io::DType::Float64) {
     std::vector<double> v(a.size(), -1.0);
-    std::memcpy(a.data.data(), v.data(), a.data.size());
+    std::memcpy(a.data.data(), v.data(), std::min(a.data.size(), v.size() * sizeof(double)));
   } else {
     std::fill(a.data.begin(), a.data.end(), std::byte{0});
   }
   return a;
 }
 
-// Frames [range) of `from` copied into `into` (same shape and dtype).
-void splice(io::NpyArray& into, const io::NpyArray& from, int axis, FrameRange range) {
+// True when `a.data` holds exactly the items of its shape, as the copies below assume.
+bool holdsItsShape(const io::NpyArray& a) {
+  return a.itemsize != 0 && a.data.size() % a.itemsize == 0 && a.data.size() / a.itemsize == a.size();
+}
+
+// Frames [range) of `from` (read from `file`) copied into `into`. The range comes from the job's
+// plan and the arrays from chunk files: both are checked, so a bad one cannot copy past a buffer.
+void splice(io::NpyArray& into, const io::NpyArray& from, int axis, FrameRange range, const fs::path& file) {
+  if (into.shape != from.shape || into.itemsize != from.itemsize || !holdsItsShape(into) || !holdsItsShape(from) ||
+      axis < 0 || static_cast<std::size_t>(axis) >= from.shape.size())
+    throw io::FormatError(file, "array " + from.shapeString() + " does not match the merged result " + into.shapeString());
+  const std::size_t frames = from.shape[static_cast<std::size_t>(axis)];
+  if (range.begin < 0 || range.end < range.begin || static_cast<std::size_t>(range.end) > frames)
+    throw io::FormatError(file, "chunk frames " + range.text() + " lie outside the array's " + std::to_string(frames) + " frames");
   std::size_t outer = 1, inner = from.itemsize;
   for (int a = 0; a < axis; ++a) outer *= from.shape[static_cast<std::size_t>(a)];
   for (std::size_t a = static_cast<std::size_t>(axis) + 1; a < from.shape.size(); ++a) inner *= from.shape[a];
-  const std::size_t n = from.shape[static_cast<std::size_t>(axis)];
   for (std::size_t o = 0; o < outer; ++o) {
-    const std::size_t at = (o * n + static_cast<std::size_t>(range.begin)) * inner;
+    const std::size_t at = (o * frames + static_cast<std::size_t>(range.begin)) * inner;
     std::memcpy(into.data.data() + at, from.data.data() + at, static_cast<std::size_t>(range.size()) * inner);
   }
 }
@@ -192,7 +203,7 @@ MergeReport mergeChunks(const io::Sequence& seq, const std::vector<Chunk>& all, 
           if (spliced) throw io::FormatError(p, "shape " + part.shapeString() + " differs from the other chunks' " + merged->shapeString());
           merged = unset(part);
         }
-        splice(*merged, part, axis, r.chunk.core);
+        splice(*merged, part, axis, r.chunk.core, p);
         spliced = true;
       }
       if (merged && perFrame) outputs.add(target, io::serializeNpy(*merged));

@@ -1,5 +1,6 @@
 // npy: byte-identical to numpy.save, readable by numpy, and clear errors on bad files.
 #include <QtTest>
+#include <cstring>
 
 #include "io/format_error.h"
 #include "io/npy.h"
@@ -18,7 +19,30 @@ class TestNpy : public QObject {
   void truncatedFileNamesFileAndSizes();
   void badMagicAndHeader();
   void headerOnlyReadChecksLength();
+  void hostileDTypesAndShapesRefused_data();
+  void hostileDTypesAndShapesRefused();
+  void accessorsRefuseInconsistentArrays();
 };
+
+namespace {
+
+// A version 1.0 npy file with `dict` as its header and `data` after it, as a hostile tool would
+// write it: nothing in it is checked.
+std::vector<std::byte> craftedNpy(const std::string& dict, std::size_t dataBytes = 0) {
+  std::string header = dict;
+  while ((10 + header.size() + 1) % 64 != 0) header += ' ';
+  header += '\n';
+  std::string file = std::string("\x93NUMPY\x01\x00", 8);
+  file += static_cast<char>(header.size() & 0xFF);
+  file += static_cast<char>(header.size() >> 8);
+  file += header;
+  file.append(dataBytes, '\0');
+  std::vector<std::byte> out(file.size());
+  std::memcpy(out.data(), file.data(), file.size());
+  return out;
+}
+
+}  // namespace
 
 // numpy writes one file per dtype/shape case; each must come back identical from our writer.
 void TestNpy::rewritesNumpyFilesByteForByte() {
@@ -140,6 +164,64 @@ void TestNpy::headerOnlyReadChecksLength() {
   QVERIFY(h.dtype == io::DType::Float32);
   std::filesystem::resize_file(path, std::filesystem::file_size(path) - 4);
   QVERIFY_THROWS_EXCEPTION(io::FormatError, io::readNpyHeader(path));
+}
+
+// Headers whose sizes wrap around or pass numpy's own limits. Each must be refused by parseNpy
+// and by the header-only read, naming the file; before, '<U2305843009213693952' of 2 items
+// "needed" 0 bytes, parsed, and strings() then read 2^64 bytes from an empty buffer (SIGSEGV).
+void TestNpy::hostileDTypesAndShapesRefused_data() {
+  QTest::addColumn<QString>("dict");
+  QTest::addColumn<QString>("words");
+  QTest::newRow("U count times items wraps to 0")
+      << "{'descr': '<U2305843009213693952', 'fortran_order': False, 'shape': (2,), }" << "larger than numpy allows";
+  QTest::newRow("U items times count wraps")
+      << "{'descr': '<U536870911', 'fortran_order': False, 'shape': (17179869184,), }" << "too large";
+  QTest::newRow("U count times 4 wraps to 0")
+      << "{'descr': '<U4611686018427387904', 'fortran_order': False, 'shape': (3,), }" << "larger than numpy allows";
+  QTest::newRow("U0") << "{'descr': '<U0', 'fortran_order': False, 'shape': (1000000000000,), }" << "item size 0";
+  QTest::newRow("f8 shape times 8 wraps") << "{'descr': '<f8', 'fortran_order': False, 'shape': (2305843009213693952, 4), }"
+                                          << "too large";
+  QTest::newRow("shape product wraps") << "{'descr': '|u1', 'fortran_order': True, 'shape': (4294967296, 4294967296, 2), }"
+                                       << "too large";
+  QTest::newRow("65 dimensions")
+      << "{'descr': '|u1', 'fortran_order': False, 'shape': (" + QString("1, ").repeated(65) + "), }" << "more than 64 dimensions";
+}
+
+void TestNpy::hostileDTypesAndShapesRefused() {
+  QFETCH(QString, dict);
+  QFETCH(QString, words);
+  const auto bytes = craftedNpy(dict.toStdString());
+  try {
+    const io::NpyArray a = io::parseNpy(bytes, "obj_class_names.npy");
+    QFAIL(qPrintable("accepted as " + QString::fromStdString(a.dtypeString() + " " + a.shapeString())));
+  } catch (const io::FormatError& e) {
+    QVERIFY2(QString(e.what()).contains("obj_class_names.npy") && QString(e.what()).contains(words), e.what());
+  }
+  test::TempDir dir("npy-hostile");
+  const auto path = dir.path() / "hostile.npy";
+  test::writeText(path, std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+  QVERIFY_THROWS_EXCEPTION(io::FormatError, io::readNpyHeader(path));
+  QVERIFY_THROWS_EXCEPTION(io::FormatError, io::readNpy(path));
+  QVERIFY_THROWS_EXCEPTION(io::FormatError, io::readNpy(dir.path()));  // a folder is no file either
+}
+
+// Arrays made by hand (or by a reader with a bug) whose bytes do not match their shape: every
+// accessor refuses them instead of reading past `data`.
+void TestNpy::accessorsRefuseInconsistentArrays() {
+  const io::NpyArray noChars{io::DType::Unicode, 0, {1000000}, {}};
+  QVERIFY_THROWS_EXCEPTION(std::invalid_argument, noChars.strings());
+  const io::NpyArray shortData{io::DType::Float32, 4, {3}, std::vector<std::byte>(4)};
+  QVERIFY_THROWS_EXCEPTION(std::invalid_argument, shortData.values<float>());
+  QVERIFY_THROWS_EXCEPTION(std::invalid_argument, shortData.asDoubles());
+  const io::NpyArray wrongItem{io::DType::Float64, 4, {2}, std::vector<std::byte>(8)};
+  QVERIFY_THROWS_EXCEPTION(std::invalid_argument, wrongItem.asDoubles());
+  const io::NpyArray wraps{io::DType::UInt8, 1, {std::size_t{1} << 32, std::size_t{1} << 32}, {}};
+  QVERIFY_THROWS_EXCEPTION(std::length_error, wraps.size());
+  QVERIFY_THROWS_EXCEPTION(std::length_error, wraps.asDoubles());
+  // An empty array with a huge axis is fine: zero items need zero bytes.
+  const auto empty = io::parseNpy(craftedNpy("{'descr': '<f4', 'fortran_order': True, 'shape': (0, 18446744073709551615), }"), "e.npy");
+  QCOMPARE(empty.size(), std::size_t{0});
+  QVERIFY(empty.values<float>().empty());
 }
 
 QTEST_GUILESS_MAIN(TestNpy)

@@ -4,6 +4,7 @@
 // the earlier result, and the old files go to backup.
 #include <QtTest>
 
+#include "io/format_error.h"
 #include "io/npy.h"
 #include "io/sequence.h"
 #include "pipeline/chunk_merge.h"
@@ -19,6 +20,7 @@ class TestChunkMerge : public QObject {
  private slots:
   void chunksTileTheFrames();
   void mergeSplicesCoresAndReportsMissingChunks();
+  void hostileChunksRefused();
 };
 
 void TestChunkMerge::chunksTileTheFrames() {
@@ -98,6 +100,41 @@ void TestChunkMerge::mergeSplicesCoresAndReportsMissingChunks() {
   QCOMPARE(run["chunks"].size(), std::size_t{2});
   QCOMPARE(run["missing_frames"][0], (nlohmann::json{4, 8}));
   QCOMPARE(run["failures"].size(), std::size_t{2});  // each chunk keeps only the failures inside its core: 2 of 4
+}
+
+// The chunks' files and the plan's ranges are read from disk: an array whose header makes its
+// byte count wrap to 0, or a core past the frames, used to make the splice copy out of (or into)
+// an empty or short buffer. Both are a FormatError naming the chunk's file now.
+void TestChunkMerge::hostileChunksRefused() {
+  QTemporaryDir tmp;
+  const fs::path root(tmp.path().toStdString());
+  io::Sequence seq;
+  seq.folder = root / "seq";
+  seq.meta.num_frames = 2;
+  const fs::path ws = root / "chunk_0";
+  const fs::path names = ws / "processed" / "object_pose_solver" / "names.npy";
+  std::string header = "{'descr': '<U2305843009213693952', 'fortran_order': False, 'shape': (2,), }";
+  while ((10 + header.size() + 1) % 64 != 0) header += ' ';
+  test::writeText(names, std::string("\x93NUMPY\x01\x00", 8) + static_cast<char>(header.size() + 1) + '\0' + header + '\n');
+  const pipeline::Chunk all{0, {0, 2}, {0, 2}};
+  try {
+    pipeline::mergeChunks(seq, {all}, {{all, ws}}, "t");
+    QFAIL("an array of 2^63-byte strings was merged");
+  } catch (const io::FormatError& e) {
+    QVERIFY2(QString(e.what()).contains("names.npy"), e.what());
+  }
+  fs::remove(names);
+
+  seq.meta.num_frames = 12;
+  const fs::path poses = ws / "processed" / "object_pose_solver" / "poses_o.npy";
+  io::writeNpy(poses, io::NpyArray::from<float>({1, 12, 7}, std::vector<float>(84, 1.f)));
+  const pipeline::Chunk past{0, {8, 4000}, {8, 4000}};  // a plan edited by hand: frames 12.. do not exist
+  try {
+    pipeline::mergeChunks(seq, {past}, {{past, ws}}, "t");
+    QFAIL("a core past the frames was spliced");
+  } catch (const io::FormatError& e) {
+    QVERIFY2(QString(e.what()).contains("poses_o.npy") && QString(e.what()).contains("8:4000"), e.what());
+  }
 }
 
 QTEST_MAIN(TestChunkMerge)

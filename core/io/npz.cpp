@@ -2,6 +2,8 @@
 
 #include <zip.h>
 
+#include <algorithm>
+#include <cstdint>
 #include <ctime>
 #include <memory>
 
@@ -27,6 +29,53 @@ std::string zipErrorText(int code) {
   std::string text = zip_error_strerror(&err);
   zip_error_fini(&err);
   return text;
+}
+
+// The zip directory's sizes are claims of the file, not facts. Deflate cannot shrink data more
+// than about 1032:1, so a member larger than that many times the archive is a lie; and no npz of
+// a recording comes near the absolute bounds (a label file is ~0.3 MB, the handmarks a few MB).
+constexpr std::uint64_t kDeflateRatio = 1032;
+constexpr std::uint64_t kMaxNpzBytes = std::uint64_t{1} << 30;  // all members together, inflated
+constexpr zip_int64_t kMaxMembers = 4096;
+constexpr std::uint64_t kReadChunk = std::uint64_t{1} << 20;
+
+// One member, read in chunks so that memory follows the bytes that really inflate, never the
+// size the directory claims; more or fewer bytes than claimed is a corrupt archive.
+std::vector<std::byte> readMember(zip_file_t* f, std::uint64_t claimed, const std::filesystem::path& path,
+                                  const std::string& name) {
+  std::vector<std::byte> bytes;
+  for (;;) {
+    const std::uint64_t have = bytes.size();
+    // One byte past the claim is asked for, so that a member longer than it is noticed.
+    const std::uint64_t want = std::min(kReadChunk, claimed - std::min(claimed, have) + 1);
+    bytes.resize(static_cast<std::size_t>(have + want));
+    const zip_int64_t n = zip_fread(f, bytes.data() + have, want);
+    if (n < 0) throw FormatError(path, "npz member '" + name + "' is corrupt: " + zip_file_strerror(f));
+    bytes.resize(static_cast<std::size_t>(have + static_cast<std::uint64_t>(n)));
+    if (bytes.size() > claimed) throw FormatError(path, "npz member '" + name + "' holds more bytes than its directory entry says");
+    if (n == 0) break;
+  }
+  if (bytes.size() != claimed)
+    throw FormatError(path, "npz member '" + name + "' is truncated: " + std::to_string(bytes.size()) + " of " +
+                                std::to_string(claimed) + " bytes");
+  return bytes;
+}
+
+// Checks a member's directory entry against the archive before anything is read or allocated.
+void checkMemberEntry(const zip_stat_t& st, std::uint64_t archiveBytes, std::uint64_t inflatedSoFar,
+                      const std::filesystem::path& path, const std::string& name) {
+  const auto bad = [&](const std::string& why) { return FormatError(path, "npz member '" + name + "' " + why); };
+  if (!(st.valid & ZIP_STAT_SIZE) || !(st.valid & ZIP_STAT_COMP_SIZE) || !(st.valid & ZIP_STAT_COMP_METHOD))
+    throw bad("has no sizes in the zip directory");
+  if (st.comp_method != ZIP_CM_STORE && st.comp_method != ZIP_CM_DEFLATE)
+    throw bad("is compressed with zip method " + std::to_string(st.comp_method) + "; numpy writes only stored or deflated members");
+  if (st.comp_size > archiveBytes)
+    throw bad("claims " + std::to_string(st.comp_size) + " compressed bytes, the archive has " + std::to_string(archiveBytes));
+  if (st.comp_method == ZIP_CM_STORE && st.size != st.comp_size) throw bad("is stored, but its sizes differ");
+  const std::uint64_t ratioBound = archiveBytes > kMaxNpzBytes / kDeflateRatio ? kMaxNpzBytes : archiveBytes * kDeflateRatio;
+  if (st.size > ratioBound || st.size > kMaxNpzBytes - std::min(kMaxNpzBytes, inflatedSoFar))
+    throw bad("claims " + std::to_string(st.size) + " bytes, more than " + std::to_string(archiveBytes) +
+              " archive bytes can inflate to (or than the " + std::to_string(kMaxNpzBytes >> 20) + " MiB an npz may hold)");
 }
 
 }  // namespace
@@ -64,21 +113,24 @@ NpzArchive readNpz(const std::filesystem::path& path) {
   std::unique_ptr<zip_t, ZipCloser> z(zip_open(path.c_str(), ZIP_RDONLY | ZIP_CHECKCONS, &code));
   if (!z) throw FormatError(path, "not a readable npz (zip) archive: " + zipErrorText(code));
   NpzArchive archive;
+  std::error_code sizeError;
+  const std::uint64_t archiveBytes = std::filesystem::file_size(path, sizeError);
+  if (sizeError) throw FormatError(path, "cannot be read: " + sizeError.message());
   const zip_int64_t count = zip_get_num_entries(z.get(), 0);
+  if (count < 0 || count > kMaxMembers)
+    throw FormatError(path, "npz has " + std::to_string(count) + " members; at most " + std::to_string(kMaxMembers) + " are read");
+  std::uint64_t inflated = 0;  // all members together: overlapping entries cannot multiply one member's bytes
   for (zip_int64_t i = 0; i < count; ++i) {
     zip_stat_t st;
-    if (zip_stat_index(z.get(), static_cast<zip_uint64_t>(i), 0, &st) != 0)
+    zip_stat_init(&st);
+    if (zip_stat_index(z.get(), static_cast<zip_uint64_t>(i), 0, &st) != 0 || !(st.valid & ZIP_STAT_NAME) || !st.name)
       throw FormatError(path, std::string("npz member cannot be read: ") + zip_strerror(z.get()));
     std::string name = st.name;
+    checkMemberEntry(st, archiveBytes, inflated, path, name);
     std::unique_ptr<zip_file_t, ZipFileCloser> f(zip_fopen_index(z.get(), static_cast<zip_uint64_t>(i), 0));
     if (!f) throw FormatError(path, "npz member '" + name + "' cannot be opened: " + zip_strerror(z.get()));
-    std::vector<std::byte> bytes(st.size);
-    zip_int64_t got = 0;
-    while (static_cast<zip_uint64_t>(got) < st.size) {
-      const auto n = zip_fread(f.get(), bytes.data() + got, st.size - static_cast<zip_uint64_t>(got));
-      if (n <= 0) throw FormatError(path, "npz member '" + name + "' is truncated or corrupt");
-      got += n;
-    }
+    const std::vector<std::byte> bytes = readMember(f.get(), st.size, path, name);
+    inflated += bytes.size();
     if (name.ends_with(".npy")) name.resize(name.size() - 4);
     archive.set(name, parseNpy(bytes, path.string() + ":" + name));
   }

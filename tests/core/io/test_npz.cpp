@@ -15,7 +15,44 @@ class TestNpz : public QObject {
   void numpyReadsOursBothCompressions();
   void sameArraysGiveSameBytes();
   void corruptArchiveNamesFile();
+  void lyingDirectoryRefused_data();
+  void lyingDirectoryRefused();
 };
+
+namespace {
+
+// Writes the hostile archives of lyingDirectoryRefused into argv[1]: each a real npz whose zip
+// directory (local and central headers alike, so that libzip's consistency check passes) lies.
+const char* kHostileNpz = R"(
+import sys, io, struct, zipfile, numpy as np
+d = sys.argv[1]
+def npy(a):
+    b = io.BytesIO(); np.save(b, a); return b.getvalue()
+def patch(data, local_off, central_off, value):
+    out = bytearray(data); p = 0
+    while True:
+        p = out.find(b'PK\x03\x04', p)
+        if p < 0: break
+        struct.pack_into('<I', out, p + local_off, value); p += 4
+    p = 0
+    while True:
+        p = out.find(b'PK\x01\x02', p)
+        if p < 0: break
+        struct.pack_into('<I', out, p + central_off, value); p += 4
+    return bytes(out)
+def archive(method=zipfile.ZIP_DEFLATED, members=1, payload=np.zeros(1000, np.uint8)):
+    b = io.BytesIO()
+    with zipfile.ZipFile(b, 'w', method) as z:
+        for i in range(members): z.writestr('a%d.npy' % i, npy(payload))
+    return b.getvalue()
+open(d + '/inflated_size_lie.npz', 'wb').write(patch(archive(), 22, 24, 100000000))
+open(d + '/compressed_size_lie.npz', 'wb').write(patch(archive(), 18, 20, 0x7fff0000))
+open(d + '/shorter_claim.npz', 'wb').write(patch(archive(), 22, 24, 200))
+open(d + '/bzip2_member.npz', 'wb').write(archive(zipfile.ZIP_BZIP2))
+open(d + '/too_many_members.npz', 'wb').write(archive(zipfile.ZIP_STORED, 4097, np.zeros(1, np.uint8)))
+)";
+
+}  // namespace
 
 void TestNpz::readsSavezAndSavezCompressed() {
   test::TempDir dir("npz-read");
@@ -79,6 +116,35 @@ void TestNpz::corruptArchiveNamesFile() {
     QFAIL("truncated npz accepted");
   } catch (const io::FormatError& e) {
     QVERIFY2(QString(e.what()).contains("label_000004.npz"), e.what());
+  }
+}
+
+// The member sizes in a zip directory are claims of the file: a claim that no archive of this
+// size can inflate to is refused before anything is allocated (before, the claimed size was
+// allocated as is), and a member that inflates to more or less than its claim is corrupt.
+void TestNpz::lyingDirectoryRefused_data() {
+  QTest::addColumn<QString>("file");
+  QTest::addColumn<QString>("words");
+  QTest::newRow("inflated size 100 MB in a tiny archive") << "inflated_size_lie.npz" << "claims 100000000 bytes";
+  QTest::newRow("compressed size past the archive") << "compressed_size_lie.npz" << "npz";  // libzip's own check
+  QTest::newRow("member longer than its claim") << "shorter_claim.npz" << "npz member 'a0.npy'";
+  QTest::newRow("bzip2 member") << "bzip2_member.npz" << "only stored or deflated";
+  QTest::newRow("4097 members") << "too_many_members.npz" << "4097 members";
+}
+
+void TestNpz::lyingDirectoryRefused() {
+  QFETCH(QString, file);
+  QFETCH(QString, words);
+  static test::TempDir dir("npz-hostile");
+  if (!std::filesystem::exists(dir.path() / "bzip2_member.npz")) {
+    const auto r = runPython(kHostileNpz, {QString::fromStdString(dir.path().string())});
+    QVERIFY2(r.exitCode == 0, qPrintable(r.err));
+  }
+  try {
+    const auto z = io::readNpz(dir.path() / file.toStdString());
+    QFAIL(qPrintable("accepted with " + QString::number(z.entries().size()) + " members"));
+  } catch (const io::FormatError& e) {
+    QVERIFY2(QString(e.what()).contains(file) && QString(e.what()).contains(words), e.what());
   }
 }
 

@@ -148,7 +148,13 @@ LabelFrame readLabelFrame(const std::filesystem::path& path, int height, int wid
   require(z.at("obj_poses", src), "obj_poses", {DType::Float32}, {numObjects, 4, 4}, path);
   require(z.at("hand_joints_3d", src), "hand_joints_3d", {DType::Float32}, {2, kNumHandJoints, 3}, path);
   require(z.at("hand_joints_2d", src), "hand_joints_2d", {DType::Int64}, {2, kNumHandJoints, 2}, path);
-  require(z.at("seg_mask", src), "seg_mask", {DType::UInt8}, {height, width}, path);
+  const auto& mask = z.at("seg_mask", src);
+  require(mask, "seg_mask", {DType::UInt8}, {height, width}, path);
+  // Without the camera's size (-1), a mask still becomes a cv::Mat of int sides: bounded, so a
+  // shape such as (2^32 + 4, 1) is refused rather than cast to 4 rows.
+  if (mask.shape[0] > kMaxMaskSide || mask.shape[1] > kMaxMaskSide)
+    throw FormatError(path, "seg_mask: shape " + mask.shapeString() + " is larger than " + std::to_string(kMaxMaskSide) + " x " +
+                                std::to_string(kMaxMaskSide));
   require(z.at("obj_class_names", src), "obj_class_names", {DType::Unicode}, {numObjects}, path);
 
   LabelFrame l;
@@ -165,9 +171,12 @@ LabelFrame readLabelFrame(const std::filesystem::path& path, int height, int wid
       l.hand_joints_3d[h][j] = Eigen::Vector3f(j3[i * 3], j3[i * 3 + 1], j3[i * 3 + 2]);
       l.hand_joints_2d[h][j] << j2[i * 2], j2[i * 2 + 1];
     }
-  const auto& mask = z.at("seg_mask", src);
+  const std::size_t maskBytes = mask.shape[0] * mask.shape[1];  // both sides are bounded above
+  if (mask.data.size() != maskBytes)
+    throw FormatError(path, "seg_mask: holds " + std::to_string(mask.data.size()) + " bytes, shape " + mask.shapeString() +
+                                " needs " + std::to_string(maskBytes));
   l.seg_mask = cv::Mat(static_cast<int>(mask.shape[0]), static_cast<int>(mask.shape[1]), CV_8UC1);
-  std::memcpy(l.seg_mask.data, mask.data.data(), mask.data.size());
+  if (maskBytes > 0) std::memcpy(l.seg_mask.data, mask.data.data(), maskBytes);
   l.obj_class_inds = inds.values<std::int64_t>();
   l.obj_class_names = z.at("obj_class_names", src).strings();
   return l;

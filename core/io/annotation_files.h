@@ -54,7 +54,12 @@ struct LabelFrame {
   LabelFrame();  // hands missing, no objects
 };
 
-// Validates every key, dtype and shape; `height`/`width` -1 accept any mask size.
+// The largest seg_mask side read when the camera's size is not given: above any RealSense or
+// HoloLens image.
+inline constexpr std::size_t kMaxMaskSide = 8192;
+
+// Validates every key, dtype and shape; `height`/`width` -1 accept any mask size up to
+// kMaxMaskSide a side (pass the camera's size wherever it is known).
 LabelFrame readLabelFrame(const std::filesystem::path& path, int height = -1, int width = -1);
 void writeLabelFrame(const std::filesystem::path& path, const LabelFrame& label);
 // The bytes writeLabelFrame would write (np.savez_compressed's layout), for stages that commit

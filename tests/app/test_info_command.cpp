@@ -19,6 +19,7 @@ class TestInfoCommand : public QObject {
   void badInput_data();
   void badInput();
   void usageAndVersion();
+  void deepReadOfHostileLabel();
 };
 
 using hocap::test::qs;
@@ -172,6 +173,36 @@ void TestInfoCommand::usageAndVersion() {
   QVERIFY(r.out.contains("/nonexistent/sequence"));
   r = test::runCli({"no-such-command"});
   QCOMPARE(r.exitCode, 2);
+}
+
+// A label npz whose obj_class_names declares '<U2305843009213693952' (2 items "needing"
+// 2 * 2^63 = 0 bytes after wrap-around): `hocap info --deep` died of SIGSEGV reading the names.
+// It must end in exit 2 with the file named, as any other bad file.
+void TestInfoCommand::deepReadOfHostileLabel() {
+  test::TempDir dir("info-hostile-label");
+  const auto root = test::copyTree(test::sharedTree(), dir.path() / "root");
+  const auto seq = test::sequenceIn(root);
+  const auto r0 = test::runPython(R"(
+import sys, struct, zipfile, numpy as np
+path = sys.argv[1]
+n = len(np.load(path)['obj_class_inds'])
+assert n % 2 == 0, n  # an even count is what wraps the byte count to 0
+header = "{'descr': '<U2305843009213693952', 'fortran_order': False, 'shape': (%d,), }" % n
+header += ' ' * ((64 - (10 + len(header) + 1) % 64) % 64) + '\n'
+with zipfile.ZipFile(path) as z:
+    members = {m: z.read(m) for m in z.namelist()}
+members['obj_class_names.npy'] = b'\x93NUMPY\x01\x00' + struct.pack('<H', len(header)) + header.encode()
+with zipfile.ZipFile(path, 'w', zipfile.ZIP_DEFLATED) as z:
+    for m, b in members.items(): z.writestr(m, b)
+)", {qs(seq / "043422252387" / "label_000001.npz")});
+  QVERIFY2(r0.exitCode == 0, qPrintable(r0.err));
+  for (const bool json : {false, true}) {
+    QStringList args{"info", qs(seq), "--deep"};
+    if (json) args << "--json";
+    const auto r = test::runCli(args);
+    QVERIFY2(r.exitCode == 2, qPrintable(QString("exit %1\n%2\n%3").arg(r.exitCode).arg(r.out, r.err)));
+    QVERIFY2(r.out.contains("043422252387/label_000001.npz") && r.out.contains("larger than numpy allows"), qPrintable(r.out));
+  }
 }
 
 QTEST_GUILESS_MAIN(TestInfoCommand)

@@ -20,6 +20,8 @@ class TestAnnotationFiles : public QObject {
   void wrongDTypeOrShapeNamed();
   void labelMissingKeyNamed();
   void poseQuaternionOrderIsXyzw();
+  void hostileLabelMembersRefused_data();
+  void hostileLabelMembersRefused();
 };
 
 using hocap::test::qs;
@@ -155,6 +157,52 @@ void TestAnnotationFiles::poseQuaternionOrderIsXyzw() {
   float out[7];
   io::poseToXyzwT(t, out);
   for (int i = 0; i < 7; ++i) QVERIFY(std::abs(out[i] - v[i]) < 1e-6f);
+}
+
+// A real label file with one member replaced, read as the GUI reads it (no image size) and as the
+// pipeline does (the camera's). Before: (2^31, 0) became a cv::Mat of INT_MIN rows (cv::Exception,
+// which no caller expects), (9000, 1) was accepted, and the overflowing '<U' dtype parsed and
+// made strings() read from an empty buffer (SIGSEGV).
+void TestAnnotationFiles::hostileLabelMembersRefused_data() {
+  QTest::addColumn<QString>("key");
+  QTest::addColumn<QString>("header");  // the npy header dict of the replacing member (no data)
+  QTest::addColumn<QString>("words");
+  QTest::newRow("seg_mask rows past int") << "seg_mask" << "{'descr': '|u1', 'fortran_order': False, 'shape': (2147483648, 0), }"
+                                          << "seg_mask: shape (2147483648, 0) is larger than 8192 x 8192";
+  QTest::newRow("seg_mask rows wrap to 4") << "seg_mask" << "{'descr': '|u1', 'fortran_order': False, 'shape': (4294967300, 0), }"
+                                           << "larger than 8192";
+  QTest::newRow("seg_mask taller than any camera") << "seg_mask" << "{'descr': '|u1', 'fortran_order': False, 'shape': (9000, 0), }"
+                                                   << "larger than 8192";
+  QTest::newRow("obj_class_names U overflow")
+      << "obj_class_names" << "{'descr': '<U2305843009213693952', 'fortran_order': False, 'shape': (2,), }" << "larger than numpy allows";
+}
+
+void TestAnnotationFiles::hostileLabelMembersRefused() {
+  QFETCH(QString, key);
+  QFETCH(QString, header);
+  QFETCH(QString, words);
+  test::TempDir dir("label-hostile");
+  const auto path = dir.path() / "label_000001.npz";
+  const auto r = test::runPython(R"(
+import sys, struct, zipfile
+src, dst, key, header = sys.argv[1:5]
+header += ' ' * ((64 - (10 + len(header) + 1) % 64) % 64) + '\n'
+with zipfile.ZipFile(src) as z:
+    members = {n: z.read(n) for n in z.namelist()}
+members[key + '.npy'] = b'\x93NUMPY\x01\x00' + struct.pack('<H', len(header)) + header.encode()
+with zipfile.ZipFile(dst, 'w', zipfile.ZIP_DEFLATED) as z:
+    for n, b in members.items(): z.writestr(n, b)
+)", {qs(test::sequenceIn(test::sharedTree()) / "043422252387" / "label_000001.npz"), qs(path), key, header});
+  QVERIFY2(r.exitCode == 0, qPrintable(r.err));
+  for (const auto& [height, width] : {std::pair{-1, -1}, std::pair{480, 640}}) {
+    try {
+      const auto l = io::readLabelFrame(path, height, width);
+      QFAIL(qPrintable(QStringLiteral("accepted with a %1 x %2 mask").arg(l.seg_mask.rows).arg(l.seg_mask.cols)));
+    } catch (const io::FormatError& e) {
+      QVERIFY2(QString(e.what()).contains("label_000001.npz"), e.what());
+      if (height < 0) QVERIFY2(QString(e.what()).contains(words), e.what());
+    }
+  }
 }
 
 QTEST_GUILESS_MAIN(TestAnnotationFiles)

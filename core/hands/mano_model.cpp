@@ -103,8 +103,8 @@ ManoModel loadManoModel(const std::filesystem::path& path, HandSide side) {
   m.poseDirs = rowMajor(r.array("posedirs", {V, 3, kManoPoseBlends}), 3 * kManoVertices, kManoPoseBlends);
   m.weights = rowMajor(r.array("weights", {V, J}), kManoVertices, kManoJoints);
 
-  const io::NpyArray jr = io::pickleDenseMatrix(r.get("J_regressor"), path, "J_regressor");
-  r.checkShape("J_regressor", jr.shape, {J, V});
+  // The shape is checked before the matrix is made dense: its size comes from the file.
+  const io::NpyArray jr = io::pickleDenseMatrix(r.get("J_regressor"), path, "J_regressor", {J, V});
   m.jRegressor = rowMajor(jr.values<double>(), kManoJoints, kManoVertices);
 
   const auto f = r.array("f", {kManoFaces, 3});

@@ -74,6 +74,33 @@ std::string shapeText(const std::vector<std::size_t>& shape) {
   return a.shapeString();
 }
 
+constexpr std::size_t kMaxDTypeCode = 16;
+constexpr std::ptrdiff_t kMaxItemsize = std::numeric_limits<std::int32_t>::max();
+
+// What parsing may spend, in bytes copied or allocated (values, strings, arrays, list items,
+// stack, memo). A few bytes of BINGET and REDUCE can otherwise copy a memoised megabyte again
+// and again; the budget grows with the input, so real model files (a MANO pickle is ~4 MB and
+// needs ~10 MB) stay far below it, and is capped so that no input takes more than ~1 GiB.
+constexpr std::size_t kBudgetBase = std::size_t{64} << 20;
+constexpr std::size_t kBudgetPerInputByte = 64;
+constexpr std::size_t kMaxBudget = std::size_t{1} << 30;
+// A dense matrix made from a sparse one has no bytes in the file to bound it: 128 MiB of doubles.
+constexpr std::size_t kMaxDenseCells = std::size_t{1} << 24;
+
+// A dict key as Python compares it, for a hash index: text by its characters, bytes, numbers and
+// None by value, anything else by identity. `text` points into a value or a cached conversion.
+struct DictKey {
+  int tag = 0;
+  std::string_view text;
+  std::uint64_t bits = 0;
+  bool operator==(const DictKey&) const = default;
+};
+struct DictKeyHash {
+  std::size_t operator()(const DictKey& k) const {
+    return std::hash<std::string_view>{}(k.text) ^ (std::hash<std::uint64_t>{}(k.bits) * 31u) ^ static_cast<std::size_t>(k.tag);
+  }
+};
+
 struct DTypeInfo {
   DType type = DType::Float64;
   std::size_t itemsize = 8;
@@ -84,6 +111,9 @@ struct DTypeInfo {
 bool readDType(const PickleValue* d, DTypeInfo& out) {
   if (!d || d->kind != Kind::Object || d->module != "numpy" || d->name != "dtype") return false;
   if (!d->args || d->args->kind != Kind::Tuple || d->args->items.empty() || !d->args->items[0]->isText()) return false;
+  // A dtype code is a few characters ('f8', 'U13'); a memoised megabyte is not converted again
+  // and again for every array that names it.
+  if (d->args->items[0]->bytes.size() > kMaxDTypeCode) return false;
   const std::string code = d->args->items[0]->text();
   if (code.empty()) return false;
   const char kind = code[0];
@@ -95,7 +125,7 @@ bool readDType(const PickleValue* d, DTypeInfo& out) {
   char endian = '|';
   if (d->state && d->state->kind == Kind::Tuple && d->state->items.size() >= 2) {
     const auto& st = d->state->items;
-    if (st[1]->isText() && st[1]->text().size() == 1) endian = st[1]->text()[0];
+    if (st[1]->isText() && st[1]->bytes.size() == 1) endian = st[1]->bytes[0];
     if (st.size() >= 6 && st[5]->kind == Kind::Int) elsize = static_cast<std::ptrdiff_t>(st[5]->integer);
   }
   out.bigEndian = endian == '>';
@@ -123,9 +153,12 @@ bool readDType(const PickleValue* d, DTypeInfo& out) {
       out.itemsize = count;
       return true;
     case 'U':
+      // numpy's item sizes fit an int; 'U0' (no room for a character) holds nothing, and an array
+      // of it with a huge shape would pass every size check with 0 bytes of data.
+      if (elsize > kMaxItemsize || (elsize <= 0 && count > static_cast<std::size_t>(kMaxItemsize / 4))) return false;
       out.type = DType::Unicode;
       out.itemsize = elsize > 0 ? static_cast<std::size_t>(elsize) : count * 4;
-      return out.itemsize % 4 == 0;
+      return out.itemsize > 0 && out.itemsize % 4 == 0;
     default:
       return false;  // object, bytes, complex, datetime... stay opaque
   }
@@ -141,6 +174,7 @@ class Reader {
   bool atEnd() const { return pos_ >= b_.size(); }
   void markOp() { opStart_ = pos_; }
   std::size_t remaining() const { return b_.size() - pos_; }
+  std::size_t size() const { return b_.size(); }
 
   std::string_view take(std::uint64_t n) {
     if (n > remaining()) fail("truncated: needs " + std::to_string(n) + " more bytes, file has " + std::to_string(remaining()));
@@ -177,7 +211,9 @@ class Reader {
 
 class PickleParser {
  public:
-  PickleParser(std::span<const std::byte> bytes, const std::filesystem::path& source) : in_(bytes, source) {
+  PickleParser(std::span<const std::byte> bytes, const std::filesystem::path& source)
+      : in_(bytes, source),
+        budget_(std::min(kMaxBudget, kBudgetBase + std::min(bytes.size(), kMaxBudget / kBudgetPerInputByte) * kBudgetPerInputByte)) {
     doc_.source_ = source;
   }
 
@@ -198,21 +234,50 @@ class PickleParser {
   }
 
  private:
+  // Every copy and allocation of the parse goes through here first (see kBudgetBase).
+  void charge(std::size_t bytes) {
+    if (bytes > budget_ - spent_)
+      in_.fail("the pickle expands to more than " + std::to_string(budget_ >> 20) + " MiB of values (" +
+               std::to_string(in_.size()) + " bytes of input); not a model file");
+    spent_ += bytes;
+  }
+  void chargeItems(std::size_t n) { charge(n > budget_ / sizeof(void*) ? budget_ + 1 : n * sizeof(void*)); }
+
   PickleValue* make(Kind kind) {
+    charge(sizeof(PickleValue) + 2 * sizeof(void*));
     doc_.values_.push_back(std::make_unique<PickleValue>());
     doc_.values_.back()->kind = kind;
     return doc_.values_.back().get();
   }
   PickleValue* makeInt(std::int64_t v) { auto* p = make(Kind::Int); p->integer = v; return p; }
   PickleValue* makeBytes(std::string_view s, bool latin1) {
+    charge(s.size());
     auto* p = make(Kind::Bytes);
     p->bytes.assign(s);
     p->latin1 = latin1;
     return p;
   }
-  PickleValue* makeString(std::string s) { auto* p = make(Kind::String); p->bytes = std::move(s); return p; }
+  PickleValue* makeString(std::string s) {
+    charge(s.size());
+    auto* p = make(Kind::String);
+    p->bytes = std::move(s);
+    return p;
+  }
+  // utf8ToLatin1 of a value's text, charged: a memoised string may be converted many times.
+  bool latin1Of(const PickleValue* v, std::string& out) {
+    charge(v->bytes.size());
+    return utf8ToLatin1(v->bytes, out);
+  }
+  // text() of a value known to be text, charged for the same reason.
+  std::string textOf(const PickleValue* v) {
+    charge(2 * v->bytes.size());
+    return v->text();
+  }
 
-  void push(PickleValue* v) { stack_.push_back(v); }
+  void push(PickleValue* v) {
+    chargeItems(1);
+    stack_.push_back(v);
+  }
   PickleValue* pop() {
     if (stack_.size() <= floor()) in_.fail("stack underflow");
     auto* v = stack_.back();
@@ -321,6 +386,7 @@ class PickleParser {
   }
 
   PickleValue* makeGlobal(std::string module, std::string name) {
+    charge(module.size() + name.size());
     auto* g = make(Kind::Global);
     g->module = std::move(module);
     g->name = std::move(name);
@@ -328,6 +394,7 @@ class PickleParser {
   }
 
   PickleValue* makeObject(const PickleValue& cls, PickleValue* args) {
+    charge(cls.module.size() + cls.name.size());
     auto* o = make(Kind::Object);
     o->module = cls.module;
     o->name = cls.name;
@@ -337,6 +404,7 @@ class PickleParser {
 
   PickleValue* tupleOf(std::vector<PickleValue*> items) {
     auto* t = make(Kind::Tuple);
+    chargeItems(items.size());
     t->items.assign(items.begin(), items.end());
     return t;
   }
@@ -349,30 +417,30 @@ class PickleParser {
     const auto& n = callable->name;
     const auto& a = args->items;
     // Python 3 writes bytes as _codecs.encode(str, 'latin1') at protocols 0 to 2.
-    if (m == "_codecs" && n == "encode" && a.size() == 2 && a[0]->kind == Kind::String && a[1]->isText()) {
-      const std::string enc = a[1]->text();
+    if (m == "_codecs" && n == "encode" && a.size() == 2 && a[0]->kind == Kind::String && isLatin1Name(a[1])) {
       std::string raw;
-      if ((enc == "latin1" || enc == "latin-1" || enc == "iso-8859-1") && utf8ToLatin1(a[0]->bytes, raw)) return makeBytes(raw, false);
+      if (latin1Of(a[0], raw)) return makeBytes(raw, false);
     }
     // Empty bytes are bytes(); bytearray is bytearray(bytes) or bytearray(str, 'latin-1').
     if ((m == "__builtin__" || m == "builtins") && (n == "bytes" || n == "bytearray")) {
       if (a.empty()) return makeBytes({}, false);
       if (a.size() == 1 && a[0]->kind == Kind::Bytes) return makeBytes(a[0]->bytes, false);
       std::string raw;
-      if (a.size() == 2 && a[0]->kind == Kind::String && a[1]->isText() && utf8ToLatin1(a[0]->bytes, raw)) {
-        const std::string enc = a[1]->text();
-        if (enc == "latin1" || enc == "latin-1" || enc == "iso-8859-1") return makeBytes(raw, false);
-      }
+      if (a.size() == 2 && a[0]->kind == Kind::String && isLatin1Name(a[1]) && latin1Of(a[0], raw)) return makeBytes(raw, false);
     }
     if (((m == "copy_reg" || m == "copyreg") && n == "_reconstructor") && !a.empty() && a[0]->kind == Kind::Global)
       return makeObject(*a[0], args);  // protocol 0/1 form of object.__new__(cls)
     if (((m == "__builtin__" || m == "builtins") && (n == "set" || n == "frozenset")) && a.size() <= 1) {
       auto* s = make(Kind::Set);
-      if (a.size() == 1 && (a[0]->kind == Kind::List || a[0]->kind == Kind::Tuple)) s->items = a[0]->items;
+      if (a.size() == 1 && (a[0]->kind == Kind::List || a[0]->kind == Kind::Tuple)) {
+        chargeItems(a[0]->items.size());
+        s->items = a[0]->items;
+      }
       return s;
     }
     if (m == "collections" && n == "OrderedDict") {
       auto* d = make(Kind::Dict);
+      if (a.size() == 1 && a[0]->kind == Kind::List) chargeItems(a[0]->items.size());
       if (a.size() == 1 && a[0]->kind == Kind::List)  // Python 2: OrderedDict([[k, v], ...])
         for (const auto* kv : a[0]->items)
           if ((kv->kind == Kind::List || kv->kind == Kind::Tuple) && kv->items.size() == 2) setItem(d, kv->items[0], kv->items[1]);
@@ -382,7 +450,7 @@ class PickleParser {
     if (isNumpyModule(m, "multiarray") && n == "scalar" && a.size() == 2) {
       DTypeInfo dt;
       std::string raw;
-      if (readDType(a[0], dt) && (a[1]->kind == Kind::Bytes || (a[1]->kind == Kind::String && utf8ToLatin1(a[1]->bytes, raw)))) {
+      if (readDType(a[0], dt) && (a[1]->kind == Kind::Bytes || (a[1]->kind == Kind::String && latin1Of(a[1], raw)))) {
         if (a[1]->kind == Kind::Bytes) raw = a[1]->bytes;
         toArray(o, dt, {}, false, raw);
       }
@@ -390,14 +458,22 @@ class PickleParser {
       // protocol 5, in-band: _frombuffer(buffer, dtype, shape, order)
       DTypeInfo dt;
       std::vector<std::size_t> shape;
-      if (a[0]->kind == Kind::Bytes && readDType(a[1], dt) && readShape(a[2], shape) && a[3]->isText())
-        toArray(o, dt, shape, a[3]->text() == "F", a[0]->bytes);
+      if (a[0]->kind == Kind::Bytes && readDType(a[1], dt) && readShape(a[2], shape) && a[3]->isText() && a[3]->bytes.size() == 1)
+        toArray(o, dt, shape, a[3]->bytes == "F", a[0]->bytes);
     }
     return o;
   }
 
+  // An encoding argument naming latin1, as Python 3 writes bytes at protocols 0 to 2.
+  static bool isLatin1Name(const PickleValue* v) {
+    if (!v->isText() || v->bytes.size() > 16) return false;
+    const std::string enc = v->text();
+    return enc == "latin1" || enc == "latin-1" || enc == "iso-8859-1";
+  }
+
   bool readShape(const PickleValue* v, std::vector<std::size_t>& shape) {
     if (!v || v->kind != Kind::Tuple) return false;
+    chargeItems(v->items.size());
     shape.clear();
     for (const auto* d : v->items) {
       if (d->kind != Kind::Int || d->integer < 0) return false;
@@ -422,6 +498,7 @@ class PickleParser {
     if (raw.size() != need)
       in_.fail("numpy array of shape " + shapeText(shape) + " and dtype " + dtypeName(dt.type, dt.itemsize) + " needs " +
                std::to_string(need) + " bytes of data, the pickle holds " + std::to_string(raw.size()));
+    charge(need);
     arr->data.resize(need);
     const auto* src = reinterpret_cast<const std::byte*>(raw.data());
     const std::size_t es = dt.itemsize;
@@ -470,37 +547,62 @@ class PickleParser {
     std::string raw;
     if (data->kind == Kind::Bytes) {
       toArray(obj, dt, shape, fortran, data->bytes);
-    } else if (data->kind == Kind::String && utf8ToLatin1(data->bytes, raw)) {
+    } else if (data->kind == Kind::String && latin1Of(data, raw)) {
       toArray(obj, dt, shape, fortran, raw);
     } else {
       in_.fail("numpy array state has " + data->describe() + " where the data bytes belong");
     }
   }
 
-  static bool sameKey(const PickleValue* a, const PickleValue* b) {
-    if (a == b) return true;
-    if (a->isText() && b->isText()) return a->text() == b->text();
-    if (a->kind != b->kind) return false;
-    switch (a->kind) {
-      case Kind::None: return true;
-      case Kind::Bool: return a->boolean == b->boolean;
-      case Kind::Int: return a->integer == b->integer;
-      case Kind::Float: return a->real == b->real;
-      case Kind::Bytes: return a->bytes == b->bytes;
-      default: return false;
+  // The key `k` compares as; a Python 2 str is compared by its latin1 text, converted once.
+  DictKey keyOf(const PickleValue* k) {
+    DictKey key;
+    switch (k->kind) {
+      case Kind::String: key.text = k->bytes; break;
+      case Kind::Bytes:
+        if (!k->latin1) {
+          key.tag = 1;
+          key.text = k->bytes;
+        } else {
+          auto [it, fresh] = latin1Text_.try_emplace(k);
+          if (fresh) it->second = textOf(k);
+          key.text = it->second;
+        }
+        break;
+      case Kind::None: key.tag = 2; break;
+      case Kind::Bool: key.tag = 3; key.bits = k->boolean; break;
+      case Kind::Int: key.tag = 4; key.bits = static_cast<std::uint64_t>(k->integer); break;
+      case Kind::Float:
+        if (k->real == k->real) {  // NaN equals nothing, not even itself: identity, below
+          const double v = k->real == 0 ? 0.0 : k->real;  // -0.0 == 0.0
+          key.tag = 5;
+          std::memcpy(&key.bits, &v, sizeof v);
+          break;
+        }
+        [[fallthrough]];
+      default: key.tag = 6; key.bits = reinterpret_cast<std::uintptr_t>(k); break;
     }
+    charge(key.text.size());  // hashing it reads every character
+    return key;
   }
 
+  // A hash index per dict: SETITEMS of n keys is linear, not n^2 comparisons.
   void setItem(PickleValue* d, const PickleValue* key, const PickleValue* value) {
     if (d->kind != Kind::Dict && d->kind != Kind::Object) in_.fail("SETITEM on " + d->describe());
-    for (auto& e : d->entries)
-      if (sameKey(e.first, key)) { e.second = value; return; }
+    auto& index = dictIndex_[d];
+    const auto [it, inserted] = index.try_emplace(keyOf(key), d->entries.size());
+    if (!inserted) {
+      d->entries[it->second].second = value;
+      return;
+    }
+    charge(kIndexEntryBytes);
     d->entries.emplace_back(key, value);
   }
 
   void appendItems(PickleValue* target, const std::vector<PickleValue*>& items) {
     if (target->kind != Kind::List && target->kind != Kind::Object && target->kind != Kind::Set)
       in_.fail("APPEND on " + target->describe());
+    chargeItems(items.size());
     target->items.insert(target->items.end(), items.begin(), items.end());
   }
 
@@ -512,7 +614,12 @@ class PickleParser {
 
   std::string textArg(PickleValue* v, const char* what) {
     if (!v->isText()) in_.fail(std::string(what) + " is " + v->describe() + ", not a string");
-    return v->text();
+    return textOf(v);
+  }
+
+  void memoPut(std::uint64_t i) {
+    charge(kIndexEntryBytes);
+    memo_[i] = top();
   }
 
   void step(unsigned char op) {
@@ -523,7 +630,7 @@ class PickleParser {
         break;
       }
       case 0x95: in_.take(8); break;  // FRAME: only a read-ahead hint
-      case '(': marks_.push_back(stack_.size()); break;
+      case '(': chargeItems(1); marks_.push_back(stack_.size()); break;
       case '0': pop(); break;
       case '1': popMark(); break;
       case '2': push(top()); break;
@@ -585,7 +692,7 @@ class PickleParser {
       case 0x86: { auto* b = pop(); auto* a = pop(); push(tupleOf({a, b})); break; }
       case 0x87: { auto* c = pop(); auto* b = pop(); auto* a = pop(); push(tupleOf({a, b, c})); break; }
       case ']': push(make(Kind::List)); break;
-      case 'l': { auto* l = make(Kind::List); const auto items = popMark(); l->items.assign(items.begin(), items.end()); push(l); break; }
+      case 'l': { auto* l = make(Kind::List); const auto items = popMark(); chargeItems(items.size()); l->items.assign(items.begin(), items.end()); push(l); break; }
       case 'a': { auto* v = pop(); appendItems(top(), {v}); break; }
       case 'e': { const auto items = popMark(); appendItems(top(), items); break; }
       case '}': push(make(Kind::Dict)); break;
@@ -607,14 +714,14 @@ class PickleParser {
       }
       case 0x8f: push(make(Kind::Set)); break;
       case 0x90: { const auto items = popMark(); appendItems(top(), items); break; }
-      case 0x91: { auto* s = make(Kind::Set); const auto items = popMark(); s->items.assign(items.begin(), items.end()); push(s); break; }
+      case 0x91: { auto* s = make(Kind::Set); const auto items = popMark(); chargeItems(items.size()); s->items.assign(items.begin(), items.end()); push(s); break; }
       case 'g': push(memoGet(static_cast<std::uint64_t>(parseDecimal(in_.line())))); break;
       case 'h': push(memoGet(in_.u8())); break;
       case 'j': push(memoGet(in_.uintLE(4))); break;
-      case 'p': memo_[static_cast<std::uint64_t>(parseDecimal(in_.line()))] = top(); break;
-      case 'q': { const auto i = in_.u8(); memo_[i] = top(); break; }
-      case 'r': { const auto i = in_.uintLE(4); memo_[i] = top(); break; }
-      case 0x94: { const auto i = memo_.size(); memo_[i] = top(); break; }
+      case 'p': memoPut(static_cast<std::uint64_t>(parseDecimal(in_.line()))); break;
+      case 'q': memoPut(in_.u8()); break;
+      case 'r': memoPut(in_.uintLE(4)); break;
+      case 0x94: memoPut(memo_.size()); break;
       case 'c': {
         std::string module(in_.line());
         std::string name(in_.line());
@@ -670,11 +777,17 @@ class PickleParser {
     }
   }
 
+  static constexpr std::size_t kIndexEntryBytes = 64;  // one hash map node, roughly
+
   Reader in_;
   Pickle doc_;
   std::vector<PickleValue*> stack_;
   std::vector<std::size_t> marks_;
   std::unordered_map<std::uint64_t, PickleValue*> memo_;
+  std::unordered_map<const PickleValue*, std::unordered_map<DictKey, std::size_t, DictKeyHash>> dictIndex_;
+  std::unordered_map<const PickleValue*, std::string> latin1Text_;
+  const std::size_t budget_;
+  std::size_t spent_ = 0;
 };
 
 std::string PickleValue::text() const {
@@ -742,11 +855,19 @@ const NpyArray& pickleArray(const PickleValue& value, const std::filesystem::pat
   return *v->array;
 }
 
-NpyArray pickleDenseMatrix(const PickleValue& value, const std::filesystem::path& source, const std::string& what) {
+NpyArray pickleDenseMatrix(const PickleValue& value, const std::filesystem::path& source, const std::string& what,
+                           const std::vector<std::size_t>& expectedShape) {
+  // The shape is checked before anything is allocated: a sparse matrix's shape has no bytes in
+  // the file behind it.
+  const auto checkShape = [&](const std::vector<std::size_t>& shape, const std::string& kind) {
+    if (!expectedShape.empty() && shape != expectedShape)
+      throw FormatError(source, "'" + what + "'" + kind + " has shape " + shapeText(shape) + ", expected " + shapeText(expectedShape));
+  };
   const bool sparse = value.kind == PickleValue::Kind::Object && value.module.rfind("scipy.sparse", 0) == 0;
   if (!sparse) {
     const NpyArray& a = pickleArray(value, source, what);
     if (a.shape.size() != 2) throw FormatError(source, "'" + what + "' has shape " + a.shapeString() + ", expected a matrix");
+    checkShape(a.shape, "");
     NpyArray out;
     try {
       out = NpyArray::from<double>(a.shape, a.asDoubles());
@@ -771,6 +892,9 @@ NpyArray pickleDenseMatrix(const PickleValue& value, const std::filesystem::path
     throw bad("has no (rows, cols) shape");
   const auto rows = static_cast<std::size_t>(shapeV->items[0]->integer);
   const auto cols = static_cast<std::size_t>(shapeV->items[1]->integer);
+  checkShape({rows, cols}, " (" + value.qualifiedName() + ")");
+  if (rows != 0 && cols > kMaxDenseCells / rows)
+    throw bad("has shape " + shapeText({rows, cols}) + ", more than " + std::to_string(kMaxDenseCells) + " cells to make dense");
   auto field = [&](const char* key) -> const NpyArray& {
     const PickleValue* f = st->find(key);
     if (!f) throw bad(std::string("has no '") + key + "'");
@@ -786,7 +910,6 @@ NpyArray pickleDenseMatrix(const PickleValue& value, const std::filesystem::path
     throw bad(e.what());
   }
   const std::size_t outer = csc ? cols : rows, inner = csc ? rows : cols;
-  if (rows != 0 && cols > std::numeric_limits<std::size_t>::max() / rows / 8) throw bad("is too large to make dense");
   if (indptr.size() != outer + 1) throw bad("has " + std::to_string(indptr.size()) + " indptr entries, expected " + std::to_string(outer + 1));
   if (indices.size() != data.size()) throw bad("has different numbers of indices and data");
   std::vector<double> dense(rows * cols, 0.0);

@@ -77,6 +77,9 @@ Pickle readPickle(const std::filesystem::path& path);
 const NpyArray& pickleArray(const PickleValue& value, const std::filesystem::path& source, const std::string& what);
 // A dense row-major (C order) float64 matrix from a scipy.sparse csc_matrix or csr_matrix
 // (state data, indices, indptr, _shape or shape); a numpy array or Ch of 2 dims is accepted too.
-NpyArray pickleDenseMatrix(const PickleValue& value, const std::filesystem::path& source, const std::string& what);
+// `expectedShape`, when given, is checked before the dense matrix is allocated; without it a
+// sparse matrix of more than 2^24 cells is refused.
+NpyArray pickleDenseMatrix(const PickleValue& value, const std::filesystem::path& source, const std::string& what,
+                           const std::vector<std::size_t>& expectedShape = {});
 
 }  // namespace hocap::io

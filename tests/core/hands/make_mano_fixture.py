@@ -145,6 +145,8 @@ del m['posedirs']
 dump_py2(os.path.join(bad, 'missing_posedirs.pkl'), m)
 dump_py2(os.path.join(bad, 'short_shapedirs.pkl'), model(hands_mean, shapedirs=Ch(shapedirs[:, :, :9])))
 dump_py2(os.path.join(bad, 'narrow_jregressor.pkl'), model(hands_mean, J_regressor=scipy.sparse.csc_matrix(jreg[:, :777])))
+# 779 indptr values in the file, 2^36 x 778 doubles once dense: refused before it is allocated.
+dump_py2(os.path.join(bad, 'huge_jregressor.pkl'), model(hands_mean, J_regressor=scipy.sparse.csc_matrix((2**36, 778))))
 dump_py2(os.path.join(bad, 'wrong_bs_type.pkl'), model(hands_mean, bs_type='maximum'))
 dump_py2(os.path.join(bad, 'a_list.pkl'), [v_template, shapedirs])
 dump_py2(os.path.join(bad, 'cyclic_kintree.pkl'),

@@ -237,6 +237,7 @@ void TestManoModel::wrongLayoutNamesFileAndKey() {
       {"missing_posedirs.pkl", {"'posedirs'", "not a MANO model"}},
       {"short_shapedirs.pkl", {"'shapedirs'", "(778, 3, 9)", "(778, 3, 10)"}},
       {"narrow_jregressor.pkl", {"'J_regressor'", "(16, 777)"}},
+      {"huge_jregressor.pkl", {"'J_regressor'", "(68719476736, 778)", "(16, 778)"}},
       {"wrong_bs_type.pkl", {"'bs_type'", "maximum", "lrotmin"}},
       {"a_list.pkl", {"a list", "expected a dict"}},
       {"cyclic_kintree.pkl", {"'kintree_table'", "column 1"}},

@@ -1,6 +1,7 @@
 // pickle: what Python writes at every protocol comes back as the same values, Python 2 strings
 // as latin1, numpy/scipy/chumpy objects as arrays, nothing is ever called, and damaged input
 // only ever gives a FormatError naming the file.
+#include <QElapsedTimer>
 #include <QtTest>
 
 #include "io/format_error.h"
@@ -10,6 +11,7 @@
 using namespace hocap;
 using hocap::test::runPython;
 using Kind = io::PickleValue::Kind;
+using namespace std::string_literals;
 
 class TestPickle : public QObject {
   Q_OBJECT
@@ -21,6 +23,10 @@ class TestPickle : public QObject {
   void unknownGlobalsAreNeverCalled();
   void memoSharesValuesAndAllowsCycles();
   void damagedInputOnlyGivesFormatError();
+  void itemsizeZeroWithHugeShapeIsOpaque();
+  void setItemsIsLinear();
+  void memoisedCopiesAreBounded();
+  void hugeSparseShapeRefusedBeforeAllocating();
 };
 
 namespace {
@@ -49,6 +55,34 @@ class Py2Pickler(pickle._Pickler):
     dispatch[bytes] = save_b
     dispatch[str] = save_s
 )";
+
+// Opcode streams written by hand (protocol 2), as a hostile tool would write them.
+std::string le(std::uint64_t v, int bytes) {
+  std::string out;
+  for (int i = 0; i < bytes; ++i) out += static_cast<char>((v >> (8 * i)) & 0xFF);
+  return out;
+}
+std::string opLong(std::uint64_t v) { return "\x8a\x08" + le(v, 8); }                  // LONG1 of 8 bytes
+std::string opText(const std::string& s) { return "X" + le(s.size(), 4) + s; }           // BINUNICODE
+std::string opBytes(const std::string& s) { return "B" + le(s.size(), 4) + s; }          // BINBYTES
+std::string opGlobal(const std::string& module, const std::string& name) { return "c" + module + "\n" + name + "\n"; }
+
+// numpy's pickle of an ndarray: _reconstruct(ndarray, (0,), b'b') then BUILD with
+// (1, shape, dtype(code) with elsize in its state, fortran, data).
+std::string opNdarray(const std::string& code, const std::vector<std::uint64_t>& shape, bool fortran, const std::string& data,
+                      std::uint64_t elsize) {
+  std::string s = opGlobal("numpy.core.multiarray", "_reconstruct") + opGlobal("numpy", "ndarray") + "K\x00\x85"s + "C\x01" "b\x87R";
+  s += "(K\x01(";
+  for (auto d : shape) s += opLong(d);
+  s += "t";
+  s += opGlobal("numpy", "dtype") + "(" + opText(code) + "\x89\x88tR";
+  s += "(K\x03" + opText("<") + "NNN" + opLong(elsize) + "K\x04K\x08tb";
+  s += fortran ? "\x88" : "\x89";
+  s += opBytes(data) + "tb";
+  return s;
+}
+
+std::span<const std::byte> bytesOf(const std::string& s) { return std::as_bytes(std::span(s)); }
 
 }  // namespace
 
@@ -367,6 +401,83 @@ open(sys.argv[1] + '/ok.pkl', 'wb').write(pickle.dumps(obj, protocol=2))
     QFAIL("protocol 7 accepted");
   } catch (const io::FormatError& e) {
     QVERIFY2(QString(e.what()).contains("protocol 7"), e.what());
+  }
+}
+
+// dtype('U0') has item size 0: every shape "needs" 0 bytes, so a Fortran-order array of shape
+// (2^31, 2^31) and no data passed the size check and was reordered item by item, 2^62 times.
+// Such an array is left opaque (as numpy's other unread dtypes) and refused when asked for.
+void TestPickle::itemsizeZeroWithHugeShapeIsOpaque() {
+  for (const bool fortran : {true, false}) {
+    const std::string p = "\x80\x02" + opNdarray("U0", {std::uint64_t{1} << 31, std::uint64_t{1} << 31}, fortran, "", 0) + ".";
+    QElapsedTimer clock;
+    clock.start();
+    const auto doc = io::parsePickle(bytesOf(p), "u0.pkl");
+    QVERIFY(clock.elapsed() < 2000);
+    QVERIFY(doc.root().kind != Kind::Array);
+    QVERIFY_THROWS_EXCEPTION(io::FormatError, io::pickleArray(doc.root(), doc.source(), "v_template"));
+  }
+  // The same for a state whose elsize is absurd, and for a 'U' count that overflows 4 * count.
+  const std::string big = "\x80\x02" + opNdarray("U8", {2}, false, "", std::uint64_t{1} << 31) + ".";
+  QVERIFY(io::parsePickle(bytesOf(big), "u.pkl").root().kind != Kind::Array);
+  const std::string wraps = "\x80\x02" + opNdarray("U4611686018427387904", {3}, false, "", 0) + ".";
+  QVERIFY(io::parsePickle(bytesOf(wraps), "u.pkl").root().kind != Kind::Array);
+}
+
+// SETITEMS compared each new key with every earlier one (and converted both Python 2 strs to
+// UTF-8 to do it): 100,000 keys took ~10^10 conversions. Now a hash index: linear.
+void TestPickle::setItemsIsLinear() {
+  constexpr int kKeys = 100000;
+  std::string p = "\x80\x02}(";
+  for (int i = 0; i < kKeys; ++i) {
+    const std::string key = "k" + std::to_string(i);
+    p += "U" + std::string(1, static_cast<char>(key.size())) + key + "J" + le(static_cast<std::uint32_t>(i), 4);
+  }
+  p += "U\x02k7K\x2au.";  // a repeated key replaces the value, as in Python
+  QElapsedTimer clock;
+  clock.start();
+  const auto doc = io::parsePickle(bytesOf(p), "keys.pkl");
+  QVERIFY2(clock.elapsed() < 3000, qPrintable(QString::number(clock.elapsed()) + " ms"));
+  QCOMPARE(doc.root().entries.size(), std::size_t{kKeys});
+  QCOMPARE(doc.root().find("k7")->integer, std::int64_t{42});
+  QCOMPARE(doc.root().find("k99999")->integer, std::int64_t{99999});
+}
+
+// A memoised megabyte copied by a 6-byte bytes(b) REDUCE, 300 times: 1 MB of input made 300 MB.
+// What parsing copies is bounded by a budget that grows with the input: refused, naming the file.
+void TestPickle::memoisedCopiesAreBounded() {
+  std::string p = "\x80\x02" + opBytes(std::string(1 << 20, 'x')) + "q\x00"s + opGlobal("__builtin__", "bytes") + "q\x01" + "0";
+  p += "(";
+  for (int i = 0; i < 300; ++i) p += "h\x01h\x00\x85R"s;
+  p += "l.";
+  try {
+    const auto doc = io::parsePickle(bytesOf(p), "amplified.pkl");
+    QFAIL(qPrintable("parsed into " + QString::number(doc.root().items.size()) + " copies"));
+  } catch (const io::FormatError& e) {
+    QVERIFY2(QString(e.what()).contains("amplified.pkl") && QString(e.what()).contains("expands to more than"), e.what());
+  }
+  // The same with a few copies is an ordinary pickle.
+  std::string few = "\x80\x02" + opBytes(std::string(1 << 20, 'x')) + "q\x00"s + opGlobal("__builtin__", "bytes") + "q\x01" + "0(";
+  for (int i = 0; i < 3; ++i) few += "h\x01h\x00\x85R"s;
+  few += "l.";
+  QCOMPARE(io::parsePickle(bytesOf(few), "few.pkl").root().items.size(), std::size_t{3});
+}
+
+// A csr_matrix of shape (16, 2^36) with no entries is 17 indptr values in the file and 2^40
+// doubles dense: refused before anything is allocated (before, std::bad_alloc escaped).
+void TestPickle::hugeSparseShapeRefusedBeforeAllocating() {
+  std::string p = "\x80\x02" + opGlobal("scipy.sparse._csr", "csr_matrix") + ")\x81}(";
+  p += opText("_shape") + "(K\x10" + opLong(std::uint64_t{1} << 36) + "t";
+  p += opText("data") + opNdarray("f8", {0}, false, "", 8);
+  p += opText("indices") + opNdarray("i4", {0}, false, "", 4);
+  p += opText("indptr") + opNdarray("i4", {17}, false, std::string(17 * 4, '\0'), 4);
+  p += "ub.";
+  const auto doc = io::parsePickle(bytesOf(p), "sparse.pkl");
+  try {
+    const auto m = io::pickleDenseMatrix(doc.root(), doc.source(), "J_regressor");
+    QFAIL(qPrintable("made dense as " + QString::fromStdString(m.shapeString())));
+  } catch (const io::FormatError& e) {
+    QVERIFY2(QString(e.what()).contains("sparse.pkl") && QString(e.what()).contains("68719476736"), e.what());
   }
 }
 

@@ -47,6 +47,7 @@ set_tests_properties(fixture_hocap_trees PROPERTIES FIXTURES_SETUP hocap_trees T
 
 hocap_add_qtest(test_npy SOURCES core/io/test_npy.cpp)
 hocap_add_qtest(test_npz SOURCES core/io/test_npz.cpp)
+hocap_add_qtest(test_tar_gz SOURCES core/io/test_tar_gz.cpp)
 hocap_add_qtest(test_atomic_write SOURCES core/io/test_atomic_write.cpp)
 hocap_add_qtest(test_calibration SOURCES core/io/test_calibration.cpp)
 hocap_add_qtest(test_annotation_files SOURCES core/io/test_annotation_files.cpp FIXTURES hocap_trees)

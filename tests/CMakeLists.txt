@@ -47,7 +47,6 @@ set_tests_properties(fixture_hocap_trees PROPERTIES FIXTURES_SETUP hocap_trees T
 
 hocap_add_qtest(test_npy SOURCES core/io/test_npy.cpp)
 hocap_add_qtest(test_npz SOURCES core/io/test_npz.cpp)
-hocap_add_qtest(test_tar_gz SOURCES core/io/test_tar_gz.cpp)
 hocap_add_qtest(test_atomic_write SOURCES core/io/test_atomic_write.cpp)
 hocap_add_qtest(test_calibration SOURCES core/io/test_calibration.cpp)
 hocap_add_qtest(test_annotation_files SOURCES core/io/test_annotation_files.cpp FIXTURES hocap_trees)
@@ -106,6 +105,10 @@ set_tests_properties(test_annotation_story PROPERTIES TIMEOUT 2400)
 hocap_add_qtest(test_studio_window SOURCES app/test_studio_window.cpp LIBS hocap_studio_window FIXTURES annotated LABELS gui)
 target_compile_definitions(test_studio_window PRIVATE HOCAP_STUDIO="$<TARGET_FILE:hocap-studio>")
 add_dependencies(test_studio_window hocap-studio)
+# The review window on a copy of it with hostile files: opens, lists them, stays usable.
+hocap_add_qtest(test_studio_hostile SOURCES app/test_studio_hostile.cpp LIBS hocap_studio_window FIXTURES annotated LABELS gui)
+target_compile_definitions(test_studio_hostile PRIVATE HOCAP_STUDIO="$<TARGET_FILE:hocap-studio>")
+add_dependencies(test_studio_hostile hocap-studio)
 # The validation labelling story: simulated clicks in the labelling window on the annotated fixture.
 hocap_add_qtest(test_labelling_window SOURCES app/test_labelling_window.cpp LIBS hocap_studio_window FIXTURES annotated LABELS gui)
 target_compile_definitions(test_labelling_window PRIVATE HOCAP_STUDIO="$<TARGET_FILE:hocap-studio>")

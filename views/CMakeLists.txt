@@ -8,6 +8,7 @@ add_library(hocap_views STATIC
   pipeline_panel.cpp
   quality_report_view.cpp
   sync_offset_plot.cpp
+  problem_guard.cpp
   problem_table_model.cpp
   scene_view.cpp
   timeline.cpp

@@ -3,7 +3,10 @@
 #include <QElapsedTimer>
 #include <algorithm>
 #include <cstdlib>
+#include <filesystem>
 #include <opencv2/imgproc.hpp>
+
+#include "problem_guard.h"
 
 namespace hocap::views {
 
@@ -173,8 +176,15 @@ void FramePrefetcher::work() {
       image = toDisplayImage(review::composeViewFrame(vf, layers));
     } catch (const std::exception& e) {
       vf.error = std::string("cannot be shown: ") + e.what();
+    } catch (...) {
+      vf.error = "cannot be shown: an unknown error";
     }
     if (image.isNull() && vf.error.empty()) vf.error = "nothing to show";
+    // The tile says it; the Problems dock lists each file (what failed outside the readers
+    // under the view's folder).
+    for (const auto& p : vf.problems) ProblemReporter::instance().report(p);
+    if (!vf.error.empty() && vf.problems.empty() && std::filesystem::is_directory(data_->sequence().cameraDir(data_->camera(view).serial)))
+      ProblemReporter::instance().report({data_->sequence().cameraDir(data_->camera(view).serial).string(), vf.error, frame});
     const double ms = static_cast<double>(timer.nsecsElapsed()) / 1e6;
     bool complete = false;
     {

@@ -24,6 +24,21 @@ constexpr double kGrabRadiusPx = 10;  // widget pixels: a press this near a plac
 constexpr double kDragStartPx = 3;    // and does once the mouse moves this far
 constexpr int kListIcon = 44, kCardPicture = 132;
 
+// An image prepared off the UI thread: what its readers throw becomes the image's error
+// (QFuture::result() would rethrow it into the slot that adopts the image, aborting the window).
+eval::PreparedImage prepareGuarded(eval::LabellingSource& source, const eval::LabelImage& image) {
+  eval::PreparedImage out;
+  out.image = image;
+  try {
+    return source.prepare(image);
+  } catch (const std::exception& e) {
+    out.error = e.what();
+  } catch (...) {
+    out.error = "cannot be prepared: an unknown error";
+  }
+  return out;
+}
+
 QColor colorOf(const eval::LabelTarget& t) {
   const cv::Scalar c = exporting::labelColor(t.object >= 0 ? t.object + 1 : 5 + t.side);
   return {static_cast<int>(c[2]), static_cast<int>(c[1]), static_cast<int>(c[0])};
@@ -226,14 +241,14 @@ void LabellingView::showImage(int index) {
   header_->setText(QStringLiteral("<b>Image %1 / %2</b>  loading…").arg(index + 1).arg(n));
   if (prefetching_ == index) return;  // the prefetch brings it
   const auto image = session_.images()[static_cast<std::size_t>(index)];
-  loader_->setFuture(QtConcurrent::run([this, image] { return source_.prepare(image); }));
+  loader_->setFuture(QtConcurrent::run([this, image] { return prepareGuarded(source_, image); }));
 }
 
 void LabellingView::prefetch(int index) {
   if (index < 0 || index >= static_cast<int>(session_.images().size()) || ahead_.count(index) || prefetching_ >= 0) return;
   prefetching_ = index;
   const auto image = session_.images()[static_cast<std::size_t>(index)];
-  prefetcher_->setFuture(QtConcurrent::run([this, image] { return source_.prepare(image); }));
+  prefetcher_->setFuture(QtConcurrent::run([this, image] { return prepareGuarded(source_, image); }));
 }
 
 void LabellingView::adopt(eval::PreparedImage image) {

@@ -44,7 +44,9 @@
 #include <filesystem>
 #include <numbers>
 #include <numeric>
-#include <opencv2/imgcodecs.hpp>
+
+#include "io/image_io.h"
+#include "problem_guard.h"
 
 namespace hocap::views {
 namespace {
@@ -95,10 +97,11 @@ void copyPoints(vtkPoints* points, const std::vector<Eigen::Vector3f>& src, vtkI
 }
 
 // An RGB vtkImageData from a PNG/JPEG, rows flipped (VTK's images start at the bottom row, as
-// OBJ texture coordinates do). Null when the file does not load.
+// OBJ texture coordinates do). Null when the file does not load (listed as a problem: the
+// object is drawn in its label colour instead).
 vtkSmartPointer<vtkImageData> loadTextureImage(const std::filesystem::path& file) {
-  const cv::Mat bgr = cv::imread(file.string(), cv::IMREAD_COLOR);
-  if (bgr.empty()) return nullptr;
+  cv::Mat bgr;
+  if (!guarded(file.string(), [&] { bgr = io::readColorImage(file); })) return nullptr;
   auto image = vtkSmartPointer<vtkImageData>::New();
   image->SetDimensions(bgr.cols, bgr.rows, 1);
   image->AllocateScalars(VTK_UNSIGNED_CHAR, 3);
@@ -325,8 +328,18 @@ void SceneView::Vtk::buildHands(const review::SceneSetup& setup) {
     hand = {};
     const auto& faces = setup.hand_faces[side];
     if (faces.empty()) continue;
-    int max_index = 0;
-    for (const auto& f : faces) max_index = std::max(max_index, f.maxCoeff());
+    int max_index = 0, min_index = 0;
+    for (const auto& f : faces) max_index = std::max(max_index, f.maxCoeff()), min_index = std::min(min_index, f.minCoeff());
+    // MANO has 778 vertices: faces naming millions (or a negative one) would size the points
+    // from the file. The hand is not drawn, and the Problems dock says so.
+    constexpr int kMaxHandVertices = 100000;
+    if (min_index < 0 || max_index >= kMaxHandVertices) {
+      ProblemReporter::instance().report({side == 0 ? "MANO_RIGHT.pkl" : "MANO_LEFT.pkl",
+                                          "the hand's faces name vertex " + std::to_string(min_index < 0 ? min_index : max_index) +
+                                              " (MANO has 778): the hand is not drawn",
+                                          -1});
+      continue;
+    }
     hand.vertex_count = max_index + 1;
     vtkNew<vtkPoints> points;
     points->SetNumberOfPoints(hand.vertex_count);

@@ -15,6 +15,7 @@
 #include "io/image_io.h"
 #include "io/sequence.h"
 #include "pipeline/segmentation_source.h"
+#include "problem_guard.h"
 
 namespace hocap::studio {
 namespace fs = std::filesystem;
@@ -59,6 +60,14 @@ QString modeName(AnnotationController::Mode m) {
 
 // Prompts, fixes and painted masks are drawn from their files; anything else a step changed is a
 // stage result (a segment run's quality.json too) that the window must read again.
+// The session's problems are "<file>: <what>" (a FormatError's text): listed under that file
+// when it is one, else under the session's folder.
+io::Problem sessionProblem(const std::string& text, const fs::path& studioDir) {
+  const auto colon = text.find(": ");
+  if (colon != std::string::npos && colon > 0 && text[0] == '/') return {text.substr(0, colon), text.substr(colon + 2), -1};
+  return {studioDir.string(), text, -1};
+}
+
 bool touchesResults(const std::vector<fs::path>& files) {
   for (const auto& f : files) {
     const std::string s = f.generic_string();
@@ -90,7 +99,10 @@ void AnnotationController::setData(std::shared_ptr<const review::ReviewData> dat
   object_ = 0;
   if (!data_) return;
   session_ = std::make_unique<review::StudioSession>(data_->sequence(), data_->sequence().folder);
-  for (const auto& p : session_->problems()) emit message(QString::fromStdString(p));
+  for (const auto& p : session_->problems()) {
+    emit message(QString::fromStdString(p));
+    views::ProblemReporter::instance().report(sessionProblem(p, session_->studioDir()));
+  }
   try {
     radii_ = pipeline::objectRadii(data_->sequence());
   } catch (const io::FormatError& e) {
@@ -113,13 +125,28 @@ void AnnotationController::refreshData(std::shared_ptr<const review::ReviewData>
   setMode(mode_);
 }
 
+// The mouse reads and paints masks, prompts and poses from files: each event is behind the
+// GUI's one catch (a cv::Exception escaping a slot aborts the window), its failure listed.
+// The tiles are connected once each (a refresh keeps the grid's tiles when their count holds).
 void AnnotationController::connectTiles() {
   for (int t = 0; t < grid_->tileCount(); ++t) {
     auto* tile = grid_->tile(t);
-    connect(tile, &views::CameraTile::pointerPressed, this, &AnnotationController::onPressed, Qt::UniqueConnection);
-    connect(tile, &views::CameraTile::pointerMoved, this, &AnnotationController::onMoved, Qt::UniqueConnection);
-    connect(tile, &views::CameraTile::pointerReleased, this, &AnnotationController::onReleased, Qt::UniqueConnection);
-    connect(tile, &views::CameraTile::pointerDoubleClicked, this, &AnnotationController::onDoubleClicked, Qt::UniqueConnection);
+    if (connectedTiles_.count(tile)) continue;
+    connectedTiles_.insert(tile);
+    connect(tile, &QObject::destroyed, this, [this, tile] { connectedTiles_.erase(tile); });
+    auto where = [this] { return data_ ? data_->sequence().folder.string() : std::string(); };
+    connect(tile, &views::CameraTile::pointerPressed, this, [this, where](int view, QPointF at, Qt::MouseButton button, Qt::KeyboardModifiers m) {
+      views::guarded(where(), [&] { onPressed(view, at, button, m); }, frame_);
+    });
+    connect(tile, &views::CameraTile::pointerMoved, this, [this, where](int view, QPointF at, Qt::MouseButtons buttons) {
+      views::guarded(where(), [&] { onMoved(view, at, buttons); }, frame_);
+    });
+    connect(tile, &views::CameraTile::pointerReleased, this, [this, where](int view, QPointF at, Qt::MouseButton button) {
+      views::guarded(where(), [&] { onReleased(view, at, button); }, frame_);
+    });
+    connect(tile, &views::CameraTile::pointerDoubleClicked, this, [this, where](int view, QPointF at) {
+      views::guarded(where(), [&] { onDoubleClicked(view, at); }, frame_);
+    });
   }
 }
 
@@ -248,9 +275,10 @@ void AnnotationController::onPressed(int view, QPointF at, Qt::MouseButton butto
     const auto file = maskFile(view, frame_);
     const auto& cam = data_->camera(view);
     try {
-      stroke_ = fs::exists(file) ? io::readMaskImage(file) : cv::Mat::zeros(cam.height, cam.width, CV_8U);
+      stroke_ = fs::exists(file) ? io::readMaskImage(file, cv::Size(cam.width, cam.height)) : cv::Mat::zeros(cam.height, cam.width, CV_8U);
     } catch (const io::FormatError& e) {
       emit message(QString::fromUtf8(e.what()));
+      views::ProblemReporter::instance().report(views::problemOf(e, file.string(), frame_));
       stroke_ = cv::Mat::zeros(cam.height, cam.width, CV_8U);
     }
     if (stroke_.cols != cam.width || stroke_.rows != cam.height) stroke_ = cv::Mat::zeros(cam.height, cam.width, CV_8U);
@@ -402,15 +430,18 @@ void AnnotationController::requestPreview() {
     }
     if (previewAgain_) requestPreview();
   });
+  // Nothing may escape the task: result() would rethrow it into the slot above.
   watcher->setFuture(QtConcurrent::run([data = data_, prompts = session_->prompts(), frame = frame_, radii = radii_] {
+    review::PromptPreview p;
+    p.frame = frame;
     try {
       return review::previewPromptMasks(data->sequence(), prompts, frame, radii, 2);
     } catch (const std::exception& e) {
-      review::PromptPreview p;
-      p.frame = frame;
       p.problems.push_back(e.what());
-      return p;
+    } catch (...) {
+      p.problems.push_back("the preview failed: an unknown error");
     }
+    return p;
   }));
 }
 
@@ -544,11 +575,10 @@ QImage AnnotationController::overlayFor(int view) const {
     if (const auto it = maskOverlays_.find(view); it != maskOverlays_.end()) return it->second;
     QImage img;
     const auto file = maskFile(view, frame_);
-    if (fs::exists(file)) try {
-        img = labelsOverlay(io::readMaskImage(file), object_ + 1);
-      } catch (const io::FormatError&) {
-      }
-    maskOverlays_[view] = img;
+    const auto& cam = data_->camera(view);
+    if (fs::exists(file))
+      views::guarded(file.string(), [&] { img = labelsOverlay(io::readMaskImage(file, cv::Size(cam.width, cam.height)), object_ + 1); }, frame_);
+    maskOverlays_[view] = img;  // a broken mask is listed once, not on every redraw
     return img;
   }
   if (mode_ == Mode::Prompt && preview_.frame == frame_ && view < static_cast<int>(preview_.labels.size()) &&
@@ -558,6 +588,11 @@ QImage AnnotationController::overlayFor(int view) const {
 }
 
 void AnnotationController::refreshOverlays() {
+  // Called from every slot that changes what is drawn: the drawing is behind the one catch.
+  views::guarded(data_ ? data_->sequence().folder.string() : std::string(), [this] { drawOverlays(); }, frame_);
+}
+
+void AnnotationController::drawOverlays() {
   if (maskOverlays_.size() && (maskOverlaysFrame_ != frame_ || maskOverlaysObject_ != object_)) maskOverlays_.clear();
   maskOverlaysFrame_ = frame_;
   maskOverlaysObject_ = object_;

@@ -13,6 +13,7 @@
 #include <memory>
 #include <opencv2/core.hpp>
 #include <optional>
+#include <set>
 
 #include "pipeline/frame_range.h"
 #include "review/prompt_preview.h"
@@ -94,7 +95,8 @@ class AnnotationController : public QObject {
   bool editPrompts(const std::string& description, const std::function<void(pipeline::PromptSet&)>& change);
   bool editConstraints(const std::string& description, const std::function<void(pipeline::Constraints&)>& change);
   void requestPreview();
-  void refreshOverlays();
+  void refreshOverlays();  // drawOverlays() behind the GUI's catch
+  void drawOverlays();
   QImage overlayFor(int view) const;
   std::string serial(int view) const;
   bool isRealSense(int view) const;
@@ -131,6 +133,7 @@ class AnnotationController : public QObject {
   QTimer autosave_;
   bool busy_ = false;
   mutable std::map<int, QImage> maskOverlays_;  // per feed, of maskOverlaysFrame_ (a cache)
+  std::set<QObject*> connectedTiles_;  // tiles whose pointer signals reach this controller
   int maskOverlaysFrame_ = -1, maskOverlaysObject_ = -1;
 };
 

@@ -31,7 +31,7 @@ int main(int argc, char** argv) {
   cli.addVersionOption();
   cli.addPositionalArgument(QStringLiteral("SEQ"), QStringLiteral("a sequence folder (<root>/subject_N/<date>)"), QStringLiteral("[SEQ]"));
   const QCommandLineOption demo(QStringLiteral("demo"), QStringLiteral("open the built-in demo sequence (made and cached on first use)"));
-  const QCommandLineOption shot(QStringLiteral("screenshot"), QStringLiteral("save the window as PNG once the sequence shows, then quit"), QStringLiteral("FILE"));
+  const QCommandLineOption shot(QStringLiteral("screenshot"), QStringLiteral("save the window as PNG once the sequence shows, print the problems it lists on stderr, then quit"), QStringLiteral("FILE"));
   const QCommandLineOption bench(QStringLiteral("benchmark-playback"), QStringLiteral("measure playback and jump times, print them, quit"));
   const QCommandLineOption benchFrames(QStringLiteral("benchmark-frames"), QStringLiteral("displayed frames per measurement (default 300)"), QStringLiteral("N"), QStringLiteral("300"));
   const QCommandLineOption json(QStringLiteral("json"), QStringLiteral("with --benchmark-playback: also print the figures as JSON"));

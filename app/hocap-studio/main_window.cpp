@@ -29,6 +29,7 @@
 #include "demo_sequence.h"
 #include "frame_prefetcher.h"
 #include "import_bag_dialog.h"
+#include "problem_guard.h"
 #include "problem_table_model.h"
 #include "review/scene_builder.h"
 #include "scene_feeder.h"
@@ -41,6 +42,29 @@ namespace hocap::studio {
 namespace {
 constexpr int kAhead = 12;        // frames decoded ahead of the cursor while playing
 constexpr int kMaxRecent = 8;
+// Problems listed at most: a recording broken on every frame still leaves the dock usable.
+constexpr std::size_t kMaxProblems = 1000;
+
+// Opening a sequence off the UI thread: whatever the readers throw becomes a problem of the
+// folder (QFuture::result() would rethrow it into the slot, which aborts the window).
+OpenedSequence openInBackground(const QString& folder) {
+  OpenedSequence o;
+  o.folder = folder;
+  try {
+    o.data = review::ReviewData::open(folder.toStdString(), {}, o.problems);
+    if (!o.data) return o;
+    o.setup = review::buildSceneSetup(*o.data, &o.problems);
+    o.quality = review::readQualityTracks(folder.toStdString(), o.data->numFrames());
+    o.problems.insert(o.problems.end(), o.quality.problems.begin(), o.quality.problems.end());
+  } catch (const std::exception& e) {
+    o.data.reset();
+    o.problems.push_back(views::problemOf(e, folder.toStdString()));
+  } catch (...) {
+    o.data.reset();
+    o.problems.push_back({folder.toStdString(), "cannot be opened: an unknown error", -1});
+  }
+  return o;
+}
 }  // namespace
 
 MainWindow::MainWindow(QWidget* parent, bool restoreLayout) : QMainWindow(parent) {
@@ -70,6 +94,8 @@ MainWindow::MainWindow(QWidget* parent, bool restoreLayout) : QMainWindow(parent
   problemDock_->setWidget(table);
   addDockWidget(Qt::BottomDockWidgetArea, problemDock_);
   problemDock_->hide();
+
+  connect(&views::ProblemReporter::instance(), &views::ProblemReporter::found, this, &MainWindow::addProblem);
 
   status_ = new QLabel(QStringLiteral("Open a sequence (File > Open) or the demo (File > Open demo)"));
   statusBar()->addWidget(status_, 1);
@@ -256,16 +282,23 @@ void MainWindow::openSequence(const QString& folder) {
     adopt(std::move(o));
   });
   // Reading poses, meshes and MANO takes a moment: never on the UI thread.
-  watcher->setFuture(QtConcurrent::run([folder] {
-    OpenedSequence o;
-    o.folder = folder;
-    o.data = review::ReviewData::open(folder.toStdString(), {}, o.problems);
-    if (!o.data) return o;
-    o.setup = review::buildSceneSetup(*o.data, &o.problems);
-    o.quality = review::readQualityTracks(folder.toStdString(), o.data->numFrames());
-    o.problems.insert(o.problems.end(), o.quality.problems.begin(), o.quality.problems.end());
-    return o;
-  }));
+  watcher->setFuture(QtConcurrent::run([folder] { return openInBackground(folder); }));
+}
+
+void MainWindow::addProblem(const io::Problem& problem) {
+  if (!data_) return;  // a late report of a sequence no longer open
+  // Once per file and message: a view broken the same way on every frame is one row.
+  for (const auto& p : problems_)
+    if (p.file == problem.file && p.message == problem.message) return;
+  if (problems_.size() >= kMaxProblems) return;
+  problems_.push_back(problem);
+  if (problems_.size() == kMaxProblems) problems_.push_back({problem.file, "more problems than are listed here (the first " + std::to_string(kMaxProblems) + ")", -1});
+  problemModel_->setProblems(problems_);
+  if (!problemDock_->isVisible()) {
+    problemDock_->show();
+    resizeDocks({problemDock_}, {std::min(200, 60 + 26 * static_cast<int>(problems_.size()))}, Qt::Vertical);
+  }
+  updateStatus();
 }
 
 void MainWindow::adopt(OpenedSequence o) {
@@ -296,7 +329,8 @@ void MainWindow::adopt(OpenedSequence o) {
       },
       Qt::QueuedConnection);
   grid_->setViews(*data_);
-  scene_->setSetup(o.setup);
+  // The 3D view builds meshes and loads textures: a bad one is listed, the rest still shows.
+  views::guarded(o.folder.toStdString(), [&] { scene_->setSetup(o.setup); });
   if (!reload) scene_->resetView();
   lookMenu_->clear();
   for (int i = 0; i < static_cast<int>(o.setup.cameras.size()); ++i)
@@ -317,9 +351,10 @@ void MainWindow::adopt(OpenedSequence o) {
     objectBox_->clear();
     for (const auto& obj : data_->sequence().objects)
       objectBox_->addItem(QString::fromStdString(obj.id + "  " + obj.name));
-    annotation_->setData(data_);
+    // The session reads prompts, fixes and the undo history: what it cannot read it lists.
+    views::guarded(o.folder.toStdString(), [&] { annotation_->setData(data_); });
   } else {
-    annotation_->refreshData(data_);
+    views::guarded(o.folder.toStdString(), [&] { annotation_->refreshData(data_); });
   }
   pipelinePanel_->setSequence(&data_->sequence(), data_->sequence().folder);
   if (reload && selection_.second > selection_.first && selection_.second <= numFrames()) {
@@ -430,7 +465,7 @@ void MainWindow::onFrameReady(int frame) {
 void MainWindow::displayFrame(int frame) {
   const auto g = prefetcher_->frame(frame);
   if (!g) return;
-  grid_->showFrame(*g);
+  views::guarded(folder_.toStdString(), [&] { grid_->showFrame(*g); }, frame);
   if (frame != shown_) refineTimer_.stop();
   shown_ = frame;
   stale_ = false;
@@ -439,7 +474,7 @@ void MainWindow::displayFrame(int frame) {
   // it gets at most a sixth of the thread, and its new frame lands together with a grid
   // frame so the window is composed once for both.
   if (playing_ && pendingScene_) {
-    scene_->showFrame(*pendingScene_);
+    views::guarded(folder_.toStdString(), [&] { scene_->showFrame(*pendingScene_); }, pendingScene_->frame);
     pendingScene_.reset();
   }
   const double minInterval = playing_ ? std::max(180.0, 6.0 * scene_->lastRenderMs()) : 0.0;
@@ -463,7 +498,7 @@ void MainWindow::onSceneReady(std::shared_ptr<const review::SceneFrame> s, revie
     pendingScene_ = std::move(s);
     return;
   }
-  scene_->showFrame(*s);
+  views::guarded(folder_.toStdString(), [&] { scene_->showFrame(*s); }, s->frame);
   // Paused on a frame shown coarse while playing: refine it.
   // The finer cloud renders several times slower: only once the user rests on a frame, so
   // scrubbing and jumping never wait behind it.

@@ -127,6 +127,9 @@ class MainWindow : public QMainWindow {
   void onJobStarting(const std::vector<std::string>& stages, int begin, int end);
   void onJobFinished(bool ok, bool cancelled);
   void adopt(OpenedSequence opened);
+  // A problem found while loading or painting (views::ProblemReporter): listed once in the
+  // Problems dock, which shows itself.
+  void addProblem(const io::Problem& problem);
   void displayFrame(int frame);
   void onFrameReady(int frame);
   void onSceneReady(std::shared_ptr<const review::SceneFrame> scene, review::CloudDetail detail);

@@ -2,6 +2,8 @@
 
 #include <QElapsedTimer>
 
+#include "problem_guard.h"
+
 namespace hocap::studio {
 
 SceneFeeder::SceneFeeder(std::shared_ptr<const review::ReviewData> data, QObject* parent) : QObject(parent), data_(std::move(data)) {
@@ -33,11 +35,10 @@ void SceneFeeder::startLocked() {
     QElapsedTimer t;
     t.start();
     std::shared_ptr<const review::SceneFrame> scene;
-    try {
+    // The 3D view keeps its last frame; the Problems dock says why this one is not shown.
+    views::guarded(data_->sequence().folder.string(), [&] {
       scene = std::make_shared<const review::SceneFrame>(review::buildSceneFrame(*data_, frame, detail));
-    } catch (const std::exception&) {
-      // The grid names what is broken in this frame; the 3D view keeps its last frame.
-    }
+    }, frame);
     lastBuildMs_ = static_cast<double>(t.nsecsElapsed()) / 1e6;
     ++built_;
     if (scene) emit sceneReady(scene, detail);

@@ -6,10 +6,24 @@
 #include <QTimer>
 #include <cstdio>
 #include <memory>
+#include <string>
 
 #include "main_window.h"
 
 namespace hocap::studio {
+
+namespace {
+
+// The Problems dock's rows on stderr, one a line: what the window lists for a script or a test
+// that takes the screenshot without looking at the window.
+void printProblems(const MainWindow& window) {
+  for (const auto& p : window.problems()) {
+    const std::string frame = p.frame >= 0 ? " (frame " + std::to_string(p.frame) + ")" : "";
+    std::fprintf(stderr, "hocap-studio: problem: %s%s: %s\n", p.file.c_str(), frame.c_str(), p.message.c_str());
+  }
+}
+
+}  // namespace
 
 void captureWhenReady(MainWindow& window, const QString& file, int timeoutMs) {
   struct State {
@@ -35,6 +49,7 @@ void captureWhenReady(MainWindow& window, const QString& file, int timeoutMs) {
         return;
       }
       std::fprintf(stderr, "hocap-studio: screenshot %s (%dx%d)\n", qPrintable(file), shot.width(), shot.height());
+      printProblems(window);
       QApplication::exit(0);
     });
   };

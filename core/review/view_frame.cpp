@@ -30,15 +30,9 @@ int reducedFlag(int reduce) {
 // decode the part that is there and show a grey band without a word; a header larger than the
 // camera is refused before anything is allocated), decoded at 1/reduce: libjpeg scales while
 // it decodes, which is most of the grid's speed.
-cv::Mat readReducedColor(const fs::path& path, int reduce, cv::Size camera, std::string& error) {
+cv::Mat readReducedColor(const fs::path& path, int reduce, cv::Size camera) {
   io::ImageProbe probe;
-  cv::Mat img;
-  try {
-    img = io::readImageFile(path, reducedFlag(reduce), camera, &probe);
-  } catch (const io::FormatError& e) {
-    error = path.filename().string() + ": " + e.detail();
-    return {};
-  }
+  cv::Mat img = io::readImageFile(path, reducedFlag(reduce), camera, &probe);
   // PNG has no reduced decoding: shrink after.
   const cv::Size want((img.cols + reduce - 1) / reduce, (img.rows + reduce - 1) / reduce);
   if (probe.format == io::ImageFormat::Png && reduce > 1) cv::resize(img, img, want, 0, 0, cv::INTER_AREA);
@@ -62,6 +56,15 @@ void appendError(std::string& error, const std::string& more) {
   error += error.empty() ? more : "; " + more;
 }
 
+// A file of this view-frame that cannot be shown: said on the tile by its name, listed with
+// its path. A FormatError's own text names the file already: only its detail is added.
+void failed(ViewFrame& f, const fs::path& file, const std::exception& e) {
+  const auto* format = dynamic_cast<const io::FormatError*>(&e);
+  const std::string detail = format ? format->detail() : e.what();
+  appendError(f.error, file.filename().string() + ": " + detail);
+  f.problems.push_back({file.string(), detail, f.frame});
+}
+
 }  // namespace
 
 ViewFrame readViewFrame(const ReviewData& data, int view, int frame, int reduce, Layers layers) {
@@ -77,16 +80,18 @@ ViewFrame readViewFrame(const ReviewData& data, int view, int frame, int reduce,
     return f;
   }
   const cv::Size cameraSize(cam.width, cam.height);
-  f.color = readReducedColor(seq.colorPath(cam.serial, frame), reduce, cameraSize, f.error);
+  try {
+    f.color = readReducedColor(seq.colorPath(cam.serial, frame), reduce, cameraSize);
+  } catch (const std::exception& e) {
+    failed(f, seq.colorPath(cam.serial, frame), e);
+  }
   if (!f.color.empty() && f.color.size() != size) cv::resize(f.color, f.color, size, 0, 0, cv::INTER_AREA);
 
   if (layers & (kMasks | kKeypoints)) {
     const auto labelPath = seq.labelPath(cam.serial, frame);
     if (!data.isHoloLens(view) && fs::exists(labelPath)) {
       try {
-        // The camera's size bounds the mask when the intrinsics give it (0: not known).
-        const bool sized = cam.width > 0 && cam.height > 0;
-        const auto label = io::readLabelFrame(labelPath, sized ? cam.height : -1, sized ? cam.width : -1);
+        const auto label = io::readLabelFrame(labelPath);
         f.labels = toSize(label.seg_mask, size);
         f.labelSource = "labels";
         for (int s = 0; s < 2; ++s) {
@@ -100,7 +105,7 @@ ViewFrame readViewFrame(const ReviewData& data, int view, int frame, int reduce,
           if (any) f.joints[static_cast<std::size_t>(s)] = std::move(pts);
         }
       } catch (const std::exception& e) {
-        appendError(f.error, labelPath.filename().string() + ": " + e.what());
+        failed(f, labelPath, e);
       }
     } else if (!data.isHoloLens(view)) {
       // No label file yet: the masks of the segment stage and MediaPipe's landmarks.
@@ -110,7 +115,7 @@ ViewFrame readViewFrame(const ReviewData& data, int view, int frame, int reduce,
           f.labels = toSize(io::readMaskImage(maskPath, cameraSize), size);
           f.labelSource = "masks";
         } catch (const std::exception& e) {
-          appendError(f.error, maskPath.filename().string() + ": " + e.what());
+          failed(f, maskPath, e);
         }
       }
       const auto* marks = data.landmarks();
@@ -134,7 +139,7 @@ ViewFrame readViewFrame(const ReviewData& data, int view, int frame, int reduce,
     try {
       f.depth = toSize(io::readDepthImage(depthPath, cameraSize), size);
     } catch (const std::exception& e) {
-      appendError(f.error, depthPath.filename().string() + ": " + e.what());
+      failed(f, depthPath, e);
     }
   }
 

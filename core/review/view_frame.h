@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "io/problem.h"
 #include "review/review_data.h"
 
 namespace hocap::review {
@@ -29,6 +30,7 @@ struct ViewFrame {
   // 2D joints per side (0 right, 1 left) in reduced-image pixels; NaN = missing; empty = no hand.
   std::array<std::vector<cv::Point2f>, 2> joints;
   std::string error;        // what is broken for this view-frame, naming the file ("" = fine)
+  io::Problems problems;    // the same, each with the file's full path (for the Problems dock)
 };
 
 // `layers` chooses what is read beyond the colour image. Never throws: failures go into error.

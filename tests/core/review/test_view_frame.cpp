@@ -138,6 +138,10 @@ void TestViewFrame::imagesLargerThanTheCameraAreNamed() {
                           " is larger than its camera's") != std::string::npos,
            big.error.c_str());
   QVERIFY(big.color.empty());
+  // The Problems dock's row: the file's whole path, the frame.
+  QCOMPARE(big.problems.size(), std::size_t(1));
+  QCOMPARE(big.problems[0].file, (seq / cam.serial / "color_000001.jpg").string());
+  QCOMPARE(big.problems[0].frame, 1);
 
   std::vector<uchar> png;
   cv::imencode(".png", cv::Mat(4, 4, CV_16UC1, cv::Scalar(600)), png);

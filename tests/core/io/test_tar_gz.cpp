@@ -1,6 +1,7 @@
 // tar.gz members: what Python's tarfile packs comes back byte for byte, and a header that lies
 // about its member's size, or is no tar header at all, ends in a FormatError naming the archive,
 // with memory that follows the bytes really there.
+#include <QCryptographicHash>
 #include <QtTest>
 
 #include "io/format_error.h"
@@ -14,6 +15,7 @@ class TestTarGz : public QObject {
   Q_OBJECT
  private slots:
   void readsMembersOfTarfile();
+  void readsDebianCgalArchive();
   void lyingHeadersRefused_data();
   void lyingHeadersRefused();
 };
@@ -68,6 +70,22 @@ void TestTarGz::readsMembersOfTarfile() {
   } catch (const io::FormatError& e) {
     QVERIFY2(QString(e.what()).contains("ok.tar.gz") && QString(e.what()).contains("data/none.off"), e.what());
   }
+}
+
+// The archive the synthetic scenes take their real scans from (GNU tar, as Debian packs it):
+// every header before the member passes the checks, and the bytes are tarfile's.
+void TestTarGz::readsDebianCgalArchive() {
+  const std::filesystem::path archive = "/usr/share/doc/libcgal-dev/data.tar.gz";
+  if (!std::filesystem::exists(archive)) QSKIP("libcgal-dev's data.tar.gz is not installed");
+  const auto r = test::runPython(R"(
+import sys, tarfile, hashlib
+with tarfile.open(sys.argv[1]) as t:
+    print(hashlib.sha256(t.extractfile('data/meshes/ChineseDragon-10kv.off').read()).hexdigest())
+)", {qs(archive)});
+  QVERIFY2(r.exitCode == 0, qPrintable(r.err));
+  const auto bytes = io::readTarGzMember(archive, "data/meshes/ChineseDragon-10kv.off");
+  const QByteArray data(reinterpret_cast<const char*>(bytes.data()), static_cast<qsizetype>(bytes.size()));
+  QCOMPARE(QString(QCryptographicHash::hash(data, QCryptographicHash::Sha256).toHex()), r.out.trimmed());
 }
 
 // Before, the size field was believed: 8 GiB were allocated (and zeroed) for the member asked

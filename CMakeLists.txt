@@ -14,10 +14,17 @@ endif()
 option(HOCAP_BUILD_TESTS "Build the Qt Test suites" ON)
 option(HOCAP_WERROR "Treat warnings in our code as errors" OFF)
 
+option(HOCAP_FUZZ "Build only the fuzz harnesses with clang, libFuzzer and ASan/UBSan (preset fuzz)" OFF)
+
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
   set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
   set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+if(HOCAP_FUZZ)
+  include(tests/fuzz/fuzz_build.cmake)
+  return()
 endif()
 
 # --- The find_package block. Order matters (see stack-notes.md):

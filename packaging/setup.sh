@@ -16,6 +16,7 @@ esac
 
 # The packages of the design card, the build tools, and what the tests use. ROS 1's bag
 # library reads capture bags (hocap import-bag); its headers include ROS 2's pluginlib stack.
+# clang with its runtime (libFuzzer, ASan/UBSan) builds the fuzz harnesses (tests/fuzz).
 packages=(
   build-essential cmake ninja-build pkg-config ccache file
   qt6-base-dev qt6-base-dev-tools libqt6opengl6-dev libqt6sql6-sqlite
@@ -29,6 +30,7 @@ packages=(
   librosbag-storage-dev libsensor-msgs-dev libgeometry-msgs-dev
   pluginlib-dev libclass-loader-dev librcpputils-dev librcutils-dev libament-index-cpp-dev
   libdeflate-dev
+  clang libclang-rt-14-dev
 )
 
 missing=()

@@ -47,6 +47,7 @@ set_tests_properties(fixture_hocap_trees PROPERTIES FIXTURES_SETUP hocap_trees T
 
 hocap_add_qtest(test_npy SOURCES core/io/test_npy.cpp)
 hocap_add_qtest(test_npz SOURCES core/io/test_npz.cpp)
+hocap_add_qtest(test_tar_gz SOURCES core/io/test_tar_gz.cpp)
 hocap_add_qtest(test_atomic_write SOURCES core/io/test_atomic_write.cpp)
 hocap_add_qtest(test_calibration SOURCES core/io/test_calibration.cpp)
 hocap_add_qtest(test_annotation_files SOURCES core/io/test_annotation_files.cpp FIXTURES hocap_trees)
@@ -56,6 +57,8 @@ hocap_add_qtest(test_image_io SOURCES core/io/test_image_io.cpp LIBS opencv_imgc
 hocap_add_qtest(test_mesh_io SOURCES core/io/test_mesh_io.cpp)
 hocap_add_qtest(test_object_list SOURCES core/io/test_object_list.cpp)
 hocap_add_qtest(test_info_command SOURCES app/test_info_command.cpp FIXTURES hocap_trees)
+# Each hostile file of issue 25 given to info --deep, run and export: an exit code, never a signal.
+hocap_add_qtest(test_hostile_recordings SOURCES app/test_hostile_recordings.cpp FIXTURES hocap_trees)
 hocap_add_qtest(test_run_command SOURCES app/test_run_command.cpp FIXTURES synth LIBS opencv_imgcodecs)
 hocap_add_qtest(test_run_hands SOURCES app/test_run_hands.cpp FIXTURES synth)
 hocap_add_qtest(test_run_joint SOURCES app/test_run_joint.cpp FIXTURES synth)
@@ -127,6 +130,8 @@ add_subdirectory(core/eval)
 add_subdirectory(core/detect)
 add_subdirectory(core/review)
 add_subdirectory(core/capture)
+# Every fuzz harness over its committed corpus (regressions); campaigns: tests/fuzz/README.md.
+add_subdirectory(fuzz)
 
 hocap_add_qtest(test_stack_links SOURCES test_stack_links.cpp
   LIBS ${VTK_LIBRARIES} ${PCL_LIBRARIES} opencv_dnn Ceres::ceres assimp::assimp glm::glm)

@@ -2,10 +2,13 @@
 
 #include <algorithm>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "io/atomic_write.h"
+#include "io/format_error.h"
+#include "io/safe_path.h"
 
 namespace hocap::review {
 namespace fs = std::filesystem;
@@ -23,12 +26,22 @@ void copyAtomic(const fs::path& from, const fs::path& to) {
   io::writeFileAtomic(to, readAll(from));
 }
 
+void setAside(const fs::path& file) {
+  std::error_code ec;
+  fs::rename(file, fs::path(file.string() + ".bad"), ec);
+}
+
+// A refusal of the history as a whole (a path or an id), told apart from a malformed file.
+struct Refused : io::FormatError {
+  using io::FormatError::FormatError;
+};
+
 }  // namespace
 
 EditHistory::EditHistory(fs::path root, int limit) : root_(std::move(root)), limit_(std::max(1, limit)) {}
 
 void EditHistory::load(std::vector<std::string>* problems) {
-  const fs::path file = folder() / "history.json";
+  const fs::path file = historyFile();
   std::ifstream in(file);
   if (!in) return;
   try {
@@ -42,22 +55,93 @@ void EditHistory::load(std::vector<std::string>* problems) {
     }
     const int position = j.at("position").get<int>();
     if (position < 0 || position > static_cast<int>(edits.size())) throw std::runtime_error("position out of range");
+    const int nextId = j.value("next_id", 1);
+    // Nothing it names is trusted: the ids become folders, the paths files that undo writes.
+    checkFolder();
+    if (nextId < 1 || nextId > kMaxEditId) throw Refused(file, "next_id " + std::to_string(nextId) + " is not an id from 1 to " + std::to_string(kMaxEditId));
+    for (std::size_t i = 0; i < edits.size(); ++i) {
+      for (std::size_t k = 0; k < i; ++k)
+        if (edits[k].id == edits[i].id) throw Refused(file, "edit id " + std::to_string(edits[i].id) + " is given twice");
+      checkEdit(edits[i]);
+    }
     edits_ = std::move(edits);
     position_ = position;
-    nextId_ = j.value("next_id", 1);
+    nextId_ = nextId;
     for (const auto& e : edits_) nextId_ = std::max(nextId_, e.id + 1);
+  } catch (const Refused& e) {
+    in.close();
+    // A history folder outside the recording is not ours to rename things in.
+    if (io::isInside(root_ / "processed", folder())) setAside(file);
+    refusal_ = e.detail();
+    if (problems)
+      problems->push_back(file.string() + ": undo history refused (" + e.detail() + "): undo and redo change no file");
   } catch (const std::exception& e) {
     in.close();
-    std::error_code ec;
-    fs::rename(file, fs::path(file.string() + ".bad"), ec);
+    setAside(file);
     if (problems) problems->push_back(file.string() + ": unreadable undo history (" + e.what() + "), set aside as history.json.bad");
   }
 }
 
+void EditHistory::checkFolder() const {
+  // A history folder that is a link out of processed/ would have begin() write, and a dropped
+  // step remove_all(), outside the recording.
+  if (!io::isInside(root_ / "processed", folder()))
+    throw Refused(historyFile(), folder().string() + " lies outside " + (root_ / "processed").string() + " (a symbolic link?)");
+}
+
+void EditHistory::checkId(int id) const {
+  if (id < 1 || id > kMaxEditId)
+    throw Refused(historyFile(), "edit id " + std::to_string(id) + " is not an id from 1 to " + std::to_string(kMaxEditId));
+}
+
+EditHistory::Place EditHistory::place(int id, const char* side, const fs::path& path) const {
+  const fs::path file = historyFile();
+  auto part = path.begin();
+  if (path.is_absolute() || part == path.end() || *part != "processed" || std::next(part) == path.end())
+    throw Refused(file, "edit " + std::to_string(id) + ": '" + path.string() + "' is not a file inside processed/ (the only files undo restores)");
+  fs::path inProcessed;
+  for (++part; part != path.end(); ++part) inProcessed /= *part;
+  try {
+    Place p{io::containedPath(root_ / "processed", inProcessed, file), {}};
+    // Undo must not write the history's own copies (or history.json) from another step.
+    if (io::isInside(folder(), p.live)) throw Refused(file, "'" + path.string() + "' is a file of the undo history itself");
+    p.copy = io::containedPath(folder(), fs::path(std::to_string(id)) / side / path, file);
+    return p;
+  } catch (const Refused&) {
+    throw;
+  } catch (const io::FormatError& e) {
+    throw Refused(file, "edit " + std::to_string(id) + ": " + e.detail());
+  }
+}
+
+void EditHistory::checkEdit(const Edit& e) const {
+  checkId(e.id);
+  for (const auto& f : e.files) {
+    place(e.id, "before", f.path);
+    place(e.id, "after", f.path);
+  }
+}
+
+void EditHistory::throwIfRefused() const {
+  if (!refusal_.empty())
+    throw io::FormatError(historyFile(), "the undo history was refused when the recording was opened (" + refusal_ +
+                                             "); no file was changed. New edits start a new history.");
+}
+
 int EditHistory::begin(const std::string& description, const std::vector<fs::path>& files) {
-  Edit e{nextId_++, description, {}, false};
+  checkFolder();
+  if (nextId_ >= kMaxEditId) throw io::FormatError(historyFile(), "no edit id left (" + std::to_string(kMaxEditId) + " used)");
+  Edit e{nextId_, description, {}, false};
   for (const auto& f : files) e.files.push_back({f.lexically_normal(), false, false});
-  capture(e, "before", &FileState::before);
+  checkEdit(e);  // before any copy is made: a refused step leaves nothing behind
+  ++nextId_;
+  try {
+    capture(e, "before", &FileState::before);
+  } catch (...) {
+    std::error_code ec;
+    fs::remove_all(folder() / std::to_string(e.id), ec);
+    throw;
+  }
   pending_.push_back(e);
   return e.id;
 }
@@ -67,11 +151,20 @@ void EditHistory::commit(int id, const std::vector<fs::path>& alsoChanged) {
   if (it == pending_.end()) return;
   Edit e = std::move(*it);
   pending_.erase(it);
-  for (const auto& f : alsoChanged) {
-    const auto p = f.lexically_normal();
-    if (std::none_of(e.files.begin(), e.files.end(), [&](const FileState& s) { return s.path == p; })) e.files.push_back({p, false, false});
+  try {
+    for (const auto& f : alsoChanged) {
+      const auto p = f.lexically_normal();
+      if (std::none_of(e.files.begin(), e.files.end(), [&](const FileState& s) { return s.path == p; })) e.files.push_back({p, false, false});
+    }
+    checkFolder();
+    checkEdit(e);
+    capture(e, "after", &FileState::after);
+  } catch (...) {
+    // The step cannot be kept whole: none of it is kept.
+    std::error_code ec;
+    fs::remove_all(folder() / std::to_string(e.id), ec);
+    throw;
   }
-  capture(e, "after", &FileState::after);
   e.committed = true;
   // A new step drops the redo steps beyond the current position.
   for (std::size_t i = static_cast<std::size_t>(position_); i < edits_.size(); ++i) fs::remove_all(folder() / std::to_string(edits_[i].id));
@@ -82,6 +175,7 @@ void EditHistory::commit(int id, const std::vector<fs::path>& alsoChanged) {
     edits_.erase(edits_.begin());
   }
   position_ = static_cast<int>(edits_.size());
+  refusal_.clear();  // the refused history was set aside; this one is the user's own
   save();
 }
 
@@ -93,11 +187,20 @@ void EditHistory::abort(int id) {
   });
 }
 
-std::string EditHistory::undoText() const { return canUndo() ? edits_[static_cast<std::size_t>(position_ - 1)].description : std::string(); }
-std::string EditHistory::redoText() const { return canRedo() ? edits_[static_cast<std::size_t>(position_)].description : std::string(); }
+// A refused history has no step to describe; undo() then says why.
+std::string EditHistory::undoText() const {
+  return position_ > 0 ? edits_[static_cast<std::size_t>(position_ - 1)].description : refusal_.empty() ? std::string() : "(refused history)";
+}
+std::string EditHistory::redoText() const {
+  return position_ < static_cast<int>(edits_.size()) ? edits_[static_cast<std::size_t>(position_)].description
+                                                      : refusal_.empty() ? std::string() : "(refused history)";
+}
 
 std::vector<fs::path> EditHistory::undo() {
-  if (!canUndo()) return {};
+  if (position_ == 0) {
+    throwIfRefused();
+    return {};
+  }
   // The files first: if restoring throws, the history still says what the files mostly are.
   const Edit& e = edits_[static_cast<std::size_t>(position_ - 1)];
   restore(e, "before", &FileState::before);
@@ -109,7 +212,10 @@ std::vector<fs::path> EditHistory::undo() {
 }
 
 std::vector<fs::path> EditHistory::redo() {
-  if (!canRedo()) return {};
+  if (position_ == static_cast<int>(edits_.size())) {
+    throwIfRefused();
+    return {};
+  }
   const Edit& e = edits_[static_cast<std::size_t>(position_)];
   restore(e, "after", &FileState::after);
   ++position_;
@@ -120,20 +226,26 @@ std::vector<fs::path> EditHistory::redo() {
 }
 
 void EditHistory::capture(Edit& e, const char* side, bool FileState::*exists) {
-  const fs::path dir = folder() / std::to_string(e.id) / side;
   for (auto& f : e.files) {
-    const fs::path live = root_ / f.path;
-    f.*exists = fs::is_regular_file(live);
-    if (f.*exists) copyAtomic(live, dir / f.path);
+    const Place p = place(e.id, side, f.path);
+    f.*exists = fs::is_regular_file(p.live);
+    if (f.*exists) copyAtomic(p.live, p.copy);
   }
 }
 
 void EditHistory::restore(const Edit& e, const char* side, bool FileState::*exists) const {
-  const fs::path dir = folder() / std::to_string(e.id) / side;
+  // All places first (the links may have changed since load), and every copy the step needs
+  // present: a missing one would otherwise be restored as an empty file.
+  checkFolder();
+  std::vector<Place> places;
   for (const auto& f : e.files) {
-    const fs::path live = root_ / f.path;
-    if (f.*exists) copyAtomic(dir / f.path, live);
-    else fs::remove(live);
+    places.push_back(place(e.id, side, f.path));
+    if (f.*exists && !fs::is_regular_file(places.back().copy))
+      throw io::FormatError(places.back().copy, "the undo history's copy of " + f.path.generic_string() + " is missing; no file was changed");
+  }
+  for (std::size_t i = 0; i < places.size(); ++i) {
+    if (e.files[i].*exists) copyAtomic(places[i].copy, places[i].live);
+    else fs::remove(places[i].live);
   }
 }
 

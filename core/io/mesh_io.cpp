@@ -1,48 +1,173 @@
 #include "io/mesh_io.h"
 
+#include <assimp/DefaultIOSystem.h>
 #include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
+#include <algorithm>
+#include <cstdint>
+#include <fstream>
 #include <iomanip>
+#include <limits>
 #include <locale>
 #include <sstream>
+#include <string_view>
 
 #include "io/atomic_write.h"
 #include "io/format_error.h"
+#include "io/safe_path.h"
 
 namespace hocap::io {
 
+namespace fs = std::filesystem;
 namespace {
 
-TriangleMesh fromScene(const aiScene* scene, const std::filesystem::path& path) {
+// assimp opens the other files a model names (an OBJ's mtllib, a glTF's buffers, ...) through
+// this: only inside the model's folder (links followed), only for reading. Without a folder (a
+// mesh from memory) nothing but the model itself is opened.
+class FolderIOSystem : public Assimp::DefaultIOSystem {
+ public:
+  FolderIOSystem(fs::path model, fs::path folder) : model_(normal(std::move(model))), folder_(std::move(folder)) {}
+  bool Exists(const char* file) const override { return allowed(file) && DefaultIOSystem::Exists(file); }
+  Assimp::IOStream* Open(const char* file, const char* mode) override {
+    const std::string m = mode ? mode : "rb";
+    if (m.find_first_of("wa+") != std::string::npos || !allowed(file)) return nullptr;
+    return DefaultIOSystem::Open(file, mode);
+  }
+
+ private:
+  static fs::path normal(const fs::path& p) {
+    std::error_code ec;
+    return fs::absolute(p, ec).lexically_normal();
+  }
+  bool allowed(const char* file) const {
+    if (!file) return false;
+    const fs::path p = normal(file);
+    if (!model_.empty() && p == model_) return true;
+    return !folder_.empty() && isInside(folder_, p);
+  }
+  fs::path model_, folder_;
+};
+
+// A count in a text header that exceeds the bytes present is a lie that would make assimp
+// allocate for it (a PLY "element vertex 4000000000" in a 100-byte file): every element needs
+// at least one byte.
+std::uint64_t headerNumber(std::string_view token) {
+  std::uint64_t n = 0;
+  for (const char c : token) {
+    if (c < '0' || c > '9') return std::numeric_limits<std::uint64_t>::max();  // "-1", "1e9": no count
+    if (n > (std::numeric_limits<std::uint64_t>::max() - 9) / 10) return std::numeric_limits<std::uint64_t>::max();
+    n = n * 10 + static_cast<std::uint64_t>(c - '0');
+  }
+  return n;
+}
+
+std::vector<std::string> headerTokens(std::string_view text, std::size_t maxTokens, bool stopAtEndHeader) {
+  std::vector<std::string> out;
+  std::istringstream in{std::string(text)};
+  std::string line;
+  while (out.size() < maxTokens && std::getline(in, line)) {
+    if (stopAtEndHeader && line.rfind("end_header", 0) == 0) break;
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream words(line);
+    std::string w;
+    while (out.size() < maxTokens && words >> w) out.push_back(w);
+    if (stopAtEndHeader) out.push_back("\n");
+  }
+  return out;
+}
+
+void checkHeaderCounts(std::string_view head, std::size_t size, const fs::path& name) {
+  auto refuse = [&](const std::string& what, std::uint64_t n) {
+    throw FormatError(name, "its header declares " + std::to_string(n) + " " + what + " but the file holds only " +
+                                std::to_string(size) + " bytes");
+  };
+  if (head.rfind("ply", 0) == 0) {
+    // "element <name> <count>" lines up to end_header.
+    const auto t = headerTokens(head, 4096, true);
+    for (std::size_t i = 0; i + 2 < t.size(); ++i)
+      if (t[i] == "element" && headerNumber(t[i + 2]) > size) refuse(t[i + 1] + " elements", headerNumber(t[i + 2]));
+    return;
+  }
+  // OFF and its variants (COFF, NOFF, ...): the keyword, then vertex, face and edge counts.
+  if (const auto t = headerTokens(head, 4, false); !t.empty() && t[0].size() <= 8 && t[0].ends_with("OFF")) {
+    for (std::size_t i = 1; i < std::min<std::size_t>(t.size(), 3); ++i)
+      if (headerNumber(t[i]) > size) refuse(i == 1 ? "vertices" : "faces", headerNumber(t[i]));
+  }
+}
+
+// A texture the material names, if it stays inside the model's folder; else a problem line.
+// Without a folder (from memory) only a plain relative name is kept.
+void setTexture(TriangleMesh& mesh, const std::string& name, const fs::path& file, const fs::path& folder) {
+  if (name.empty() || name[0] == '*') return;  // "*0": a texture embedded in the file, not a path
+  const fs::path rel(name);
+  bool inside;
+  if (!folder.empty()) {
+    inside = isInside(folder, folder / rel);
+  } else {
+    inside = rel.is_relative() && !rel.has_root_name();
+    for (const auto& part : rel) inside &= part != "..";
+  }
+  if (!inside) {
+    mesh.problems.push_back(file.string() + ": texture '" + name + "' lies outside the model's folder: left out");
+    return;
+  }
+  mesh.texture = (folder.empty() ? file.parent_path() : folder) / rel;
+}
+
+void addVertices(TriangleMesh& mesh, const aiMesh* am, bool normals, bool uvs, const fs::path& path) {
+  if (!am->mVertices && am->mNumVertices > 0) throw FormatError(path, "a mesh has vertices without positions");
+  if (static_cast<std::size_t>(am->mNumVertices) > kMaxMeshVertices - mesh.vertices.size())
+    throw FormatError(path, "more than " + std::to_string(kMaxMeshVertices) + " vertices");
+  for (unsigned v = 0; v < am->mNumVertices; ++v) {
+    const Eigen::Vector3f p(am->mVertices[v].x, am->mVertices[v].y, am->mVertices[v].z);
+    if (!p.allFinite()) throw FormatError(path, "vertex " + std::to_string(mesh.vertices.size()) + " is not a finite point");
+    mesh.vertices.push_back(p);
+    if (normals) mesh.normals.emplace_back(am->mNormals[v].x, am->mNormals[v].y, am->mNormals[v].z);
+    if (uvs) mesh.uvs.emplace_back(am->mTextureCoords[0][v].x, am->mTextureCoords[0][v].y);
+  }
+}
+
+void addFaces(TriangleMesh& mesh, const aiMesh* am, int base, const fs::path& path) {
+  for (unsigned f = 0; f < am->mNumFaces; ++f) {
+    const aiFace& face = am->mFaces[f];
+    if (face.mNumIndices != 3) continue;
+    if (!face.mIndices) throw FormatError(path, "face " + std::to_string(f) + " has no vertex indices");
+    for (unsigned k = 0; k < 3; ++k)
+      if (face.mIndices[k] >= am->mNumVertices)
+        throw FormatError(path, "face " + std::to_string(f) + " names vertex " + std::to_string(face.mIndices[k]) + " of " +
+                                    std::to_string(am->mNumVertices));
+    if (mesh.faces.size() >= kMaxMeshFaces) throw FormatError(path, "more than " + std::to_string(kMaxMeshFaces) + " faces");
+    mesh.faces.emplace_back(base + static_cast<int>(face.mIndices[0]), base + static_cast<int>(face.mIndices[1]),
+                            base + static_cast<int>(face.mIndices[2]));
+  }
+}
+
+TriangleMesh fromScene(const aiScene* scene, const fs::path& path, const fs::path& folder) {
   TriangleMesh mesh;
+  if (!scene->mMeshes) throw FormatError(path, "mesh cannot be read: no meshes");
   bool allNormals = true, allUvs = true;
   for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
     const aiMesh* am = scene->mMeshes[m];
+    if (!am) throw FormatError(path, "mesh " + std::to_string(m) + " is empty");
     allNormals &= am->HasNormals();
     allUvs &= am->HasTextureCoords(0);
   }
   for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
     const aiMesh* am = scene->mMeshes[m];
     if (!(am->mPrimitiveTypes & aiPrimitiveType_TRIANGLE)) continue;
-    const int base = static_cast<int>(mesh.vertices.size());
-    for (unsigned v = 0; v < am->mNumVertices; ++v) {
-      mesh.vertices.emplace_back(am->mVertices[v].x, am->mVertices[v].y, am->mVertices[v].z);
-      if (allNormals) mesh.normals.emplace_back(am->mNormals[v].x, am->mNormals[v].y, am->mNormals[v].z);
-      if (allUvs) mesh.uvs.emplace_back(am->mTextureCoords[0][v].x, am->mTextureCoords[0][v].y);
-    }
-    for (unsigned f = 0; f < am->mNumFaces; ++f) {
-      const aiFace& face = am->mFaces[f];
-      if (face.mNumIndices != 3) continue;
-      mesh.faces.emplace_back(base + static_cast<int>(face.mIndices[0]), base + static_cast<int>(face.mIndices[1]),
-                              base + static_cast<int>(face.mIndices[2]));
-    }
-    if (mesh.texture.empty() && scene->HasMaterials()) {
-      aiString tex;
-      if (scene->mMaterials[am->mMaterialIndex]->GetTexture(aiTextureType_DIFFUSE, 0, &tex) == AI_SUCCESS)
-        mesh.texture = path.parent_path() / tex.C_Str();
-    }
+    if (am->mNumFaces > 0 && !am->mFaces) throw FormatError(path, "mesh " + std::to_string(m) + " has faces without indices");
+    const int base = static_cast<int>(mesh.vertices.size());  // below kMaxMeshVertices: fits
+    addVertices(mesh, am, allNormals, allUvs, path);
+    addFaces(mesh, am, base, path);
+    if (!scene->HasMaterials()) continue;
+    if (am->mMaterialIndex >= scene->mNumMaterials || !scene->mMaterials[am->mMaterialIndex])
+      throw FormatError(path, "mesh " + std::to_string(m) + " names material " + std::to_string(am->mMaterialIndex) + " of " +
+                                  std::to_string(scene->mNumMaterials));
+    aiString tex;
+    if (mesh.texture.empty() && scene->mMaterials[am->mMaterialIndex]->GetTexture(aiTextureType_DIFFUSE, 0, &tex) == AI_SUCCESS)
+      setTexture(mesh, tex.C_Str(), path, folder);
   }
   if (mesh.faces.empty()) throw FormatError(path, "mesh holds no triangles");
   return mesh;
@@ -51,23 +176,52 @@ TriangleMesh fromScene(const aiScene* scene, const std::filesystem::path& path) 
 // No JoinIdenticalVertices: it would renumber vertices that keypoints refer to.
 constexpr unsigned kImportFlags = aiProcess_Triangulate | aiProcess_SortByPType;
 
+// Runs assimp and turns whatever it throws (it may, for allocation failures) into FormatError.
+template <typename Read>
+TriangleMesh importWith(Assimp::Importer& importer, const fs::path& name, const fs::path& folder, Read&& read) {
+  try {
+    const aiScene* scene = read();
+    if (!scene || !scene->mRootNode || scene->mNumMeshes == 0)
+      throw FormatError(name, std::string("mesh cannot be read: ") + importer.GetErrorString());
+    return fromScene(scene, name, folder);
+  } catch (const FormatError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw FormatError(name, std::string("mesh cannot be read: ") + e.what());
+  }
+}
+
+std::string headOf(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string head(64 * 1024, '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<std::size_t>(std::max<std::streamsize>(0, in.gcount())));
+  return head;
+}
+
 }  // namespace
 
-TriangleMesh loadMesh(const std::filesystem::path& path) {
-  if (!std::filesystem::exists(path)) throw FormatError(path, "mesh file is missing");
+TriangleMesh loadMesh(const fs::path& path) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw FormatError(path, "mesh file is missing");
+  const auto size = fs::file_size(path, ec);
+  if (ec) throw FormatError(path, "mesh file cannot be read: " + ec.message());
+  if (size > kMaxMeshBytes) throw FormatError(path, "mesh file of " + std::to_string(size) + " bytes is larger than the 1 GiB accepted");
+  checkHeaderCounts(headOf(path), static_cast<std::size_t>(size), path);
+  const fs::path folder = path.has_parent_path() ? path.parent_path() : fs::path(".");
   Assimp::Importer importer;
-  const aiScene* scene = importer.ReadFile(path.string(), kImportFlags);
-  if (!scene || !scene->mRootNode || scene->mNumMeshes == 0)
-    throw FormatError(path, std::string("mesh cannot be read: ") + importer.GetErrorString());
-  return fromScene(scene, path);
+  importer.SetIOHandler(new FolderIOSystem(path, folder));  // the importer owns it
+  return importWith(importer, path, folder, [&] { return importer.ReadFile(path.string(), kImportFlags); });
 }
 
 TriangleMesh loadMeshFromMemory(const std::vector<std::byte>& bytes, const std::string& formatHint, const std::string& name) {
+  if (bytes.empty()) throw FormatError(name, "mesh file is empty");
+  if (bytes.size() > kMaxMeshBytes) throw FormatError(name, "mesh of " + std::to_string(bytes.size()) + " bytes is larger than the 1 GiB accepted");
+  checkHeaderCounts(std::string_view(reinterpret_cast<const char*>(bytes.data()), std::min<std::size_t>(bytes.size(), 64 * 1024)),
+                    bytes.size(), name);
   Assimp::Importer importer;
-  const aiScene* scene = importer.ReadFileFromMemory(bytes.data(), bytes.size(), kImportFlags, formatHint.c_str());
-  if (!scene || !scene->mRootNode || scene->mNumMeshes == 0)
-    throw FormatError(name, std::string("mesh cannot be read: ") + importer.GetErrorString());
-  return fromScene(scene, name);
+  importer.SetIOHandler(new FolderIOSystem({}, {}));  // nothing but the bytes
+  return importWith(importer, name, {}, [&] { return importer.ReadFileFromMemory(bytes.data(), bytes.size(), kImportFlags, formatHint.c_str()); });
 }
 
 void writeObj(const std::filesystem::path& path, const TriangleMesh& mesh, const std::string& textureFile) {

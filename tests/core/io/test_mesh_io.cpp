@@ -1,6 +1,8 @@
 // Meshes through assimp: vertex order kept, real scanned meshes from Debian packages read.
 #include <QtTest>
 
+#include <cstring>
+
 #include "io/format_error.h"
 #include "io/mesh_io.h"
 #include "test_support.h"
@@ -13,7 +15,37 @@ class TestMeshIo : public QObject {
   void objKeepsVertexOrder();
   void realScannedMesh();
   void badMeshNamed();
+  void faceIndexOutOfRange_data();
+  void faceIndexOutOfRange();
+  void textureInsideKept();
+  void textureOutsideLeftOut_data();
+  void textureOutsideLeftOut();
+  void mtllibOutsideNotRead();
+  void headerCountBeyondFile_data();
+  void headerCountBeyondFile();
+  void nonFiniteVertex();
+  void fromMemoryReadsNoOtherFile();
 };
+
+namespace {
+
+std::vector<std::byte> bytesOf(const std::string& s) {
+  std::vector<std::byte> out(s.size());
+  std::memcpy(out.data(), s.data(), s.size());
+  return out;
+}
+
+template <typename F>
+QString formatErrorOf(F&& f) {
+  try {
+    f();
+  } catch (const io::FormatError& e) {
+    return QString::fromStdString(e.what());
+  }
+  return {};
+}
+
+}  // namespace
 
 void TestMeshIo::objKeepsVertexOrder() {
   test::TempDir dir("mesh");
@@ -51,6 +83,131 @@ void TestMeshIo::badMeshNamed() {
     QVERIFY2(QString(e.what()).contains("broken.obj"), e.what());
   }
   QVERIFY_THROWS_EXCEPTION(io::FormatError, io::loadMesh(dir.path() / "absent.ply"));
+}
+
+void TestMeshIo::faceIndexOutOfRange_data() {
+  QTest::addColumn<QString>("name");
+  QTest::addColumn<QString>("text");
+  QTest::newRow("obj") << "face99.obj" << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 99\n";
+  QTest::newRow("ply") << "face99.ply"
+                       << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                          "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 99\n";
+}
+
+// A face naming vertex 99 of 3: refused naming the file, from a file and from memory alike,
+// never a mesh whose face indexes past its vertices (assimp's PLY reader passes such a face on;
+// its OFF reader clamps the index itself, so OFF is not listed).
+void TestMeshIo::faceIndexOutOfRange() {
+  QFETCH(QString, name);
+  QFETCH(QString, text);
+  test::TempDir dir("mesh-face");
+  const auto path = dir.path() / name.toStdString();
+  test::writeText(path, text.toStdString());
+  const QString fromFile = formatErrorOf([&] { io::loadMesh(path); });
+  QVERIFY2(fromFile.contains(name), qPrintable("accepted or unnamed: " + fromFile));
+  const auto ext = path.extension().string().substr(1);
+  const QString fromMemory = formatErrorOf([&] { io::loadMeshFromMemory(bytesOf(text.toStdString()), ext, "memory." + ext); });
+  QVERIFY2(fromMemory.contains("memory." + QString::fromStdString(ext)), qPrintable("accepted or unnamed: " + fromMemory));
+}
+
+void TestMeshIo::textureInsideKept() {
+  test::TempDir dir("mesh-tex");
+  const auto folder = dir.path() / "models/obj";
+  test::writeText(folder / "textured_mesh.mtl", "newmtl m\nmap_Kd textured_mesh_0.png\n");
+  test::writeText(folder / "textured_mesh_0.png", "png");
+  test::writeText(folder / "textured_mesh.obj", "mtllib textured_mesh.mtl\nusemtl m\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n");
+  const auto m = io::loadMesh(folder / "textured_mesh.obj");
+  QCOMPARE(m.texture.filename().string(), std::string("textured_mesh_0.png"));
+  QVERIFY(std::filesystem::equivalent(m.texture, folder / "textured_mesh_0.png"));
+  QVERIFY(m.problems.empty());
+}
+
+void TestMeshIo::textureOutsideLeftOut_data() {
+  QTest::addColumn<QString>("how");
+  QTest::newRow("dot-dot") << "dotdot";
+  QTest::newRow("absolute") << "absolute";
+  QTest::newRow("symlink") << "symlink";
+}
+
+// map_Kd ../../secret.png (or its absolute path, or a link in the folder pointing to it): the
+// mesh loads untextured with a problem, and the secret is never named as its texture (object
+// attach would copy it into the recording, the viewer would read it).
+void TestMeshIo::textureOutsideLeftOut() {
+  QFETCH(QString, how);
+  test::TempDir dir("mesh-secret");
+  const auto folder = dir.path() / "a/b";
+  const auto secret = dir.path() / "secret.png";
+  test::writeText(secret, "secret");
+  std::string map = "../../secret.png";
+  if (how == "absolute") map = secret.string();
+  if (how == "symlink") {
+    std::filesystem::create_directories(folder);
+    std::filesystem::create_symlink(secret, folder / "tex.png");
+    map = "tex.png";
+  }
+  test::writeText(folder / "m.mtl", "newmtl m\nmap_Kd " + map + "\n");
+  test::writeText(folder / "m.obj", "mtllib m.mtl\nusemtl m\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n");
+  const auto m = io::loadMesh(folder / "m.obj");
+  QVERIFY2(m.texture.empty(), m.texture.c_str());
+  QCOMPARE(m.faces.size(), std::size_t(1));
+  QCOMPARE(m.problems.size(), std::size_t(1));
+  QVERIFY2(QString::fromStdString(m.problems[0]).contains("m.obj"), m.problems[0].c_str());
+}
+
+// mtllib ../outside.mtl: assimp is not let to open it at all.
+void TestMeshIo::mtllibOutsideNotRead() {
+  test::TempDir dir("mesh-mtllib");
+  const auto folder = dir.path() / "a";
+  test::writeText(dir.path() / "outside.mtl", "newmtl m\nmap_Kd tex.png\n");
+  test::writeText(folder / "tex.png", "png");
+  test::writeText(folder / "m.obj", "mtllib ../outside.mtl\nusemtl m\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n");
+  const auto m = io::loadMesh(folder / "m.obj");
+  QVERIFY2(m.texture.empty(), m.texture.c_str());  // it would come from the outside .mtl
+  QCOMPARE(m.faces.size(), std::size_t(1));
+}
+
+void TestMeshIo::headerCountBeyondFile_data() {
+  QTest::addColumn<QString>("name");
+  QTest::addColumn<QString>("text");
+  QTest::newRow("ply vertices") << "huge.ply"
+                                << "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\nproperty float x\nproperty float y\n"
+                                   "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  QTest::newRow("ply faces") << "faces.ply"
+                             << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                                "element face 3000000000\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  QTest::newRow("off") << "huge.off" << "OFF\n2000000000 2000000000 0\n0 0 0\n";
+}
+
+// A header count larger than the file: refused before assimp allocates for it.
+void TestMeshIo::headerCountBeyondFile() {
+  QFETCH(QString, name);
+  QFETCH(QString, text);
+  test::TempDir dir("mesh-count");
+  const auto path = dir.path() / name.toStdString();
+  test::writeText(path, text.toStdString());
+  QElapsedTimer t;
+  t.start();
+  const QString e = formatErrorOf([&] { io::loadMesh(path); });
+  QVERIFY2(e.contains(name) && e.contains("header"), qPrintable("not refused by its header: " + e));
+  QVERIFY(t.elapsed() < 5000);
+}
+
+void TestMeshIo::nonFiniteVertex() {
+  test::TempDir dir("mesh-nan");
+  test::writeText(dir.path() / "nan.off", "OFF\n3 1 0\nnan 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  const QString e = formatErrorOf([&] { io::loadMesh(dir.path() / "nan.off"); });
+  QVERIFY2(e.contains("nan.off") && e.contains("finite"), qPrintable("accepted: " + e));
+}
+
+// From memory there is no folder: an mtllib is not opened, a texture kept only as a plain name.
+void TestMeshIo::fromMemoryReadsNoOtherFile() {
+  test::TempDir dir("mesh-memory");
+  test::writeText(dir.path() / "outside.mtl", "newmtl m\nmap_Kd tex.png\n");
+  const std::string obj = "mtllib " + (dir.path() / "outside.mtl").string() +
+                          "\nusemtl m\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n";
+  const auto m = io::loadMeshFromMemory(bytesOf(obj), "obj", "memory.obj");
+  QVERIFY2(m.texture.empty(), m.texture.c_str());
+  QCOMPARE(m.faces.size(), std::size_t(1));
 }
 
 QTEST_GUILESS_MAIN(TestMeshIo)

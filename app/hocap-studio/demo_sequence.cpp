@@ -1,10 +1,10 @@
 #include "demo_sequence.h"
 
 #include <cstdlib>
-#include <fstream>
 #include <stdexcept>
 #include <thread>
 
+#include "io/atomic_write.h"
 #include "io/sequence.h"
 #include "pipeline/runner.h"
 #include "synth/synth_world.h"
@@ -59,7 +59,7 @@ fs::path makeDemoSequence(const std::function<void(int, int, const std::string&)
       throw std::runtime_error(root.string() + " holds other files: not deleting them for the demo (set HOCAP_DEMO_DIR to an empty folder)");
     fs::remove_all(root);
     fs::create_directories(root);
-    std::ofstream(root / kMarker) << "made by hocap-studio --demo; deleted and made again when incomplete\n";
+    io::writeFileAtomic(root / kMarker, std::string_view("made by hocap-studio --demo; deleted and made again when incomplete\n"));
     synth::SynthOptions o;
     o.out = root;
     o.frames = 60;

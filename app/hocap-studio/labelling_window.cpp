@@ -11,6 +11,7 @@
 #include "eval/labelling_targets.h"
 #include "labelling_view.h"
 #include "objects/object_registry.h"
+#include "window_capture.h"
 
 namespace hocap::studio {
 
@@ -55,7 +56,7 @@ int runLabelling(const QString& set, const QString& annotator, const QString& sc
     QObject::connect(window->view(), &views::LabellingView::imageShown, window.get(), [w = window.get(), screenshot] {
       // Once the thumbnails and the layout have settled.
       QTimer::singleShot(400, w, [w, screenshot] {
-        const bool ok = w->grab().save(screenshot);
+        const bool ok = savePixmapAtomic(w->grab(), screenshot);
         if (!ok) std::fprintf(stderr, "hocap-studio: cannot write %s\n", qPrintable(screenshot));
         QCoreApplication::exit(ok ? 0 : 1);
       });

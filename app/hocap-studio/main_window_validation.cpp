@@ -19,10 +19,10 @@
 #include <QTemporaryDir>
 #include <QtConcurrent/QtConcurrent>
 #include <algorithm>
-#include <fstream>
 
 #include "annotation_controller.h"
 #include "camera_grid.h"
+#include "io/atomic_write.h"
 #include "io/mesh_io.h"
 #include "scene_view.h"
 #include "eval/label_store.h"
@@ -318,7 +318,8 @@ void MainWindow::runQualityReport(const QString& set, const QString& annotator) 
         objects::ObjectRegistry reg(registry);
         const auto json = eval::LabelStore(reg).exportJson(s, seq, a, eval::sequenceKeypoints(seq, registry));
         o.labels = fs::path(tmp.path().toStdString()) / "labels.json";
-        std::ofstream(o.labels) << json.dump();
+        // Checked and whole, unlike a bare ofstream: a full disk is said, not read as no labels.
+        io::writeFileAtomic(o.labels, json.dump(), io::FileSync::Later);
       }
       auto evaluation = eval::evaluateSequence(seq, o);
       if (!s.empty()) evaluation.reference = "label set " + s + ", " + a + "'s labels";

@@ -1,6 +1,8 @@
 #include "window_capture.h"
 
 #include <QApplication>
+#include <QBuffer>
+#include <QFileInfo>
 #include <QImage>
 #include <QPixmap>
 #include <QTimer>
@@ -8,9 +10,26 @@
 #include <memory>
 #include <string>
 
+#include "io/atomic_write.h"
 #include "main_window.h"
 
 namespace hocap::studio {
+
+bool savePixmapAtomic(const QPixmap& pixmap, const QString& file, const char* format) {
+  if (pixmap.isNull()) return false;
+  const QByteArray suffix = QFileInfo(file).suffix().toLatin1().toUpper();
+  if (!format) format = suffix.isEmpty() ? "PNG" : suffix.constData();
+  QByteArray bytes;
+  QBuffer buffer(&bytes);
+  if (!buffer.open(QIODevice::WriteOnly) || !pixmap.save(&buffer, format)) return false;
+  try {
+    io::writeFileAtomic(file.toStdString(), std::string_view(bytes.constData(), static_cast<std::size_t>(bytes.size())));
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hocap-studio: %s\n", e.what());
+    return false;
+  }
+  return true;
+}
 
 namespace {
 
@@ -43,7 +62,7 @@ void captureWhenReady(MainWindow& window, const QString& file, int timeoutMs) {
     // A moment for the last paints to land, then the window as it is on screen.
     QTimer::singleShot(400, &window, [&window, file] {
       const QPixmap shot = window.grab();
-      if (shot.isNull() || !shot.save(file, "PNG")) {
+      if (!savePixmapAtomic(shot, file, "PNG")) {
         std::fprintf(stderr, "hocap-studio: cannot write the screenshot %s\n", qPrintable(file));
         QApplication::exit(1);
         return;

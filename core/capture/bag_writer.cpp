@@ -32,6 +32,11 @@ struct BagWriter::Impl {
   }
 };
 
+// Not through io::writeFileAtomic: rosbag streams chunks to the path it opens and seeks back to
+// patch its header and index at close, so the bag cannot be built in memory; and this file is
+// built as C++17 (ROS 1's headers), which atomic_write.h (std::span) is not. The bags written
+// here are the tests' and the import benchmark's own inputs, made in their scratch folders, not
+// files of a user's recording.
 BagWriter::BagWriter(const std::filesystem::path& bag, bool lz4) : impl_(std::make_unique<Impl>()) {
   impl_->path = bag;
   impl_->guarded("(open)", [&] {

@@ -1,8 +1,11 @@
 #include "detect/pose_estimator.h"
 
+#include <cstdint>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <vector>
 
+#include "io/atomic_write.h"
 #include "io/format_error.h"
 #include "io/image_io.h"
 #include "io/pose_text.h"
@@ -40,8 +43,11 @@ PoseEstimate WorkerPoseEstimator::estimate(const PoseQuery& q) {
     const cv::Mat labels = io::readMaskImage(q.label_mask);
     const cv::Mat binary = labels == q.label_value;
     if (cv::countNonZero(binary) == 0) return {};  // not seen in this view: nothing to ask
-    fs::create_directories(mask.parent_path());
-    if (!cv::imwrite(mask.string(), binary)) return {std::nullopt, mask.string() + ": cannot write the mask for the worker"};
+    // Encoded here and written atomically (not cv::imwrite to the path): a scratch folder
+    // shared with the worker never has a half-written mask or one written through a link.
+    std::vector<std::uint8_t> png;
+    if (!cv::imencode(".png", binary, png)) return {std::nullopt, mask.string() + ": cannot encode the mask for the worker"};
+    io::writeFileAtomic(mask, std::as_bytes(std::span<const std::uint8_t>(png)), io::FileSync::Later);
   } catch (const io::FormatError& e) {
     return {std::nullopt, e.what()};
   }

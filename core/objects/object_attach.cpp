@@ -2,8 +2,10 @@
 
 #include <system_error>
 
+#include "io/atomic_write.h"
 #include "io/format_error.h"
 #include "io/mesh_io.h"
+#include "io/npy.h"
 #include "io/sequence_meta.h"
 #include "io/utc_time.h"
 
@@ -47,9 +49,9 @@ AttachedObject attachObject(const io::Sequence& seq, const ObjectRecord& record)
       std::string texture;
       if (!t.texture.empty() && fs::exists(t.texture)) {
         texture = "textured_mesh_0" + t.texture.extension().string();
-        const fs::path tmp = models / (texture + ".part");
-        fs::copy_file(t.texture, tmp, fs::copy_options::overwrite_existing);
-        fs::rename(tmp, models / texture);
+        // Through writeFileAtomic, not a copy to a fixed ".part" name: no planted file or link
+        // beside it is written through, and the copy is on disk before its name is.
+        io::writeFileAtomic(models / texture, io::readFileBytes(t.texture));
         out.written.push_back(models / texture);
       }
       io::writeObj(textured, t, texture);
@@ -59,7 +61,7 @@ AttachedObject attachObject(const io::Sequence& seq, const ObjectRecord& record)
 
   ids.push_back(record.id);
   out.meta_backup = seq.folder / ("meta.yaml.bak-" + io::utcStamp(std::chrono::system_clock::now(), io::StampStyle::Compact));
-  fs::copy_file(meta, out.meta_backup, fs::copy_options::overwrite_existing);
+  io::writeFileAtomic(out.meta_backup, io::readFileBytes(meta));
   io::rewriteObjectIds(meta, ids);
   return out;
 }

@@ -21,6 +21,8 @@ class TestObjectAttach : public QObject {
   void rewritesOnlyObjectIds();
   void attachesAMillimetreMeshInMetres();
   void refusesWhatItCannotDo();
+  void textureCopyIsAtomic();
+  void textureOutsideTheModelIsNotCopied();
   void cliAttach();
 };
 
@@ -37,6 +39,13 @@ QString failure(const std::function<void()>& f) {
 
 fs::path freshSequence(const test::TempDir& tmp) {
   return test::sequenceIn(test::copyTree(fs::path(HOCAP_TEST_DATA) / "synth_clean", tmp.path() / "root"));
+}
+
+// A one-triangle OBJ with an .mtl naming `texture` as its diffuse map.
+fs::path writeTexturedObj(const fs::path& folder, const std::string& texture) {
+  test::writeText(folder / "m.mtl", "newmtl m\nmap_Kd " + texture + "\n");
+  test::writeText(folder / "m.obj", "mtllib m.mtl\nusemtl m\nv 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n");
+  return folder / "m.obj";
 }
 
 }  // namespace
@@ -109,6 +118,40 @@ void TestObjectAttach::refusesWhatItCannotDo() {
   QCOMPARE(four.objects.size(), std::size_t{4});
   QVERIFY(failure([&] { objects::attachObject(four, objects::recordForMesh(box, "fifth", "fifth", objects::Units::Metres)); })
               .contains("already holds 4 objects"));
+}
+
+// The texture was copied to the fixed name textured_mesh_0.png.part, following a link planted
+// there: whatever the link named was overwritten with the texture.
+void TestObjectAttach::textureCopyIsAtomic() {
+  test::TempDir tmp("attach_tex");
+  const fs::path seq = freshSequence(tmp);
+  const auto s = *io::loadSequence(seq).sequence;
+  const auto mesh = writeTexturedObj(tmp.path() / "reg", "tex.png");
+  test::writeText(tmp.path() / "reg/tex.png", "texture bytes");
+  const fs::path victim = tmp.path() / "victim.txt";
+  test::writeText(victim, "precious");
+  const fs::path models = s.modelsDir() / "tex_1";
+  fs::create_directories(models);
+  fs::create_symlink(victim, models / "textured_mesh_0.png.part");
+  objects::attachObject(s, objects::recordForMesh(mesh, "tex_1", "tex", objects::Units::Metres));
+  QCOMPARE(test::readText(victim), std::string("precious"));
+  QCOMPARE(test::readText(models / "textured_mesh_0.png"), std::string("texture bytes"));
+  QVERIFY(!fs::is_symlink(models / "textured_mesh_0.png"));
+}
+
+// A registered mesh whose .mtl names ../secret.png: the secret is not copied into the recording.
+void TestObjectAttach::textureOutsideTheModelIsNotCopied() {
+  test::TempDir tmp("attach_secret");
+  const fs::path seq = freshSequence(tmp);
+  const auto s = *io::loadSequence(seq).sequence;
+  test::writeText(tmp.path() / "secret.png", "secret");
+  const auto mesh = writeTexturedObj(tmp.path() / "reg", "../secret.png");
+  const auto done = objects::attachObject(s, objects::recordForMesh(mesh, "sec_1", "sec", objects::Units::Metres));
+  const fs::path models = s.modelsDir() / "sec_1";
+  QVERIFY(fs::exists(models / "cleaned_mesh_10000.obj"));
+  for (const auto& e : fs::directory_iterator(models))
+    QVERIFY2(e.path().extension() != ".png", e.path().c_str());
+  for (const auto& p : done.written) QVERIFY2(p.extension() != ".png", p.c_str());
 }
 
 void TestObjectAttach::cliAttach() {

@@ -9,6 +9,23 @@
 namespace hocap::io {
 namespace {
 
+// Larger than any camera of the rig (RealSense colour 1920x1080, HoloLens PV 1920x1080): a
+// bigger size is a corrupt file, and images and masks are allocated by it.
+constexpr int kMaxImageSide = 16384;
+// OpenCV's longest distortion model.
+constexpr std::size_t kMaxCoeffs = 14;
+
+void checkStream(const StreamIntrinsics& s, const std::string& stream, const std::filesystem::path& file) {
+  if (s.width <= 0 || s.height <= 0 || s.width > kMaxImageSide || s.height > kMaxImageSide)
+    throw FormatError(file, stream + ": image size " + std::to_string(s.width) + "x" + std::to_string(s.height) +
+                                " must be positive and at most " + std::to_string(kMaxImageSide) + " a side");
+  // Written as !(x > 0) so that a NaN, should one ever get here, is refused too.
+  if (!(s.fx > 0) || !(s.fy > 0)) throw FormatError(file, stream + ": focal lengths must be positive");
+  if (s.coeffs.size() > kMaxCoeffs)
+    throw FormatError(file, stream + ".coeffs: " + std::to_string(s.coeffs.size()) + " distortion coefficients, at most " +
+                                std::to_string(kMaxCoeffs) + " expected");
+}
+
 StreamIntrinsics readStreamYaml(const YAML::Node& root, const std::string& stream, const std::filesystem::path& file) {
   StreamIntrinsics s;
   s.width = yamlInt(root, stream + ".width", file);
@@ -18,8 +35,7 @@ StreamIntrinsics readStreamYaml(const YAML::Node& root, const std::string& strea
   s.ppx = yamlDouble(root, stream + ".ppx", file);
   s.ppy = yamlDouble(root, stream + ".ppy", file);
   if (root[stream]["coeffs"]) s.coeffs = yamlDoubles(root, stream + ".coeffs", file);
-  if (s.width <= 0 || s.height <= 0) throw FormatError(file, stream + ": image size must be positive");
-  if (s.fx <= 0 || s.fy <= 0) throw FormatError(file, stream + ": focal lengths must be positive");
+  checkStream(s, stream, file);
   return s;
 }
 
@@ -32,7 +48,7 @@ StreamIntrinsics readStreamJson(const nlohmann::json& root, const std::string& s
   s.ppx = jsonDouble(root, stream + ".ppx", file);
   s.ppy = jsonDouble(root, stream + ".ppy", file);
   if (root.contains(stream) && root[stream].contains("coeffs")) s.coeffs = jsonDoubles(root, stream + ".coeffs", file);
-  if (s.fx <= 0 || s.fy <= 0) throw FormatError(file, stream + ": focal lengths must be positive");
+  checkStream(s, stream, file);
   return s;
 }
 
@@ -53,6 +69,13 @@ Rigid34 fromValues(const std::vector<double>& v) {
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 4; ++c) m(r, c) = v[static_cast<std::size_t>(r * 4 + c)];
   return m;
+}
+
+// depth2color is an extrinsic like the rig's: a rotation and a translation, or nothing.
+void checkDepth2Color(const CameraIntrinsics& c, const std::filesystem::path& file) {
+  if (c.depth2color.empty()) return;
+  if (const auto why = rigidTransformProblem(fromValues(c.depth2color)))
+    throw FormatError(file, "depth2color is not a rigid transform: " + *why);
 }
 
 // A bad camera entry is dropped and reported (the other cameras stay usable); a bad world
@@ -130,22 +153,28 @@ Rigid34 toRigid34(const Eigen::Isometry3d& m) {
 
 CameraIntrinsics readIntrinsicsYaml(const std::filesystem::path& path) {
   const YAML::Node root = loadYamlFile(path);
-  CameraIntrinsics c;
-  c.serial = root["serial"] ? yamlString(root, "serial", path) : path.stem().string();
-  c.color = readStreamYaml(root, "color", path);
-  if (root["depth"]) c.depth = readStreamYaml(root, "depth", path);
-  if (root["depth2color"]) c.depth2color = yamlDoubles(root, "depth2color", path, 12);
-  return c;
+  return readYamlFields(path, [&] {
+    CameraIntrinsics c;
+    c.serial = root["serial"] ? yamlString(root, "serial", path) : path.stem().string();
+    c.color = readStreamYaml(root, "color", path);
+    if (root["depth"]) c.depth = readStreamYaml(root, "depth", path);
+    if (root["depth2color"]) c.depth2color = yamlDoubles(root, "depth2color", path, 12);
+    checkDepth2Color(c, path);
+    return c;
+  });
 }
 
 CameraIntrinsics readIntrinsicsJson(const std::filesystem::path& path) {
   const nlohmann::json root = loadJsonFile(path);
-  CameraIntrinsics c;
-  c.serial = root.contains("serial") ? jsonString(root, "serial", path) : path.stem().string();
-  c.color = readStreamJson(root, "color", path);
-  if (root.contains("depth")) c.depth = readStreamJson(root, "depth", path);
-  if (root.contains("depth2color")) c.depth2color = jsonDoubles(root, "depth2color", path, 12);
-  return c;
+  return readJsonFields(path, [&] {
+    CameraIntrinsics c;
+    c.serial = root.contains("serial") ? jsonString(root, "serial", path) : path.stem().string();
+    c.color = readStreamJson(root, "color", path);
+    if (root.contains("depth")) c.depth = readStreamJson(root, "depth", path);
+    if (root.contains("depth2color")) c.depth2color = jsonDoubles(root, "depth2color", path, 12);
+    checkDepth2Color(c, path);
+    return c;
+  });
 }
 
 void writeIntrinsicsYaml(const std::filesystem::path& path, const CameraIntrinsics& intr) {
@@ -162,28 +191,32 @@ void writeIntrinsicsYaml(const std::filesystem::path& path, const CameraIntrinsi
 
 Extrinsics readExtrinsicsYaml(const std::filesystem::path& path, Problems* problems) {
   const YAML::Node root = loadYamlFile(path);
-  Extrinsics e;
-  e.rs_master = yamlString(root, "rs_master", path);
-  const YAML::Node map = yamlRequire(root, "extrinsics", path);
-  if (!map.IsMap()) throw FormatError(path, "extrinsics: expected a mapping of serial to 12 numbers");
-  for (const auto& kv : map) {
-    const std::string key = kv.first.Scalar();
-    e.entries.emplace_back(key, fromValues(yamlDoubles(map, key, path, 12)));
-  }
-  checkExtrinsics(e, path, problems);
-  return e;
+  return readYamlFields(path, [&] {
+    Extrinsics e;
+    e.rs_master = yamlString(root, "rs_master", path);
+    const YAML::Node map = yamlRequire(root, "extrinsics", path);
+    if (!map.IsMap()) throw FormatError(path, "extrinsics: expected a mapping of serial to 12 numbers");
+    for (const auto& kv : map) {
+      const std::string key = kv.first.Scalar();
+      e.entries.emplace_back(key, fromValues(yamlDoubles(map, key, path, 12)));
+    }
+    checkExtrinsics(e, path, problems);
+    return e;
+  });
 }
 
 Extrinsics readExtrinsicsJson(const std::filesystem::path& path, Problems* problems) {
   const nlohmann::json root = loadJsonFile(path);
-  Extrinsics e;
-  e.rs_master = jsonString(root, "rs_master", path);
-  const auto& map = jsonRequire(root, "extrinsics", path);
-  if (!map.is_object()) throw FormatError(path, "extrinsics: expected an object of serial to 12 numbers");
-  for (auto it = map.begin(); it != map.end(); ++it)
-    e.entries.emplace_back(it.key(), fromValues(jsonDoubles(map, it.key(), path, 12)));
-  checkExtrinsics(e, path, problems);
-  return e;
+  return readJsonFields(path, [&] {
+    Extrinsics e;
+    e.rs_master = jsonString(root, "rs_master", path);
+    const auto& map = jsonRequire(root, "extrinsics", path);
+    if (!map.is_object()) throw FormatError(path, "extrinsics: expected an object of serial to 12 numbers");
+    for (auto it = map.begin(); it != map.end(); ++it)
+      e.entries.emplace_back(it.key(), fromValues(jsonDoubles(map, it.key(), path, 12)));
+    checkExtrinsics(e, path, problems);
+    return e;
+  });
 }
 
 void writeExtrinsicsYaml(const std::filesystem::path& path, const Extrinsics& extr) {
@@ -203,7 +236,8 @@ void writeExtrinsicsYaml(const std::filesystem::path& path, const Extrinsics& ex
 }
 
 std::vector<double> readManoBetasYaml(const std::filesystem::path& path) {
-  return yamlDoubles(loadYamlFile(path), "betas", path, 10);
+  const YAML::Node root = loadYamlFile(path);
+  return readYamlFields(path, [&] { return yamlDoubles(root, "betas", path, 10); });
 }
 
 std::vector<double> readManoBetasJson(const std::filesystem::path& path) {

@@ -8,22 +8,48 @@
 
 #include "io/atomic_write.h"
 #include "io/format_error.h"
+#include "io/safe_path.h"
 #include "io/yaml_fields.h"
 
 namespace hocap::io {
 namespace {
 
-void validate(const SequenceMeta& m, const std::filesystem::path& file) {
-  if (m.num_frames < 0) throw FormatError(file, "num_frames must not be negative");
-  for (const auto& side : m.mano_sides)
-    if (side != "right" && side != "left") throw FormatError(file, "mano_sides: '" + side + "' is neither 'right' nor 'left'");
-  if (m.rs_width <= 0 || m.rs_height <= 0) throw FormatError(file, "realsense: image size must be positive");
+// Nine hours at 30 fps; HO-Cap's recordings are about a minute. Every per-frame array and
+// every check over the frames is sized by this count, so a corrupt one must not pass.
+constexpr int kMaxFrames = 1'000'000;
+// Larger than any camera of the rig: images and masks are allocated by these sizes.
+constexpr int kMaxImageSide = 16384;
+
+void validateSize(int w, int h, bool mayBeZero, const std::string& what, const std::filesystem::path& file) {
+  const int lo = mayBeZero ? 0 : 1;
+  if (w < lo || h < lo || w > kMaxImageSide || h > kMaxImageSide)
+    throw FormatError(file, what + ": image size " + std::to_string(w) + "x" + std::to_string(h) + " must be positive and at most " +
+                                std::to_string(kMaxImageSide) + " a side");
 }
 
-}  // namespace
+// Serials, the subject, the extrinsics file and the object ids become parts of paths
+// (calibration/intrinsics/<serial>.yaml, models/<id>/): a name with a separator or a ".." would
+// point outside the dataset.
+void validateNames(const SequenceMeta& m, const std::filesystem::path& file) {
+  for (const auto& s : m.rs_serials) requirePathComponent(s, file, "realsense serial");
+  if (!m.hl_serial.empty()) requirePathComponent(m.hl_serial, file, "hololens serial");
+  if (!m.subject_id.empty()) requirePathComponent(m.subject_id, file, "subject id");
+  requirePathComponent(m.extrinsics, file, "extrinsics");
+  for (const auto& id : m.object_ids) requirePathComponent(id, file, "object id");
+}
 
-SequenceMeta readMetaYaml(const std::filesystem::path& path) {
-  const YAML::Node root = loadYamlFile(path);
+void validate(const SequenceMeta& m, const std::filesystem::path& file) {
+  if (m.num_frames < 0) throw FormatError(file, "num_frames must not be negative");
+  if (m.num_frames > kMaxFrames)
+    throw FormatError(file, "num_frames " + std::to_string(m.num_frames) + " is more than the " + std::to_string(kMaxFrames) + " accepted");
+  for (const auto& side : m.mano_sides)
+    if (side != "right" && side != "left") throw FormatError(file, "mano_sides: '" + side + "' is neither 'right' nor 'left'");
+  validateSize(m.rs_width, m.rs_height, false, "realsense", file);
+  validateSize(m.pv_width, m.pv_height, true, "hololens", file);
+  validateNames(m, file);
+}
+
+SequenceMeta metaFromYaml(const YAML::Node& root, const std::filesystem::path& path) {
   SequenceMeta m;
   m.num_frames = yamlInt(root, "num_frames", path);
   m.object_ids = yamlStrings(root, "object_ids", path);
@@ -44,8 +70,7 @@ SequenceMeta readMetaYaml(const std::filesystem::path& path) {
   return m;
 }
 
-SequenceMeta readMetaJson(const std::filesystem::path& path) {
-  const nlohmann::json root = loadJsonFile(path);
+SequenceMeta metaFromJson(const nlohmann::json& root, const std::filesystem::path& path) {
   SequenceMeta m;
   m.num_frames = jsonInt(root, "num_frames", path);
   m.object_ids = jsonStrings(root, "object_ids", path);
@@ -64,6 +89,18 @@ SequenceMeta readMetaJson(const std::filesystem::path& path) {
   m.extrinsics = jsonString(root, "calibration.extrinsics", path);
   validate(m, path);
   return m;
+}
+
+}  // namespace
+
+SequenceMeta readMetaYaml(const std::filesystem::path& path) {
+  const YAML::Node root = loadYamlFile(path);
+  return readYamlFields(path, [&] { return metaFromYaml(root, path); });
+}
+
+SequenceMeta readMetaJson(const std::filesystem::path& path) {
+  const nlohmann::json root = loadJsonFile(path);
+  return readJsonFields(path, [&] { return metaFromJson(root, path); });
 }
 
 void writeMetaYaml(const std::filesystem::path& path, const SequenceMeta& m) {

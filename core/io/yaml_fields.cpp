@@ -2,8 +2,14 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <iterator>
+#include <limits>
 #include <fstream>
 #include <utility>
+
+#include <yaml-cpp/depthguard.h>
 
 #include "io/format_error.h"
 
@@ -45,11 +51,13 @@ double scalarToDouble(const YAML::Node& n, const std::string& key, const std::fi
   auto [p, ec] = std::from_chars(b, e, v);
   if (ec != std::errc() || p != e) {
     try {
-      return n.as<double>();
+      v = n.as<double>();
     } catch (const YAML::Exception&) {
       throw FormatError(file, key + ": expected a number, got '" + text + "'" + lineOf(n));
     }
   }
+  // A .nan or .inf focal length or extrinsic would pass every later check and poison a fit.
+  if (!std::isfinite(v)) throw FormatError(file, key + ": expected a finite number, got '" + text + "'" + lineOf(n));
   return v;
 }
 
@@ -68,32 +76,100 @@ const nlohmann::json* jsonWalk(const nlohmann::json& root, const std::string& ke
 
 double jsonToDouble(const nlohmann::json& n, const std::string& key, const std::filesystem::path& file) {
   if (!n.is_number()) throw FormatError(file, key + ": expected a number, got " + n.dump());
-  return n.get<double>();
+  const double v = n.get<double>();
+  if (!std::isfinite(v)) throw FormatError(file, key + ": expected a finite number, got " + n.dump());
+  return v;
 }
 
 }  // namespace
 
 YAML::Node loadYamlFile(const std::filesystem::path& path) {
   if (!std::filesystem::exists(path)) throw FormatError(path, "file is missing");
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (!ec && size > kMaxYamlBytes)
+    throw FormatError(path, "YAML file of " + std::to_string(size) + " bytes is larger than the " +
+                                std::to_string(kMaxYamlBytes >> 20) + " MiB accepted");
   try {
     YAML::Node root = YAML::LoadFile(path.string());
     if (!root.IsMap()) throw FormatError(path, "expected a YAML mapping at the top level");
     return root;
+  } catch (const YAML::DeepRecursion& e) {
+    // yaml-cpp's parser recurses, but stops itself at its depth guard (about 500 nested
+    // brackets); its own message says only "bad file".
+    throw FormatError(path, "YAML nests too deep (line " + std::to_string(e.mark.line + 1) + ")");
   } catch (const YAML::ParserException& e) {
     throw FormatError(path, "YAML syntax error at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
   } catch (const YAML::BadFile&) {
     throw FormatError(path, "cannot be opened");
+  } catch (const YAML::Exception& e) {
+    throw FormatError(path, "unreadable YAML: " + e.msg);
+  }
+}
+
+void throwYamlFieldError(const std::filesystem::path& file, const YAML::Exception& e) {
+  const std::string line = e.mark.line >= 0 ? " (line " + std::to_string(e.mark.line + 1) + ")" : "";
+  throw FormatError(file, e.msg + line);
+}
+
+namespace {
+
+// The deepest bracket nesting outside strings, stopping early once past `limit`.
+int jsonNesting(std::string_view text, int limit) {
+  int depth = 0, deepest = 0;
+  bool inString = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (inString) {
+      if (c == '\\') ++i;
+      else if (c == '"') inString = false;
+      continue;
+    }
+    if (c == '"') inString = true;
+    else if (c == '[' || c == '{') {
+      deepest = std::max(deepest, ++depth);
+      if (deepest > limit) return deepest;
+    } else if (c == ']' || c == '}') --depth;
+  }
+  return deepest;
+}
+
+}  // namespace
+
+nlohmann::json parseJsonText(std::string_view text, const std::filesystem::path& source) {
+  if (text.size() > kMaxJsonBytes)
+    throw FormatError(source, "JSON document of " + std::to_string(text.size()) + " bytes is larger than the " +
+                                  std::to_string(kMaxJsonBytes >> 20) + " MiB accepted");
+  if (jsonNesting(text, kMaxJsonDepth) > kMaxJsonDepth)
+    throw FormatError(source, "JSON nests deeper than " + std::to_string(kMaxJsonDepth) + " levels");
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw FormatError(source, std::string("JSON syntax error: ") + e.what());
   }
 }
 
 nlohmann::json loadJsonFile(const std::filesystem::path& path) {
-  std::ifstream in(path);
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw FormatError(path, std::filesystem::exists(path) ? "cannot be opened" : "file is missing");
-  try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw FormatError(path, std::string("JSON syntax error: ") + e.what());
-  }
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (!ec && size > kMaxJsonBytes)
+    throw FormatError(path, "JSON file of " + std::to_string(size) + " bytes is larger than the " +
+                                std::to_string(kMaxJsonBytes >> 20) + " MiB accepted");
+  std::string text;
+  if (!ec) text.reserve(static_cast<std::size_t>(size));
+  text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  if (in.bad()) throw FormatError(path, "read failed");
+  return parseJsonText(text, path);
+}
+
+void throwJsonFieldError(const std::filesystem::path& file, const std::exception& e) {
+  // nlohmann's texts read "[json.exception.type_error.302] type must be number, but is string".
+  std::string what = e.what();
+  if (const auto close = what.find("] "); what.starts_with("[json.exception.") && close != std::string::npos)
+    what = what.substr(close + 2);
+  throw FormatError(file, what);
 }
 
 YAML::Node yamlRequire(const YAML::Node& root, const std::string& key, const std::filesystem::path& file) {
@@ -156,8 +232,15 @@ double jsonDouble(const nlohmann::json& root, const std::string& key, const std:
 }
 
 int jsonInt(const nlohmann::json& root, const std::string& key, const std::filesystem::path& file) {
-  const auto& n = jsonRequire(root, key, file);
-  if (!n.is_number_integer()) throw FormatError(file, key + ": expected an integer, got " + n.dump());
+  return jsonIntValue(jsonRequire(root, key, file), key, file);
+}
+
+int jsonIntValue(const nlohmann::json& n, const std::string& where, const std::filesystem::path& file) {
+  // get<int>() would wrap 4294967295 to -1 and so pass a ">= 0" check.
+  if (!n.is_number_integer() || (n.is_number_unsigned() && n.get<std::uint64_t>() > std::numeric_limits<int>::max()) ||
+      (!n.is_number_unsigned() && (n.get<std::int64_t>() > std::numeric_limits<int>::max() ||
+                                   n.get<std::int64_t>() < std::numeric_limits<int>::min())))
+    throw FormatError(file, where + ": expected an integer from -2147483648 to 2147483647, got " + n.dump().substr(0, 40));
   return n.get<int>();
 }
 

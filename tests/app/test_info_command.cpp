@@ -129,6 +129,24 @@ void TestInfoCommand::badInput_data() {
   QTest::newRow("broken meta")
       << Mutation([](auto&, auto& seq) { test::writeText(seq / "meta.yaml", "num_frames: [unclosed\n"); })
       << "meta.yaml" << "YAML syntax error";
+  // A serial is a path part (calibration/intrinsics/<serial>.yaml): this one would have made
+  // info look for calibration/intrinsics/../../etc.yaml, outside the dataset.
+  QTest::newRow("serial leaving the dataset")
+      << Mutation([](auto&, auto& seq) {
+           auto t = test::readText(seq / "meta.yaml");
+           t.replace(t.find("serials: ['"), 11, "serials: ['../../etc', '");
+           test::writeText(seq / "meta.yaml", t);
+         })
+      << "meta.yaml" << "'../../etc' holds a path separator";
+  // NaN passes "fx <= 0" and every later check, and poisons every projection.
+  QTest::newRow("nan focal length")
+      << Mutation([](auto& root, auto&) {
+           const auto p = root / "calibration/intrinsics/105322251225.yaml";
+           auto t = test::readText(p);
+           t.replace(t.find("fx: "), 4, "fx: .nan #");
+           test::writeText(p, t);
+         })
+      << "105322251225.yaml" << "color.fx: expected a finite number, got '.nan'";
 }
 
 void TestInfoCommand::badInput() {

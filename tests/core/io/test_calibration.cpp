@@ -19,6 +19,10 @@ class TestCalibration : public QObject {
   void nonNumericValueNamesKeyAndLine();
   void nonRigidMatrixRefusedOrReported();
   void missingFileNamed();
+  void hostileIntrinsicsRefused_data();
+  void hostileIntrinsicsRefused();
+  void hostileExtrinsicsRefused_data();
+  void hostileExtrinsicsRefused();
 };
 
 static io::CameraIntrinsics sampleIntrinsics() {
@@ -160,6 +164,85 @@ void TestCalibration::missingFileNamed() {
     QFAIL("missing file accepted");
   } catch (const io::FormatError& e) {
     QVERIFY2(QString(e.what()).contains("subject_9.yaml") && QString(e.what()).contains("missing"), e.what());
+  }
+}
+
+// Each value that would pass as a number yet poison every later step (a NaN focal length passes
+// "fx <= 0"), or size an allocation, names the file and the key.
+void TestCalibration::hostileIntrinsicsRefused_data() {
+  QTest::addColumn<QString>("from");  // text of sampleIntrinsics' YAML to replace
+  QTest::addColumn<QString>("to");
+  QTest::addColumn<QString>("words");
+  QTest::newRow("fx .nan") << "fx: " << "fx: .nan #" << "color.fx: expected a finite number";
+  QTest::newRow("fy .inf") << "fy: " << "fy: .inf #" << "color.fy: expected a finite number";
+  QTest::newRow("ppx -.inf") << "ppx: " << "ppx: -.Inf #" << "color.ppx: expected a finite number";
+  QTest::newRow("fx zero") << "fx: " << "fx: 0 #" << "focal lengths must be positive";
+  QTest::newRow("fy negative") << "fy: " << "fy: -600 #" << "focal lengths must be positive";
+  QTest::newRow("width zero") << "width: 640" << "width: 0" << "must be positive";
+  QTest::newRow("width absurd") << "width: 640" << "width: 1000000" << "1000000x480";
+  QTest::newRow("height past int") << "height: 480" << "height: 4294967296" << "expected an integer";
+  QTest::newRow("too many coeffs") << "coeffs: [" << "coeffs: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, " << "at most 14";
+  QTest::newRow("depth2color not a rotation") << "depth2color: [1" << "depth2color: [3" << "depth2color is not a rigid transform";
+  QTest::newRow("depth2color nan") << "depth2color: [1" << "depth2color: [.nan" << "depth2color[0]: expected a finite number";
+  QTest::newRow("deep nesting") << "depth2color: [1" << "depth2color: [" + QString(100000, '[') << "nests too deep";
+}
+
+void TestCalibration::hostileIntrinsicsRefused() {
+  QFETCH(QString, from);
+  QFETCH(QString, to);
+  QFETCH(QString, words);
+  test::TempDir dir("intr-hostile");
+  const auto path = dir.path() / "105322251225.yaml";
+  io::writeIntrinsicsYaml(path, sampleIntrinsics());
+  auto text = test::readText(path);
+  const auto at = text.find(from.toStdString());
+  QVERIFY(at != std::string::npos);
+  text.replace(at, static_cast<std::size_t>(from.size()), to.toStdString());
+  test::writeText(path, text);
+  try {
+    io::readIntrinsicsYaml(path);
+    QFAIL(qPrintable("accepted: " + to.left(80)));
+  } catch (const io::FormatError& e) {
+    QCOMPARE(e.file(), path);
+    QVERIFY2(QString(e.what()).contains(words), e.what());
+  }
+}
+
+// v1 JSON intrinsics and v2 YAML extrinsics: the same rules.
+void TestCalibration::hostileExtrinsicsRefused_data() {
+  QTest::addColumn<QString>("name");
+  QTest::addColumn<QString>("text");
+  QTest::addColumn<QString>("words");
+  const QString stream = R"({"width": %1, "height": 480, "fx": %2, "fy": 600, "ppx": 320, "ppy": 240, "coeffs": [0, 0, 0, 0, 0]})";
+  const QString intr = R"({"serial": "1", "color": %1, "depth": %2, "depth2color": [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0]})";
+  QTest::newRow("json width zero") << "1_640x480.json" << intr.arg(stream.arg(0).arg(600), stream.arg(640).arg(600)) << "must be positive";
+  QTest::newRow("json fx 1e400") << "1_640x480.json" << intr.arg(stream.arg(640).arg("1e400"), stream.arg(640).arg(600)) << "1e400";
+  QTest::newRow("json width text") << "1_640x480.json" << intr.arg(stream.arg("\"640\"").arg(600), stream.arg(640).arg(600))
+                                   << "color.width: expected an integer";
+  QTest::newRow("json width wraps") << "1_640x480.json" << intr.arg(stream.arg("4294967936").arg(600), stream.arg(640).arg(600))
+                                    << "color.width: expected an integer";
+  QTest::newRow("json nested") << "1_640x480.json" << QString(100000, '[') << "nests deeper";
+  const QString extr = "rs_master: '1'\nextrinsics:\n  '1': [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0]\n  tag_1: [%1]\n";
+  QTest::newRow("yaml tag_1 nan") << "e.yaml" << extr.arg(".nan, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0") << "expected a finite number";
+  QTest::newRow("yaml tag_1 scaled") << "e.yaml" << extr.arg("2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 2, 0") << "not a rigid transform";
+  QTest::newRow("yaml tag_1 not a list") << "e.yaml" << extr.arg("1, 2") << "expected 12 numbers";
+  QTest::newRow("yaml deep nesting") << "e.yaml" << "rs_master: '1'\nextrinsics: " + QString(100000, '[') << "nests too deep";
+}
+
+void TestCalibration::hostileExtrinsicsRefused() {
+  QFETCH(QString, name);
+  QFETCH(QString, text);
+  QFETCH(QString, words);
+  test::TempDir dir("calib-hostile");
+  const auto path = dir.path() / name.toStdString();
+  test::writeText(path, text.toStdString());
+  try {
+    if (name.endsWith(".json")) io::readIntrinsicsJson(path);
+    else io::readExtrinsicsYaml(path);
+    QFAIL(qPrintable("accepted: " + text.left(80)));
+  } catch (const io::FormatError& e) {
+    QCOMPARE(e.file(), path);
+    QVERIFY2(QString(e.what()).contains(words), e.what());
   }
 }
 

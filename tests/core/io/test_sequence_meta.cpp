@@ -13,6 +13,10 @@ class TestSequenceMeta : public QObject {
  private slots:
   void yamlRoundTripAndPython();
   void badSidesRefused();
+  void namesThatLeaveTheDatasetRefused_data();
+  void namesThatLeaveTheDatasetRefused();
+  void absurdCountsRefused_data();
+  void absurdCountsRefused();
 };
 
 void TestSequenceMeta::yamlRoundTripAndPython() {
@@ -60,6 +64,74 @@ void TestSequenceMeta::badSidesRefused() {
   }
   test::writeText(path, "num_frames: many\n");
   QVERIFY_THROWS_EXCEPTION(io::FormatError, io::readMetaYaml(path));
+}
+
+// The names meta.yaml gives become path parts (calibration/intrinsics/<serial>.yaml,
+// models/<id>/): each one that is not a single file name names meta.yaml and the name.
+void TestSequenceMeta::namesThatLeaveTheDatasetRefused_data() {
+  QTest::addColumn<QString>("text");
+  QTest::addColumn<QString>("words");
+  const QString tail = "realsense: {serials: [%1], width: 640, height: 480}\n";
+  const QString head = "num_frames: 3\nobject_ids: [%1]\nmano_sides: [right]\n";
+  QTest::newRow("serial ../../etc") << head.arg("G01_1") + tail.arg("'../../etc'") + "extrinsics: e.yaml\n" << "../../etc";
+  QTest::newRow("serial with a slash") << head.arg("G01_1") + tail.arg("'a/b'") + "extrinsics: e.yaml\n" << "a/b";
+  QTest::newRow("serial ..") << head.arg("G01_1") + tail.arg("'..'") + "extrinsics: e.yaml\n" << "..";
+  QTest::newRow("hololens serial") << head.arg("G01_1") + tail.arg("'1'") + "hololens: {serial: ../hl, pv_width: 0, pv_height: 0}\nextrinsics: e.yaml\n"
+                                   << "../hl";
+  QTest::newRow("object id") << head.arg("'../G01_1'") + tail.arg("'1'") + "extrinsics: e.yaml\n" << "../G01_1";
+  QTest::newRow("subject id") << head.arg("G01_1") + tail.arg("'1'") + "subject_id: ../../subject_1\nextrinsics: e.yaml\n" << "../../subject_1";
+  QTest::newRow("extrinsics") << head.arg("G01_1") + tail.arg("'1'") + "extrinsics: ../../../etc/e.yaml\n" << "../../../etc/e.yaml";
+  QTest::newRow("absolute extrinsics") << head.arg("G01_1") + tail.arg("'1'") + "extrinsics: /etc/passwd\n" << "/etc/passwd";
+}
+
+void TestSequenceMeta::namesThatLeaveTheDatasetRefused() {
+  QFETCH(QString, text);
+  QFETCH(QString, words);
+  test::TempDir dir("meta-names");
+  const auto path = dir.path() / "meta.yaml";
+  test::writeText(path, text.toStdString());
+  try {
+    io::readMetaYaml(path);
+    QFAIL(qPrintable("accepted: " + text));
+  } catch (const io::FormatError& e) {
+    QCOMPARE(e.file(), path);
+    QVERIFY2(QString(e.what()).contains(words) && QString(e.what()).contains("file name"), e.what());
+  }
+  // The v1 meta.json the same way.
+  const auto json = dir.path() / "meta.json";
+  test::writeText(json, R"({"num_frames": 3, "object_ids": ["G01_1"], "mano_sides": ["right"],
+    "realsense": {"serials": ["../../etc"], "width": 640, "height": 480},
+    "calibration": {"mano": "subject_1", "extrinsics": "extrinsics_20231014"}})");
+  QVERIFY_THROWS_EXCEPTION(io::FormatError, io::readMetaJson(json));
+}
+
+// Counts every per-frame array and image is sized by: refused before anything is allocated.
+void TestSequenceMeta::absurdCountsRefused_data() {
+  QTest::addColumn<QString>("text");
+  QTest::addColumn<QString>("words");
+  const QString rest = "object_ids: [G01_1]\nmano_sides: [right]\nextrinsics: e.yaml\n";
+  QTest::newRow("two billion frames") << "num_frames: 2000000000\nrealsense: {serials: ['1'], width: 640, height: 480}\n" + rest
+                                      << "num_frames 2000000000";
+  QTest::newRow("frames past int") << "num_frames: 4294967296\nrealsense: {serials: ['1'], width: 640, height: 480}\n" + rest
+                                   << "num_frames";
+  QTest::newRow("huge width") << "num_frames: 3\nrealsense: {serials: ['1'], width: 100000, height: 480}\n" + rest << "100000x480";
+  QTest::newRow("negative pv size") << "num_frames: 3\nrealsense: {serials: ['1'], width: 640, height: 480}\n"
+                                       "hololens: {serial: hl, pv_width: -5, pv_height: 720}\n" + rest << "-5x720";
+}
+
+void TestSequenceMeta::absurdCountsRefused() {
+  QFETCH(QString, text);
+  QFETCH(QString, words);
+  test::TempDir dir("meta-counts");
+  const auto path = dir.path() / "meta.yaml";
+  test::writeText(path, text.toStdString());
+  try {
+    io::readMetaYaml(path);
+    QFAIL(qPrintable("accepted: " + text));
+  } catch (const io::FormatError& e) {
+    QCOMPARE(e.file(), path);
+    QVERIFY2(QString(e.what()).contains(words), e.what());
+  }
 }
 
 QTEST_GUILESS_MAIN(TestSequenceMeta)

@@ -102,7 +102,7 @@ int runRun(const RunArgs& a) {
   }
   // A malformed constraints file is bad input: said before any stage runs, not as a stage failure.
   try {
-    pipeline::readConstraints(ctx.input(pipeline::kConstraintsFile));
+    pipeline::readConstraints(ctx.input(pipeline::kConstraintsFile), ctx.sequence->numFrames());
   } catch (const io::FormatError& e) {
     std::cerr << "hocap run: " << e.what() << "\n";
     return 2;

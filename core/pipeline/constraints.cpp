@@ -2,22 +2,38 @@
 
 #include <array>
 #include <cmath>
-#include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "geometry/se3.h"
 #include "io/atomic_write.h"
 #include "io/format_error.h"
+#include "io/safe_path.h"
+#include "io/yaml_fields.h"
 
 namespace hocap::pipeline {
 namespace {
 
 using nlohmann::json;
 
-int frameOf(const std::filesystem::path& file, const json& j, const std::string& where) {
-  if (!j.is_object() || !j.contains("frame") || !j["frame"].is_number_integer() || j["frame"].get<long>() < 0)
-    throw io::FormatError(file, where + ": expected a \"frame\" (an integer >= 0)");
-  return j["frame"].get<int>();
+// An integer in lo..hi; jsonIntValue first refuses what get<int>() would wrap around
+// (4294967295 to -1, 2^32 + 5 to 5) past the range check.
+int intOf(const std::filesystem::path& file, const json& v, const std::string& where, int lo, int hi, const std::string& expected) {
+  const int x = io::jsonIntValue(v, where, file);
+  if (x < lo || x > hi) throw io::FormatError(file, where + ": is " + std::to_string(x) + ", expected " + expected);
+  return x;
+}
+
+int fieldOf(const std::filesystem::path& file, const json& j, const char* key, const std::string& where, int lo, int hi,
+            const std::string& expected) {
+  if (!j.is_object() || !j.contains(key)) throw io::FormatError(file, where + ": expected a \"" + key + "\" (" + expected + ")");
+  return intOf(file, j[key], where + "." + key, lo, hi, expected);
+}
+
+// A frame of the recording: below `numFrames` when it is known (< 0: not known).
+int frameOf(const std::filesystem::path& file, const json& j, const std::string& where, int numFrames) {
+  return fieldOf(file, j, "frame", where, 0, numFrames >= 0 ? numFrames - 1 : std::numeric_limits<int>::max(),
+                 numFrames >= 0 ? "a frame in 0.." + std::to_string(numFrames - 1) : std::string("an integer >= 0"));
 }
 
 template <std::size_t M>
@@ -33,17 +49,19 @@ std::array<double, M> numbers(const std::filesystem::path& file, const json& j, 
   return out;
 }
 
-Constraints parse(const std::filesystem::path& file, const json& doc) {
+Constraints parse(const std::filesystem::path& file, const json& doc, int numFrames) {
   if (!doc.is_object()) throw io::FormatError(file, "expected a JSON object with objects, hands and swap_hands");
   Constraints c;
   if (doc.contains("objects")) {
     if (!doc["objects"].is_object()) throw io::FormatError(file, "objects: expected {\"<object_id>\": [...]}");
     for (const auto& [id, list] : doc["objects"].items()) {
+      // Object ids name folders (models/<id>/) elsewhere: one that is not a file name is no object.
+      io::requirePathComponent(id, file, "objects: the object id");
       if (!list.is_array()) throw io::FormatError(file, "objects." + id + ": expected a list of held poses");
       for (std::size_t i = 0; i < list.size(); ++i) {
         const std::string where = "objects." + id + "[" + std::to_string(i) + "]";
         HeldObjectPose h;
-        h.frame = frameOf(file, list[i], where);
+        h.frame = frameOf(file, list[i], where, numFrames);
         const auto v = numbers<7>(file, list[i], "world_from_object", where);
         if (std::hypot(v[0], v[1], v[2]) == 0 && v[3] == 0) throw io::FormatError(file, where + ": the quaternion is zero");
         h.world_from_object = geometry::fromXyzwT(v);
@@ -59,10 +77,8 @@ Constraints parse(const std::filesystem::path& file, const json& doc) {
       for (std::size_t i = 0; i < list.size(); ++i) {
         const std::string where = "hands." + side + "[" + std::to_string(i) + "]";
         HeldHandJoint h;
-        h.frame = frameOf(file, list[i], where);
-        if (!list[i].contains("joint") || !list[i]["joint"].is_number_integer() || list[i]["joint"].get<int>() < 0 || list[i]["joint"].get<int>() > 20)
-          throw io::FormatError(file, where + ": expected a \"joint\" in 0..20 (MediaPipe order)");
-        h.joint = list[i]["joint"].get<int>();
+        h.frame = frameOf(file, list[i], where, numFrames);
+        h.joint = fieldOf(file, list[i], "joint", where, 0, 20, "a joint in 0..20 (MediaPipe order)");
         const auto w = numbers<3>(file, list[i], "world", where);
         h.world = Eigen::Vector3d(w[0], w[1], w[2]);
         c.hands[side].push_back(h);
@@ -73,10 +89,13 @@ Constraints parse(const std::filesystem::path& file, const json& doc) {
     if (!doc["swap_hands"].is_array()) throw io::FormatError(file, "swap_hands: expected a list of [A, B] frame ranges");
     for (std::size_t i = 0; i < doc["swap_hands"].size(); ++i) {
       const auto& r = doc["swap_hands"][i];
-      if (!r.is_array() || r.size() != 2 || !r[0].is_number_integer() || !r[1].is_number_integer() || r[0].get<int>() < 0 ||
-          r[1].get<int>() <= r[0].get<int>())
-        throw io::FormatError(file, "swap_hands[" + std::to_string(i) + "]: expected [A, B] with 0 <= A < B (half-open)");
-      c.swap_hands.push_back({r[0].get<int>(), r[1].get<int>()});
+      const std::string where = "swap_hands[" + std::to_string(i) + "]";
+      const std::string expected = "[A, B] with 0 <= A < B" + (numFrames >= 0 ? " <= " + std::to_string(numFrames) : std::string()) + " (half-open)";
+      if (!r.is_array() || r.size() != 2) throw io::FormatError(file, where + ": expected " + expected);
+      const int a = intOf(file, r[0], where + "[0]", 0, std::numeric_limits<int>::max(), expected);
+      const int b = intOf(file, r[1], where + "[1]", 0, numFrames >= 0 ? numFrames : std::numeric_limits<int>::max(), expected);
+      if (b <= a) throw io::FormatError(file, where + ": expected " + expected);
+      c.swap_hands.push_back({a, b});
     }
   }
   return c;
@@ -112,17 +131,10 @@ std::vector<HeldHandJoint> Constraints::heldJoints(const std::string& side, int 
   return out;
 }
 
-Constraints readConstraints(const std::filesystem::path& file) {
+Constraints readConstraints(const std::filesystem::path& file, int numFrames) {
   if (!std::filesystem::exists(file)) return {};
-  std::ifstream in(file);
-  if (!in) throw io::FormatError(file, "cannot be read");
-  json doc;
-  try {
-    doc = json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw io::FormatError(file, std::string("not valid JSON: ") + e.what());
-  }
-  return parse(file, doc);
+  const json doc = io::loadJsonFile(file);
+  return io::readJsonFields(file, [&] { return parse(file, doc, numFrames); });
 }
 
 std::string constraintsJson(const Constraints& c) {

@@ -47,7 +47,8 @@ struct Constraints {
 inline const char* kConstraintsFile = "processed/studio/constraints.json";
 
 // A missing file is no constraints; a malformed one throws io::FormatError naming the file.
-Constraints readConstraints(const std::filesystem::path& file);
+// With the recording's `numFrames` (>= 0), a fix on a frame it does not have is malformed too.
+Constraints readConstraints(const std::filesystem::path& file, int numFrames = -1);
 // The file's text for these constraints (equal texts: equal constraints).
 std::string constraintsJson(const Constraints& c);
 // Atomic (temp file + rename).

@@ -84,7 +84,7 @@ class HandFitStage : public Stage {
                          {"window_radius", window.radius}, {"window_sigma", window.sigma}, {"window_tie", kWindowTie},
                          {"held_joint_weight", heldWeight}, {"betas", betas}};
     const auto constraintsPath = ctx.input(kConstraintsFile);
-    const Constraints constraints = readConstraints(constraintsPath);
+    const Constraints constraints = readConstraints(constraintsPath, N);
     if (std::filesystem::exists(constraintsPath)) report.inputs.push_back(constraintsPath);
     QualityTable q(name(), N);
     for (const auto& [metric, unit] : std::vector<std::pair<std::string, std::string>>{

@@ -47,7 +47,7 @@ class HandTriangulateStage : public Stage {
     trajectory.smoothing = paramOr(ctx, name(), "smoothing", trajectory.smoothing);
     trajectory.noise_m = paramOr(ctx, name(), "noise_m", trajectory.noise_m);
     const auto constraintsPath = ctx.input(kConstraintsFile);
-    const Constraints constraints = readConstraints(constraintsPath);
+    const Constraints constraints = readConstraints(constraintsPath, N);
     if (std::filesystem::exists(constraintsPath)) report.inputs.push_back(constraintsPath);
     const bool bothSides = sideInSequence(seq, 0) && sideInSequence(seq, 1);
     if (!constraints.swap_hands.empty() && !bothSides)

@@ -59,7 +59,7 @@ class JointStage : public Stage {
     params.held_joint = paramOr(ctx, name(), "held_joint_weight", params.held_joint);
     const joint::JointRefiner refiner(params);
     const auto constraintsPath = ctx.input(kConstraintsFile);
-    const Constraints constraints = readConstraints(constraintsPath);
+    const Constraints constraints = readConstraints(constraintsPath, N);
     if (std::filesystem::exists(constraintsPath)) report.inputs.push_back(constraintsPath);
     report.parameters = {{"object_sdf", params.object_sdf},         {"hand_surface", params.hand_surface},
                          {"pose_prior", params.pose_prior},         {"tie_rotation", params.tie_rotation},

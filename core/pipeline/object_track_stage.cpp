@@ -54,7 +54,7 @@ class ObjectTrackStage : public Stage {
                          {"smoothness", params.smoothness}, {"huber_m", params.huber_m}, {"prior_weight", params.prior_weight},
                          {"voxel_m", kObjectCloudVoxel}, {"sdf_voxel_m", 0.002}};
     const auto constraintsPath = ctx.input(kConstraintsFile);
-    const Constraints constraints = readConstraints(constraintsPath);
+    const Constraints constraints = readConstraints(constraintsPath, N);
     if (std::filesystem::exists(constraintsPath)) report.inputs.push_back(constraintsPath);
     // An annotator's fix of object k on frame f: held exactly, never re-optimised.
     auto held = [&](int k, int f) { return constraints.heldPose(seq.objects[static_cast<std::size_t>(k)].id, f); };

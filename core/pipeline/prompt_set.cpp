@@ -1,10 +1,13 @@
 #include "pipeline/prompt_set.h"
 
 #include <algorithm>
-#include <fstream>
+#include <cmath>
+#include <optional>
 
 #include "io/atomic_write.h"
 #include "io/format_error.h"
+#include "io/safe_path.h"
+#include "io/yaml_fields.h"
 
 namespace hocap::pipeline {
 namespace {
@@ -14,48 +17,80 @@ const std::vector<FrameRange> kNoRanges;
 
 }  // namespace
 
-PromptSet PromptSet::read(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  if (!in) return {};
-  nlohmann::json j;
-  try {
-    in >> j;
-  } catch (const nlohmann::json::exception& e) {
-    throw io::FormatError(file, std::string("not JSON: ") + e.what());
-  }
-  return fromJson(j, file);
+PromptSet PromptSet::read(const std::filesystem::path& file, int numFrames) {
+  if (!std::filesystem::exists(file)) return {};
+  const nlohmann::json j = io::loadJsonFile(file);
+  return fromJson(j, file, numFrames);
 }
 
-PromptSet PromptSet::fromJson(const nlohmann::json& j, const std::filesystem::path& file) {
-  PromptSet s;
-  try {
+namespace {
+
+// A frame number of the file: an int (jsonIntValue refuses what get<int>() would wrap to a
+// small or negative number), >= 0, and at most `last` when the recording's length is known.
+int frameIn(const nlohmann::json& v, const std::string& where, const std::filesystem::path& file, std::optional<int> last) {
+  const int f = io::jsonIntValue(v, where, file);
+  if (f < 0 || (last && f > *last))
+    throw io::FormatError(file, where + ": frame " + std::to_string(f) + " is outside 0.." + (last ? std::to_string(*last) : std::string()));
+  return f;
+}
+
+// The last frame an entry may name and the last end a range may have (half-open), if known.
+std::optional<int> lastFrame(int numFrames) { return numFrames >= 0 ? std::optional<int>(numFrames - 1) : std::nullopt; }
+std::optional<int> lastEnd(int numFrames) { return numFrames >= 0 ? std::optional<int>(numFrames) : std::nullopt; }
+
+PromptEntry readEntry(const nlohmann::json& e, const std::string& where, const std::filesystem::path& file, int numFrames) {
+  if (!e.is_object()) throw io::FormatError(file, where + ": expected {\"serial\", \"frame\", \"points\"}");
+  PromptEntry entry;
+  entry.serial = io::jsonString(e, "serial", file);
+  // A serial names the camera's image folder: one that is not a file name is no camera.
+  io::requirePathComponent(entry.serial, file, where + ": the serial");
+  if (e.contains("frame")) entry.frame = frameIn(e["frame"], where + ".frame", file, lastFrame(numFrames));
+  const auto& points = io::jsonRequire(e, "points", file);
+  if (!points.is_array()) throw io::FormatError(file, where + ".points: expected a list of [u, v, 1|0]");
+  for (const auto& p : points) {
+    if (!p.is_array() || p.size() < 2 || p.size() > 3 || !p[0].is_number() || !p[1].is_number() || (p.size() == 3 && !p[2].is_number_integer()))
+      throw io::FormatError(file, where + ": a point is not [u, v, 1|0]");
+    const double u = p[0].get<double>(), v = p[1].get<double>();
+    if (!std::isfinite(u) || !std::isfinite(v)) throw io::FormatError(file, where + ": a point is not finite");
+    entry.points.push_back({u, v, p.size() < 3 || p[2] == 1});
+  }
+  return entry;
+}
+
+}  // namespace
+
+PromptSet PromptSet::fromJson(const nlohmann::json& j, const std::filesystem::path& file, int numFrames) {
+  return io::readJsonFields(file, [&] {
+    PromptSet s;
     if (!j.is_object() || !j.contains("objects") || !j["objects"].is_object())
       throw io::FormatError(file, "needs \"objects\": {\"<id>\": [...]}");
     for (const auto& [id, list] : j["objects"].items()) {
+      // Object ids name folders (models/<id>/) elsewhere: one that is not a file name is no object.
+      io::requirePathComponent(id, file, "objects: the object id");
       if (!list.is_array()) throw io::FormatError(file, "objects." + id + " is not a list");
-      for (const auto& e : list) {
-        PromptEntry entry;
-        entry.serial = e.at("serial").get<std::string>();
-        entry.frame = e.value("frame", 0);
-        if (entry.frame < 0) throw io::FormatError(file, "objects." + id + ": negative frame");
-        for (const auto& p : e.at("points")) {
-          if (!p.is_array() || p.size() < 2) throw io::FormatError(file, "objects." + id + ": a point is not [u, v, 1|0]");
-          entry.points.push_back({p[0].get<double>(), p[1].get<double>(), p.size() < 3 || p[2].get<int>() == 1});
-        }
+      for (std::size_t i = 0; i < list.size(); ++i) {
+        PromptEntry entry = readEntry(list[i], "objects." + id + "[" + std::to_string(i) + "]", file, numFrames);
         if (!entry.points.empty()) s.objects_[id].push_back(std::move(entry));
       }
     }
-    if (j.contains("absent"))
-      for (const auto& [id, ranges] : j["absent"].items())
-        for (const auto& r : ranges) {
-          if (!r.is_array() || r.size() != 2 || r[0].get<int>() < 0 || r[1].get<int>() <= r[0].get<int>())
-            throw io::FormatError(file, "absent." + id + ": a range is not [A, B] with 0 <= A < B");
-          s.markAbsent(id, {r[0].get<int>(), r[1].get<int>()});
+    if (j.contains("absent")) {
+      if (!j["absent"].is_object()) throw io::FormatError(file, "absent: expected {\"<id>\": [[A, B], ...]}");
+      for (const auto& [id, ranges] : j["absent"].items()) {
+        io::requirePathComponent(id, file, "absent: the object id");
+        if (!ranges.is_array()) throw io::FormatError(file, "absent." + id + " is not a list of [A, B]");
+        for (std::size_t i = 0; i < ranges.size(); ++i) {
+          const auto& r = ranges[i];
+          const std::string where = "absent." + id + "[" + std::to_string(i) + "]";
+          if (!r.is_array() || r.size() != 2) throw io::FormatError(file, where + ": a range is not [A, B] with 0 <= A < B");
+          const int a = frameIn(r[0], where + "[0]", file, lastEnd(numFrames));
+          const int b = frameIn(r[1], where + "[1]", file, lastEnd(numFrames));
+          if (b <= a) throw io::FormatError(file, where + ": a range is not [A, B] with 0 <= A < B");
+          s.markAbsent(id, {a, b});
         }
-  } catch (const nlohmann::json::exception& e) {
-    throw io::FormatError(file, std::string("malformed prompts: ") + e.what());
-  }
-  return s;
+      }
+    }
+    return s;
+  });
 }
 
 nlohmann::json PromptSet::toJson() const {
@@ -154,23 +189,30 @@ const std::vector<FrameRange>& PromptSet::absent(const std::string& object) cons
 void PromptSet::markAbsent(const std::string& object, FrameRange range, bool remove) {
   if (range.size() == 0) return;
   auto& ranges = absent_[object];
-  // Per-frame flags over the span touched keep add and cut one simple piece of code.
-  int lo = range.begin, hi = range.end;
-  for (const auto& r : ranges) lo = std::min(lo, r.begin), hi = std::max(hi, r.end);
-  std::vector<char> on(static_cast<std::size_t>(hi - lo), 0);
-  for (const auto& r : ranges)
-    for (int f = r.begin; f < r.end; ++f) on[static_cast<std::size_t>(f - lo)] = 1;
-  for (int f = range.begin; f < range.end; ++f) on[static_cast<std::size_t>(f - lo)] = remove ? 0 : 1;
-  ranges.clear();
-  for (int f = lo; f < hi;) {
-    if (!on[static_cast<std::size_t>(f - lo)]) {
-      ++f;
+  // Interval arithmetic, never a flag per frame: a file's range [0, 2^31) must not cost 2 GiB.
+  // The ranges are sorted and disjoint; each loses its part inside `range`, and an addition
+  // then puts `range` back, merged with every range it overlaps or touches.
+  std::vector<FrameRange> next;
+  for (const auto& r : ranges) {
+    if (r.end <= range.begin || r.begin >= range.end) {
+      next.push_back(r);
       continue;
     }
-    const int start = f;
-    while (f < hi && on[static_cast<std::size_t>(f - lo)]) ++f;
-    ranges.push_back({start, f});
+    if (r.begin < range.begin) next.push_back({r.begin, range.begin});
+    if (r.end > range.end) next.push_back({range.end, r.end});
   }
+  if (!remove) {
+    FrameRange merged = range;
+    std::vector<FrameRange> kept;
+    for (const auto& r : next) {
+      if (r.end < merged.begin || r.begin > merged.end) kept.push_back(r);
+      else merged = {std::min(merged.begin, r.begin), std::max(merged.end, r.end)};
+    }
+    kept.push_back(merged);
+    next = std::move(kept);
+  }
+  std::sort(next.begin(), next.end(), [](const FrameRange& a, const FrameRange& b) { return a.begin < b.begin; });
+  ranges = std::move(next);
   if (ranges.empty()) absent_.erase(object);
 }
 

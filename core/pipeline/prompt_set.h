@@ -31,8 +31,10 @@ struct PromptEntry {
 class PromptSet {
  public:
   // A missing file is an empty set; a malformed one throws io::FormatError naming the file.
-  static PromptSet read(const std::filesystem::path& file);
-  static PromptSet fromJson(const nlohmann::json& j, const std::filesystem::path& file);
+  // With the recording's `numFrames` (>= 0), a click or an absent range past its frames is
+  // malformed too.
+  static PromptSet read(const std::filesystem::path& file, int numFrames = -1);
+  static PromptSet fromJson(const nlohmann::json& j, const std::filesystem::path& file, int numFrames = -1);
   nlohmann::json toJson() const;
   void write(const std::filesystem::path& file) const;  // atomic
 

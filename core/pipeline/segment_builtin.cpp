@@ -51,7 +51,7 @@ std::vector<ObjectPrompt> objectPrompts(const io::Sequence& seq, const PromptSet
 std::vector<ObjectPrompt> readPrompts(const fs::path& file, const io::Sequence& seq) {
   if (!fs::exists(file)) throw io::FormatError(file, "no prompts (click two points on each object in the GUI, or make a synthetic sequence with hocap synth)");
   std::vector<std::string> unknown;
-  auto out = objectPrompts(seq, PromptSet::read(file), &unknown);
+  auto out = objectPrompts(seq, PromptSet::read(file, seq.numFrames()), &unknown);
   if (!unknown.empty()) throw io::FormatError(file, unknown.front());
   if (out.empty()) throw io::FormatError(file, "no positive click on any object of the sequence");
   return out;
@@ -59,7 +59,7 @@ std::vector<ObjectPrompt> readPrompts(const fs::path& file, const io::Sequence& 
 
 std::vector<std::vector<FrameRange>> readAbsentRanges(const fs::path& file, const io::Sequence& seq) {
   std::vector<std::vector<FrameRange>> out(seq.objects.size());
-  const auto set = PromptSet::read(file);
+  const auto set = PromptSet::read(file, seq.numFrames());
   for (std::size_t k = 0; k < seq.objects.size(); ++k) out[k] = set.absent(seq.objects[k].id);
   return out;
 }

@@ -15,6 +15,9 @@ class TestConstraints : public QObject {
   void roundTrip();
   void missingFileIsNoConstraints();
   void malformedFileNamesTheFile();
+  void hostileFileNamesTheFile_data();
+  void hostileFileNamesTheFile();
+  void framesPastTheRecordingRefused();
   void swapped();
 };
 
@@ -70,6 +73,55 @@ void TestConstraints::malformedFileNamesTheFile() {
       QCOMPARE(e.file(), file);
       QVERIFY2(std::string(e.what()).find(file.string()) != std::string::npos, e.what());
     }
+  }
+}
+
+// What nlohmann lets through unless asked: numbers that wrap around int, numbers out of range,
+// names that would be path parts, nesting that overflows the stack in dump().
+void TestConstraints::hostileFileNamesTheFile_data() {
+  QTest::addColumn<QString>("text");
+  QTest::addColumn<QString>("words");
+  const QString pose = R"({"objects": {"%1": [{"frame": %2, "world_from_object": [0, 0, 0, 1, 0, 0, %3]}]}})";
+  QTest::newRow("frame 2^32-1 (-1 as int)") << pose.arg("G01_1", "4294967295", "0") << "frame";
+  QTest::newRow("frame 2^32+5 (5 as int)") << pose.arg("G01_1", "4294967301", "0") << "frame";
+  QTest::newRow("frame 2^64") << pose.arg("G01_1", "18446744073709551616", "0") << "frame";
+  QTest::newRow("translation 1e400") << pose.arg("G01_1", "3", "1e400") << "1e400";
+  QTest::newRow("frame as text") << pose.arg("G01_1", "\"3\"", "0") << "frame";
+  QTest::newRow("object id ../x") << pose.arg("../x", "3", "0") << "'../x' holds a path separator";
+  QTest::newRow("object id ..") << pose.arg("..", "3", "0") << "names a folder";
+  QTest::newRow("joint 2^32+3") << R"({"hands": {"right": [{"frame": 2, "joint": 4294967299, "world": [0, 0, 0]}]}})" << "joint";
+  QTest::newRow("swap end 2^32+1") << R"({"swap_hands": [[0, 4294967297]]})" << "swap_hands[0][1]";
+  QTest::newRow("swap begin negative wrap") << R"({"swap_hands": [[18446744073709551615, 4]]})" << "swap_hands[0][0]";
+  QTest::newRow("deep nesting") << R"({"objects": {"G01_1": )" + QString(100000, '[') + QString(100000, ']') + "}}" << "nests deeper";
+}
+
+void TestConstraints::hostileFileNamesTheFile() {
+  QFETCH(QString, text);
+  QFETCH(QString, words);
+  test::TempDir dir("constraints-hostile");
+  const auto file = dir.path() / "constraints.json";
+  test::writeText(file, text.toStdString());
+  try {
+    pipeline::readConstraints(file);
+    QFAIL(qPrintable("accepted: " + text.left(100)));
+  } catch (const io::FormatError& e) {
+    QCOMPARE(e.file(), file);
+    QVERIFY2(QString(e.what()).contains(words), e.what());
+  }
+}
+
+// With the recording's length known, a fix on a frame it does not have is refused, as are swap
+// ranges past its end.
+void TestConstraints::framesPastTheRecordingRefused() {
+  test::TempDir dir("constraints-frames");
+  const auto file = dir.path() / "constraints.json";
+  test::writeText(file, R"({"objects": {"G01_1": [{"frame": 9, "world_from_object": [0, 0, 0, 1, 0, 0, 0]}]}, "swap_hands": [[0, 10]]})");
+  QCOMPARE(pipeline::readConstraints(file, 10).objects.at("G01_1").at(0).frame, 9);
+  for (const char* text : {R"({"objects": {"G01_1": [{"frame": 10, "world_from_object": [0, 0, 0, 1, 0, 0, 0]}]}})",
+                           R"({"hands": {"left": [{"frame": 12, "joint": 3, "world": [0, 0, 0]}]}})", R"({"swap_hands": [[0, 11]]})"}) {
+    test::writeText(file, text);
+    QVERIFY_THROWS_EXCEPTION(io::FormatError, pipeline::readConstraints(file, 10));
+    QVERIFY(!pipeline::readConstraints(file).empty());  // without the length: not known to be wrong
   }
 }
 

@@ -1,5 +1,6 @@
 // PromptSet: the contracts' prompts.json read and written back, clicks added, moved and
 // removed, absent ranges merged and cut.
+#include <QElapsedTimer>
 #include <QtTest>
 
 #include "io/format_error.h"
@@ -16,6 +17,9 @@ class TestPromptSet : public QObject {
   void clicksAreAddedMovedAndRemoved();
   void absentRangesMergeAndCut();
   void malformedFileNamesItself();
+  void hostileFileNamesItself_data();
+  void hostileFileNamesItself();
+  void hugeAbsentRangeCostsNothing();
 };
 
 void TestPromptSet::readsTheContractShapeAndWritesItBack() {
@@ -86,6 +90,61 @@ void TestPromptSet::malformedFileNamesItself() {
       QVERIFY2(QString(e.what()).contains(test::qs(file)), e.what());
     }
   }
+}
+
+void TestPromptSet::hostileFileNamesItself_data() {
+  QTest::addColumn<QString>("text");
+  QTest::addColumn<QString>("words");
+  const QString entry = R"({"objects": {"%1": [{"serial": "%2", "frame": %3, "points": [[%4, 1]]}]}})";
+  QTest::newRow("frame 2^32+5 (5 as int)") << entry.arg("G01_1", "105322251564", "4294967301", "1") << "frame";
+  QTest::newRow("frame past the recording") << entry.arg("G01_1", "105322251564", "10", "1") << "frame 10 is outside 0..9";
+  QTest::newRow("serial ../../etc") << entry.arg("G01_1", "../../etc", "0", "1") << "'../../etc' holds a path separator";
+  QTest::newRow("object id ..") << entry.arg("..", "105322251564", "0", "1") << "names a folder";
+  QTest::newRow("point 1e400") << entry.arg("G01_1", "105322251564", "0", "1e400") << "1e400";
+  QTest::newRow("point as text") << entry.arg("G01_1", "105322251564", "0", "\"u\"") << "a point is not";
+  QTest::newRow("absent end 2^32+1") << R"({"objects": {}, "absent": {"A": [[0, 4294967297]]}})" << "absent.A[0][1]";
+  QTest::newRow("absent past the recording") << R"({"objects": {}, "absent": {"A": [[0, 11]]}})" << "frame 11 is outside 0..10";
+  QTest::newRow("absent not a list") << R"({"objects": {}, "absent": {"A": 5}})" << "absent.A";
+  QTest::newRow("absent id with a slash") << R"({"objects": {}, "absent": {"a/b": [[0, 1]]}})" << "holds a path separator";
+  QTest::newRow("deep nesting") << R"({"objects": {"A": )" + QString(100000, '[') + QString(100000, ']') + "}}" << "nests deeper";
+}
+
+// Read as Studio and the segment stage read it, with the recording's 10 frames known.
+void TestPromptSet::hostileFileNamesItself() {
+  QFETCH(QString, text);
+  QFETCH(QString, words);
+  test::TempDir dir("prompt-set-hostile");
+  const fs::path file = dir.path() / "prompts.json";
+  test::writeText(file, text.toStdString());
+  try {
+    pipeline::PromptSet::read(file, 10);
+    QFAIL(qPrintable("accepted: " + text.left(100)));
+  } catch (const io::FormatError& e) {
+    QCOMPARE(e.file(), file);
+    QVERIFY2(QString(e.what()).contains(words), e.what());
+  }
+}
+
+// An absent range [0, 2^31 - 1) was a flag per frame: 2 GiB and two billion steps. Ranges are
+// intervals now; merging and cutting keep working on them.
+void TestPromptSet::hugeAbsentRangeCostsNothing() {
+  test::TempDir dir("prompt-set-huge");
+  const fs::path file = dir.path() / "prompts.json";
+  test::writeText(file, R"({"objects": {}, "absent": {"A": [[0, 2147483647], [5, 2147483646], [2147483646, 2147483647]]}})");
+  QElapsedTimer clock;
+  clock.start();
+  auto s = pipeline::PromptSet::read(file);
+  QCOMPARE(s.absent("A"), (std::vector<pipeline::FrameRange>{{0, 2147483647}}));
+  s.markAbsent("A", {100, 2147483000}, true);
+  QCOMPARE(s.absent("A"), (std::vector<pipeline::FrameRange>{{0, 100}, {2147483000, 2147483647}}));
+  s.markAbsent("A", {100, 200});  // touching the first: merged
+  s.markAbsent("A", {300, 400});
+  QCOMPARE(s.absent("A"), (std::vector<pipeline::FrameRange>{{0, 200}, {300, 400}, {2147483000, 2147483647}}));
+  s.markAbsent("A", {150, 2147483100});  // over all three
+  QCOMPARE(s.absent("A"), (std::vector<pipeline::FrameRange>{{0, 2147483647}}));
+  QVERIFY2(clock.elapsed() < 1000, qPrintable(QString::number(clock.elapsed()) + " ms"));
+  // With the recording's length known, such a range is refused outright.
+  QVERIFY_THROWS_EXCEPTION(io::FormatError, pipeline::PromptSet::read(file, 300));
 }
 
 QTEST_APPLESS_MAIN(TestPromptSet)

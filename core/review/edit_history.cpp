@@ -9,6 +9,7 @@
 #include "io/atomic_write.h"
 #include "io/format_error.h"
 #include "io/safe_path.h"
+#include "io/yaml_fields.h"
 
 namespace hocap::review {
 namespace fs = std::filesystem;
@@ -46,16 +47,16 @@ void EditHistory::load(std::vector<std::string>* problems) {
   if (!in) return;
   try {
     nlohmann::json j;
-    in >> j;
+    j = io::loadJsonFile(file);  // bounded: its size, its nesting, numbers that fit
     std::vector<Edit> edits;
     for (const auto& e : j.at("edits")) {
-      Edit edit{e.at("id").get<int>(), e.at("description").get<std::string>(), {}, true};
+      Edit edit{io::jsonIntValue(e.at("id"), "edits[].id", file), e.at("description").get<std::string>(), {}, true};
       for (const auto& f : e.at("files")) edit.files.push_back({f.at("path").get<std::string>(), f.at("before").get<bool>(), f.at("after").get<bool>()});
       edits.push_back(std::move(edit));
     }
-    const int position = j.at("position").get<int>();
+    const int position = io::jsonIntValue(j.at("position"), "position", file);
     if (position < 0 || position > static_cast<int>(edits.size())) throw std::runtime_error("position out of range");
-    const int nextId = j.value("next_id", 1);
+    const int nextId = j.contains("next_id") ? io::jsonIntValue(j["next_id"], "next_id", file) : 1;
     // Nothing it names is trusted: the ids become folders, the paths files that undo writes.
     checkFolder();
     if (nextId < 1 || nextId > kMaxEditId) throw Refused(file, "next_id " + std::to_string(nextId) + " is not an id from 1 to " + std::to_string(kMaxEditId));

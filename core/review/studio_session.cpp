@@ -1,12 +1,13 @@
 #include "review/studio_session.h"
 
 #include <algorithm>
-#include <fstream>
 #include <opencv2/core.hpp>
 
 #include "io/atomic_write.h"
 #include "io/format_error.h"
 #include "io/image_io.h"
+#include "io/safe_path.h"
+#include "io/yaml_fields.h"
 #include "pipeline/runner.h"
 
 namespace hocap::review {
@@ -17,18 +18,42 @@ constexpr const char* kPromptsFile = "processed/studio/prompts.json";
 constexpr const char* kSessionFile = "processed/studio/session.json";
 
 // The files a stage's last run wrote, from its run.json ("outputs"), plus the record itself.
-std::vector<fs::path> lastOutputs(const fs::path& runJson) {
+// Only files inside the recording: an undo step restores or removes what it captured, so a
+// record naming /etc/passwd must not make it capture that.
+std::vector<fs::path> lastOutputs(const fs::path& root, const fs::path& runJson) {
   std::vector<fs::path> out{runJson, runJson.parent_path() / "quality.json"};
-  std::ifstream in(runJson);
-  if (!in) return out;
+  if (!fs::exists(runJson)) return out;
   try {
-    nlohmann::json j;
-    in >> j;
-    for (const auto& p : j.value("outputs", nlohmann::json::array())) out.emplace_back(p.get<std::string>());
-  } catch (const std::exception&) {
+    const nlohmann::json j = io::loadJsonFile(runJson);
+    if (!j.is_object() || !j.contains("outputs") || !j["outputs"].is_array()) return out;
+    for (const auto& p : j["outputs"]) {
+      if (!p.is_string()) continue;
+      const fs::path path = p.get<std::string>();
+      if (io::isInside(root, path.is_absolute() ? path : root / path)) out.push_back(path);
+    }
+  } catch (const io::FormatError&) {
     // An unreadable record: its outputs are not known, the run.json itself is still captured.
   }
   return out;
+}
+
+// The window reads these keys back with value(key, default), which throws on another type
+// (an uncaught exception in a slot aborts the window): a key of the wrong type is dropped and
+// said, and its default is used.
+void dropMistypedKeys(nlohmann::json& state, const fs::path& file, std::vector<std::string>& problems) {
+  for (const char* key : {"frame", "object", "hand"}) {
+    if (!state.contains(key)) continue;
+    try {
+      io::jsonIntValue(state[key], key, file);
+    } catch (const io::FormatError& e) {
+      problems.push_back(file.string() + ": " + e.detail() + "; not restored");
+      state.erase(key);
+    }
+  }
+  if (state.contains("mode") && !state["mode"].is_string()) {
+    problems.push_back(file.string() + ": mode is not a text; not restored");
+    state.erase("mode");
+  }
 }
 
 }  // namespace
@@ -36,13 +61,15 @@ std::vector<fs::path> lastOutputs(const fs::path& runJson) {
 StudioSession::StudioSession(const io::Sequence& seq, fs::path root) : seq_(seq), root_(std::move(root)), history_(root_) {
   history_.load(&problems_);
   reload();
-  std::ifstream in(root_ / kSessionFile);
-  if (in) {
+  if (fs::exists(root_ / kSessionFile)) {
+    // Bounded like every JSON file: 100,000 nested brackets would overflow the stack in the
+    // autosave's dump().
     try {
-      in >> state_;
-      if (!state_.is_object()) throw std::runtime_error("not a JSON object");
-    } catch (const std::exception& e) {
-      problems_.push_back((root_ / kSessionFile).string() + ": unreadable review state (" + e.what() + "), starting fresh");
+      state_ = io::loadJsonFile(root_ / kSessionFile);
+      if (!state_.is_object()) throw io::FormatError(root_ / kSessionFile, "not a JSON object");
+      dropMistypedKeys(state_, root_ / kSessionFile, problems_);
+    } catch (const io::FormatError& e) {
+      problems_.push_back((root_ / kSessionFile).string() + ": unreadable review state (" + e.detail() + "), starting fresh");
       state_ = nlohmann::json::object();
     }
   }
@@ -50,14 +77,14 @@ StudioSession::StudioSession(const io::Sequence& seq, fs::path root) : seq_(seq)
 
 void StudioSession::reload() {
   try {
-    prompts_ = pipeline::PromptSet::read(root_ / kPromptsFile);
+    prompts_ = pipeline::PromptSet::read(root_ / kPromptsFile, seq_.numFrames());
   } catch (const io::FormatError& e) {
     problems_.push_back(e.what());
     broken_.push_back(root_ / kPromptsFile);
     prompts_ = {};
   }
   try {
-    constraints_ = pipeline::readConstraints(root_ / pipeline::kConstraintsFile);
+    constraints_ = pipeline::readConstraints(root_ / pipeline::kConstraintsFile, seq_.numFrames());
   } catch (const io::FormatError& e) {
     problems_.push_back(e.what());
     broken_.push_back(root_ / pipeline::kConstraintsFile);
@@ -123,7 +150,7 @@ std::vector<fs::path> StudioSession::stageFiles(const std::vector<std::string>& 
   for (const auto& stage : stages) {
     const auto s = pipeline::makeStage(stage);
     if (!s) continue;
-    for (const auto& p : lastOutputs(root_ / "processed" / s->recordFolder() / "run.json")) out.push_back(rel(p));
+    for (const auto& p : lastOutputs(root_, root_ / "processed" / s->recordFolder() / "run.json")) out.push_back(rel(p));
   }
   std::sort(out.begin(), out.end());
   out.erase(std::unique(out.begin(), out.end()), out.end());

@@ -21,6 +21,8 @@ class TestStudioSession : public QObject {
   void aStageRunIsOneStep();
   void historySurvivesReopening();
   void brokenFilesAreSetAside();
+  void hostileFilesAreRefused();
+  void aStageRecordCannotNameFilesOutside();
 
  private:
   std::optional<io::Sequence> seq_;
@@ -154,6 +156,65 @@ void TestStudioSession::brokenFilesAreSetAside() {
   QCOMPARE(test::readText(fs::path(file.string() + ".bad")), std::string("{ broken"));
   QCOMPARE(pipeline::PromptSet::read(file).pointCount(), 1);
   QVERIFY(fs::exists(dir.path() / "processed/studio/history/history.json.bad"));
+}
+
+// Files someone else wrote: each bad one is a listed problem and the session stays usable.
+void TestStudioSession::hostileFilesAreRefused() {
+  test::TempDir dir("session-hostile");
+  const fs::path studio = dir.path() / "processed/studio";
+  // The window reads "object" with value("object", 0): a text there threw in a slot.
+  test::writeText(studio / "session.json", R"({"object": "two", "frame": 4294967297, "hand": 1, "mode": 3})");
+  // A click on a frame the recording does not have, and an object id that is a path.
+  test::writeText(studio / "prompts.json", R"({"objects": {"A": [{"serial": "x", "frame": 4294967296, "points": [[1, 2, 1]]}]}})");
+  test::writeText(studio / "constraints.json", R"({"objects": {"../../x": [{"frame": 1, "world_from_object": [0, 0, 0, 1, 0, 0, 0]}]}})");
+  {
+    review::StudioSession s(*seq_, dir.path());
+    QCOMPARE(s.state().value("object", 0), 0);  // dropped, not thrown
+    QCOMPARE(s.state().value("frame", 0), 0);   // 2^32 + 1 is not frame 1
+    QCOMPARE(s.state().value("hand", 0), 1);    // a good key stays
+    QVERIFY(!s.state().contains("mode"));
+    const QString all = QString::fromStdString([&] {
+      std::string t;
+      for (const auto& p : s.problems()) t += p + "\n";
+      return t;
+    }());
+    QVERIFY2(all.contains("session.json") && all.contains("prompts.json") && all.contains("constraints.json"), qPrintable(all));
+    QCOMPARE(s.prompts().pointCount(), 0);
+    QVERIFY(s.constraints().empty());
+  }
+  // 100,000 nested brackets: the autosave's dump() recursed once per level and overflowed the stack.
+  test::writeText(studio / "session.json", R"({"x": )" + std::string(100000, '[') + std::string(100000, ']') + "}");
+  review::StudioSession s(*seq_, dir.path());
+  QVERIFY(s.state().is_object() && !s.state().contains("x"));
+  s.autosave();
+  QVERIFY(test::readText(studio / "session.json").size() < 100);
+  // An undo history whose position 2^32 + 1 was read as 1.
+  test::writeText(studio / "history/history.json",
+                  R"({"position": 4294967297, "next_id": 2, "edits": [{"id": 1, "description": "d", "files": []}]})");
+  review::StudioSession h(*seq_, dir.path());
+  QVERIFY(!h.canUndo());
+  QVERIFY(fs::exists(studio / "history/history.json.bad"));
+}
+
+// A stage's run.json lists its outputs, and a range run's undo step captures them: one naming
+// a file outside the recording must not make undo write or remove that file.
+void TestStudioSession::aStageRecordCannotNameFilesOutside() {
+  test::TempDir dir("session-outside");
+  const fs::path rec = dir.path() / "rec", outside = dir.path() / "outside.txt";
+  review::StudioSession s(*seq_, rec);
+  const fs::path folder = rec / "processed/object_pose_solver";
+  test::writeText(outside, "precious");
+  test::writeText(folder / "poses_o.npy", "old");
+  test::writeText(folder / "run.json", nlohmann::json{{"outputs", {(folder / "poses_o.npy").string(), outside.string(), "../../outside.txt",
+                                                                   "/etc/passwd"}}}
+                                           .dump());
+  const int token = s.beginStageRun({"object-track"}, "re-run");
+  test::writeText(folder / "poses_o.npy", "new");
+  test::writeText(outside, "changed by the user since");
+  s.finishStageRun(token, {"object-track"}, true);
+  s.undo();
+  QCOMPARE(test::readText(folder / "poses_o.npy"), std::string("old"));
+  QCOMPARE(test::readText(outside), std::string("changed by the user since"));
 }
 
 QTEST_APPLESS_MAIN(TestStudioSession)

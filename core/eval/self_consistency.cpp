@@ -8,6 +8,8 @@
 
 #include "geometry/pinhole_camera.h"
 #include "geometry/se3.h"
+#include "io/format_error.h"
+#include "io/yaml_fields.h"
 #include "pipeline/hand_landmarks.h"
 #include "eval/errors_2d.h"
 #include "pipeline/quality.h"
@@ -16,13 +18,12 @@ namespace hocap::eval {
 namespace fs = std::filesystem;
 namespace {
 
-std::optional<pipeline::QualityTable> readQuality(const fs::path& file) {
+std::optional<pipeline::QualityTable> readQuality(const fs::path& file, int numFrames) {
   if (!fs::exists(file)) return std::nullopt;
   try {
-    std::ifstream in(file);
-    return pipeline::QualityTable::fromJson(nlohmann::json::parse(in));
-  } catch (const std::exception&) {
-    return std::nullopt;  // an unreadable quality file only costs this sign
+    return pipeline::QualityTable::fromJson(io::loadJsonFile(file), file, numFrames);
+  } catch (const io::FormatError&) {
+    return std::nullopt;  // an unreadable or stale quality file only costs this sign
   }
 }
 
@@ -81,7 +82,7 @@ SelfConsistency selfConsistency(const io::Sequence& seq, const fs::path& root, c
 
   // SDF residuals of the objects, as the last object stage measured them.
   for (const char* folder : {"joint_pose_solver", "object_pose_solver"}) {
-    const auto q = readQuality(root / "processed" / folder / "quality.json");
+    const auto q = readQuality(root / "processed" / folder / "quality.json", N);
     if (!q) continue;
     for (const auto& obj : seq.objects) {
       FrameSeries s(static_cast<std::size_t>(N));

@@ -9,6 +9,7 @@
 
 #include "io/format_error.h"
 #include "io/npy.h"
+#include "io/yaml_fields.h"
 #include "pipeline/quality.h"
 #include "pipeline/stage_outputs.h"
 
@@ -26,14 +27,8 @@ std::vector<std::byte> readBytes(const fs::path& p) {
   return out;
 }
 
-nlohmann::json readJson(const fs::path& p) {
-  std::ifstream in(p);
-  try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw io::FormatError(p, std::string("not JSON: ") + e.what());
-  }
-}
+// Bounded (size, nesting, numbers) and every nlohmann error a FormatError naming the file.
+nlohmann::json readJson(const fs::path& p) { return io::loadJsonFile(p); }
 
 // The axis that counts frames. Every per-frame array of the layout has it second when it has
 // three or more axes ((objects|sides, N, ...), even when there are as many objects as frames),
@@ -122,18 +117,21 @@ MergeReport mergeChunks(const io::Sequence& seq, const std::vector<Chunk>& all, 
       for (const auto& r : finished) {
         const fs::path p = r.workspace / "processed" / rel;
         if (!fs::exists(p)) continue;
-        auto j = readJson(p);
-        if (merged.is_null()) {
-          merged = j;
-          merged["frames"] = {0, N};
-          merged["failures"] = nlohmann::json::array();
-          merged["chunks"] = nlohmann::json::array();
-          merged["job"] = jobName;
-        }
-        merged["chunks"].push_back({{"chunk", r.chunk.index}, {"frames", {r.chunk.frames.begin, r.chunk.frames.end}},
-                                    {"core", {r.chunk.core.begin, r.chunk.core.end}}, {"seconds", j.value("seconds", 0.0)}});
-        for (const auto& f : j.value("failures", nlohmann::json::array()))
-          if (r.chunk.core.contains(f.value("frame", -1)) || f.value("frame", -1) < 0) merged["failures"].push_back(f);
+        const auto j = readJson(p);
+        // A chunk's run.json of another shape (a list, a string for a number): said, naming it.
+        io::readJsonFields(p, [&] {
+          if (merged.is_null()) {
+            merged = j;
+            merged["frames"] = {0, N};
+            merged["failures"] = nlohmann::json::array();
+            merged["chunks"] = nlohmann::json::array();
+            merged["job"] = jobName;
+          }
+          merged["chunks"].push_back({{"chunk", r.chunk.index}, {"frames", {r.chunk.frames.begin, r.chunk.frames.end}},
+                                      {"core", {r.chunk.core.begin, r.chunk.core.end}}, {"seconds", j.value("seconds", 0.0)}});
+          for (const auto& f : j.value("failures", nlohmann::json::array()))
+            if (r.chunk.core.contains(f.value("frame", -1)) || f.value("frame", -1) < 0) merged["failures"].push_back(f);
+        });
       }
       continue;
     }
@@ -141,7 +139,7 @@ MergeReport mergeChunks(const io::Sequence& seq, const std::vector<Chunk>& all, 
       std::optional<QualityTable> q;
       if (fs::exists(target)) {
         try {
-          q = QualityTable::fromJson(readJson(target));
+          q = QualityTable::fromJson(readJson(target), target, N);
         } catch (const std::exception&) {
           q.reset();  // unreadable: replaced, as an unreadable array is; the old file goes to backup
         }
@@ -149,13 +147,7 @@ MergeReport mergeChunks(const io::Sequence& seq, const std::vector<Chunk>& all, 
       for (const auto& r : finished) {
         const fs::path p = r.workspace / "processed" / rel;
         if (!fs::exists(p)) continue;
-        const auto part = [&] {
-          try {
-            return QualityTable::fromJson(readJson(p));
-          } catch (const nlohmann::json::exception& e) {
-            throw io::FormatError(p, e.what());
-          }
-        }();
+        const auto part = QualityTable::fromJson(readJson(p), p, N);
         q = q ? part.mergedOver(*q, r.chunk.core) : part.mergedOver(QualityTable(part.stage(), part.numFrames()), r.chunk.core);
       }
       if (q) outputs.add(target, q->toJson().dump(1) + "\n");

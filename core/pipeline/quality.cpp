@@ -1,6 +1,10 @@
 #include "pipeline/quality.h"
 
+#include <algorithm>
 #include <cmath>
+
+#include "io/format_error.h"
+#include "io/yaml_fields.h"
 
 namespace hocap::pipeline {
 
@@ -31,18 +35,35 @@ nlohmann::json QualityTable::toJson() const {
   return j;
 }
 
-QualityTable QualityTable::fromJson(const nlohmann::json& j) {
-  QualityTable q(j.at("stage").get<std::string>(), j.at("num_frames").get<int>());
-  if (j.contains("units"))
-    for (const auto& [k, v] : j["units"].items()) q.units_[k] = v.get<std::string>();
-  for (const auto& [track, metrics] : j.at("tracks").items())
-    for (const auto& [metric, values] : metrics.items()) {
-      auto& series = q.tracks_[track][metric];
-      series.resize(static_cast<std::size_t>(q.numFrames_));
-      for (std::size_t f = 0; f < values.size() && f < series.size(); ++f)
-        if (!values[f].is_null()) series[f] = values[f].get<double>();
+QualityTable QualityTable::fromJson(const nlohmann::json& j, const std::filesystem::path& file, int numFrames) {
+  return io::readJsonFields(file, [&] {
+    if (!j.is_object()) throw io::FormatError(file, "expected {\"stage\", \"num_frames\", \"tracks\", \"units\"}");
+    const auto& tracks = io::jsonRequire(j, "tracks", file);
+    if (!tracks.is_object()) throw io::FormatError(file, "tracks: expected {\"<track>\": {\"<metric>\": [...]}}");
+    std::size_t longest = 0;
+    for (const auto& [track, metrics] : tracks.items()) {
+      if (!metrics.is_object()) throw io::FormatError(file, "tracks." + track + ": expected {\"<metric>\": [...]}");
+      for (const auto& [metric, values] : metrics.items()) {
+        if (!values.is_array()) throw io::FormatError(file, "tracks." + track + "." + metric + ": expected a list of numbers or null");
+        longest = std::max(longest, values.size());
+      }
     }
-  return q;
+    const int n = io::jsonInt(j, "num_frames", file);
+    if (n < 0 || (numFrames >= 0 && n != numFrames) || (numFrames < 0 && static_cast<std::size_t>(n) > longest))
+      throw io::FormatError(file, "num_frames is " + std::to_string(n) + (numFrames >= 0 ? ", the recording has " + std::to_string(numFrames)
+                                                                                          : ", its longest series " + std::to_string(longest)));
+    QualityTable q(io::jsonString(j, "stage", file), n);
+    if (j.contains("units"))
+      for (const auto& [k, v] : j["units"].items()) q.units_[k] = v.get<std::string>();
+    for (const auto& [track, metrics] : tracks.items())
+      for (const auto& [metric, values] : metrics.items()) {
+        auto& series = q.tracks_[track][metric];
+        series.resize(static_cast<std::size_t>(q.numFrames_));
+        for (std::size_t f = 0; f < values.size() && f < series.size(); ++f)
+          if (!values[f].is_null()) series[f] = values[f].get<double>();
+      }
+    return q;
+  });
 }
 
 QualityTable QualityTable::mergedOver(const QualityTable& previous, const FrameRange& range) const {

@@ -24,7 +24,10 @@ class QualityTable {
   int numFrames() const { return numFrames_; }
 
   nlohmann::json toJson() const;
-  static QualityTable fromJson(const nlohmann::json& j);
+  // Refuses (io::FormatError naming `file`) a malformed table and a num_frames other than the
+  // recording's `numFrames`; with numFrames < 0 (not known), one longer than the file's longest
+  // series: each series is allocated num_frames long, never by a number alone.
+  static QualityTable fromJson(const nlohmann::json& j, const std::filesystem::path& file = {}, int numFrames = -1);
   // Frames of `range` from this table; the rest from `previous` (an earlier run's file).
   QualityTable mergedOver(const QualityTable& previous, const FrameRange& range) const;
 

@@ -8,6 +8,8 @@
 #include <stdexcept>
 
 #include "io/atomic_write.h"
+#include "io/format_error.h"
+#include "io/yaml_fields.h"
 #include "pipeline/stages.h"
 #include "version.h"
 
@@ -41,13 +43,12 @@ nlohmann::json fileFacts(const std::filesystem::path& p) {
   return j;
 }
 
-std::optional<QualityTable> readQuality(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) return std::nullopt;
+std::optional<QualityTable> readQuality(const std::filesystem::path& path, int numFrames) {
+  if (!std::filesystem::exists(path)) return std::nullopt;
   try {
-    return QualityTable::fromJson(nlohmann::json::parse(in));
-  } catch (const std::exception&) {
-    return std::nullopt;  // an unreadable old file is replaced, not merged
+    return QualityTable::fromJson(io::loadJsonFile(path), path, numFrames);
+  } catch (const io::FormatError&) {
+    return std::nullopt;  // an unreadable or stale old file is replaced, not merged
   }
 }
 
@@ -105,7 +106,7 @@ StageRun runStage(Stage& stage, const StageContext& ctx) {
     if (report.quality) {
       const auto path = folder / "quality.json";
       const bool fullRun = ctx.frames.begin == 0 && ctx.frames.end == ctx.sequence->numFrames();
-      const auto previous = fullRun ? std::nullopt : readQuality(path);
+      const auto previous = fullRun ? std::nullopt : readQuality(path, ctx.sequence->numFrames());
       const QualityTable q = previous ? report.quality->mergedOver(*previous, ctx.frames) : *report.quality;
       report.outputs.add(path, q.toJson().dump(1) + "\n");
     }

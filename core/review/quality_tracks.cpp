@@ -6,7 +6,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -14,6 +16,8 @@
 #include <system_error>
 #include <tuple>
 
+#include "io/format_error.h"
+#include "io/yaml_fields.h"
 #include "pipeline/runner.h"
 
 namespace hocap::review {
@@ -100,6 +104,16 @@ void readValues(const json& array, int numFrames, const fs::path& file, const st
                               " frames; the extra values are ignored");
 }
 
+// The most values any metric of `tracks` holds (its bytes bound it), at most int's range.
+std::size_t longestSeries(const json& tracks) {
+  std::size_t longest = 0;
+  for (const auto& [subject, metrics] : tracks.items())
+    if (metrics.is_object())
+      for (const auto& [metric, values] : metrics.items())
+        if (values.is_array()) longest = std::max(longest, values.size());
+  return std::min<std::size_t>(longest, static_cast<std::size_t>(std::numeric_limits<int>::max()));
+}
+
 std::vector<fs::path> qualityFiles(const fs::path& processed, QualityTracks& out) {
   std::vector<fs::path> files;
   std::error_code ec;
@@ -171,9 +185,11 @@ void fitBadnessAnchors(QualityTrack& track) {
 QualityTracks parseQualityJson(const std::string& text, const fs::path& file, int numFrames) {
   QualityTracks out;
   out.num_frames = std::max(0, numFrames);
-  const json j = json::parse(text, nullptr, /*allow_exceptions=*/false);
-  if (j.is_discarded()) {
-    addProblem(out, file, "not valid JSON; its quality tracks are not shown");
+  json j;
+  try {
+    j = io::parseJsonText(text, file);  // bounded: size, nesting, numbers
+  } catch (const io::FormatError& e) {
+    addProblem(out, file, e.detail() + "; its quality tracks are not shown");
     return out;
   }
   if (!j.is_object() || !j.contains("tracks") || !j["tracks"].is_object()) {
@@ -190,9 +206,16 @@ QualityTracks parseQualityJson(const std::string& text, const fs::path& file, in
   if (!j.contains("num_frames") || !j["num_frames"].is_number_integer()) {
     addProblem(out, file, "no integer \"num_frames\"");
   } else {
-    const int fileFrames = j["num_frames"].get<int>();
+    // As the file says (get<int>() would wrap 4294967295 to -1), and, with the recording's
+    // length unknown, no longer than its longest series: each track is allocated this long.
+    const auto& n = j["num_frames"];
+    const long long fileFrames = n.is_number_unsigned() ? static_cast<long long>(std::min<std::uint64_t>(n.get<std::uint64_t>(), 1ull << 62))
+                                                        : n.get<long long>();
     if (numFrames <= 0) {
-      out.num_frames = std::max(0, fileFrames);
+      out.num_frames = static_cast<int>(std::clamp<long long>(fileFrames, 0, static_cast<long long>(longestSeries(j["tracks"]))));
+      if (fileFrames > out.num_frames)
+        addProblem(out, file, "num_frames is " + std::to_string(fileFrames) + ", more than its longest series; read as " +
+                                  std::to_string(out.num_frames));
     } else if (fileFrames != numFrames) {
       addProblem(out, file, "num_frames is " + std::to_string(fileFrames) + " but the recording has " +
                                 std::to_string(numFrames) + " frames (stale file?); values cut or padded to fit");
@@ -236,6 +259,11 @@ QualityTracks readQualityTracks(const fs::path& sequenceFolder, int numFrames) {
   QualityTracks all;
   all.num_frames = std::max(0, numFrames);
   for (const auto& file : qualityFiles(sequenceFolder / "processed", all)) {
+    std::error_code ec;
+    if (const auto size = fs::file_size(file, ec); !ec && size > io::kMaxJsonBytes) {
+      addProblem(all, file, "larger than the " + std::to_string(io::kMaxJsonBytes >> 20) + " MiB a JSON file may have; not read");
+      continue;
+    }
     std::ifstream in(file, std::ios::binary);
     std::stringstream text;
     text << in.rdbuf();

@@ -2,6 +2,7 @@
 // back up what they replace and write nothing until committed.
 #include <QtTest>
 
+#include "io/format_error.h"
 #include "pipeline/frame_range.h"
 #include "pipeline/quality.h"
 #include "pipeline/runner.h"
@@ -15,6 +16,7 @@ class TestPipelineBasics : public QObject {
  private slots:
   void frameRanges();
   void qualityMergesByRange();
+  void qualityFileOfAnotherShapeRefused();
   void outputsBackUpWhatTheyReplace();
   void stageLists();
 };
@@ -49,6 +51,31 @@ void TestPipelineBasics::qualityMergesByRange() {
   QCOMPARE(j["num_frames"].get<int>(), 10);
   const auto back = pipeline::QualityTable::fromJson(j);
   QCOMPARE(back.get("G01_1", "rms_sdf", 5).value(), 2.0);
+}
+
+// quality.json as an earlier run, a chunk or another tool left it: each series is allocated
+// num_frames long, so that count must be the recording's (or, unknown, within the file's
+// longest series), and every nlohmann error is a FormatError naming the file.
+void TestPipelineBasics::qualityFileOfAnotherShapeRefused() {
+  const std::filesystem::path file = "/seq/processed/object_pose_solver/quality.json";
+  const auto j = [](const char* text) { return nlohmann::json::parse(text); };
+  QCOMPARE(pipeline::QualityTable::fromJson(j(R"({"stage": "s", "num_frames": 2, "tracks": {"A": {"m": [1, null]}}})"), file, 2).get("A", "m", 0),
+           std::optional<double>(1.0));
+  for (const char* text : {R"({"stage": "s", "num_frames": 2147483647, "tracks": {"A": {"m": []}}})",  // 32 GiB per series
+                           R"({"stage": "s", "num_frames": 4294967298, "tracks": {"A": {"m": [1, 2]}}})",  // 2 as int
+                           R"({"stage": "s", "num_frames": -1, "tracks": {}})", R"({"stage": 5, "num_frames": 2, "tracks": {}})",
+                           R"({"stage": "s", "num_frames": 2, "tracks": {"A": {"m": "x"}}})",
+                           R"({"stage": "s", "num_frames": 2, "tracks": {"A": {"m": ["x", 1]}}})",
+                           R"({"stage": "s", "num_frames": 2, "tracks": {"A": {"m": [1, 2]}}, "units": {"m": 3}})", "[]"}) {
+    try {
+      pipeline::QualityTable::fromJson(j(text), file);
+      QFAIL(text);
+    } catch (const io::FormatError& e) {
+      QCOMPARE(e.file(), file);
+    }
+  }
+  // Known length: a stale file of another length is refused, not read past its end by a merge.
+  QVERIFY_THROWS_EXCEPTION(io::FormatError, pipeline::QualityTable::fromJson(j(R"({"stage": "s", "num_frames": 2, "tracks": {}})"), file, 10));
 }
 
 void TestPipelineBasics::outputsBackUpWhatTheyReplace() {

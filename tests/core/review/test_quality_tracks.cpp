@@ -18,6 +18,7 @@ class TestQualityTracks : public QObject {
   void nullsAreNoValue();
   void malformedFileIsAProblemOthersStillLoad();
   void wrongLengthsArePaddedOrCut();
+  void hostileNumFramesBoundedByTheFile();
   void backupIsIgnored();
   void tracksFollowPipelineOrder();
   void badnessDirectionMmVersusRatio();
@@ -145,6 +146,25 @@ void TestQualityTracks::wrongLengthsArePaddedOrCut() {
   QVERIFY(padded->values[1].has_value());
   QVERIFY(!padded->values[2].has_value());
   QVERIFY(!padded->values[3].has_value());
+}
+
+// With the recording's length unknown (0), num_frames sized every track: 2^31 - 1 allocated
+// 16 GiB per metric, 2^32 + 1 was read as 1. Now the file's own longest series bounds it.
+void TestQualityTracks::hostileNumFramesBoundedByTheFile() {
+  const fs::path file = "/seq/processed/x/quality.json";
+  for (const char* n : {"2147483647", "4294967297"}) {
+    const auto q = review::parseQualityJson(std::string(R"({"stage": "joint", "num_frames": )") + n +
+                                                R"(, "tracks": {"G01_1": {"rms_sdf": [1, 2, 3]}}, "units": {}})",
+                                            file, 0);
+    QCOMPARE(q.num_frames, 3);
+    QVERIFY(hasProblemAbout(q, file, QString("num_frames is ") + n));
+    const auto* t = find(q, "joint", "G01_1", "rms_sdf");
+    QVERIFY(t);
+    QCOMPARE(t->values.size(), std::size_t(3));
+  }
+  const auto deep = review::parseQualityJson(R"({"tracks": )" + std::string(100000, '[') + std::string(100000, ']') + "}", file, 4);
+  QVERIFY(hasProblemAbout(deep, file, "nests deeper"));
+  QVERIFY(deep.tracks.empty());
 }
 
 void TestQualityTracks::backupIsIgnored() {

@@ -9,6 +9,7 @@
 
 #include "eval/reference_2d.h"
 #include "io/format_error.h"
+#include "io/yaml_fields.h"
 #include "io/utc_time.h"
 #include "objects/registry_sql.h"
 
@@ -225,24 +226,34 @@ int LabelStore::importJson(const std::string& set, const io::Sequence& seq, cons
     if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number()) throw io::FormatError(file, where + ": a point must be [u, v] or null");
     pending.push_back({index, {target, Eigen::Vector2d(p[0].get<double>(), p[1].get<double>()), 0}});
   };
-  for (std::size_t i = 0; i < j["images"].size(); ++i) {
-    const auto& e = j["images"][i];
-    const std::string where = "images[" + std::to_string(i) + "]";
-    if (!e.is_object() || !e.value("serial", nlohmann::json()).is_string() || !e.value("frame", nlohmann::json()).is_number_integer())
-      throw io::FormatError(file, where + ": needs \"serial\" (string) and \"frame\" (integer)");
-    const auto it = indexOf.find({e["serial"].get<std::string>(), e["frame"].get<int>()});
-    if (it == indexOf.end())
-      throw io::FormatError(file, where + ": " + e["serial"].get<std::string>() + " frame " + std::to_string(e["frame"].get<int>()) +
-                                      " is not an image of label set '" + set + "' in " + seq.folder.string());
-    if (e.contains("objects"))
-      for (const auto& [id, pts] : e["objects"].items())
-        for (std::size_t k = 0; k < pts.size(); ++k) take(it->second, objectTarget(id, static_cast<int>(k)), pts[k], where + ".objects." + id);
-    for (int s = 0; s < 2; ++s) {
-      const char* side = s == 0 ? "right" : "left";
-      if (!e.contains(side) || e[side].is_null()) continue;
-      for (std::size_t jn = 0; jn < e[side].size() && jn < 21; ++jn) take(it->second, handTarget(s, static_cast<int>(jn)), e[side][jn], where + "." + side);
+  // Its nlohmann errors (a list where an object is expected) as FormatErrors naming the file.
+  io::readJsonFields(file, [&] {
+    for (std::size_t i = 0; i < j["images"].size(); ++i) {
+      const auto& e = j["images"][i];
+      const std::string where = "images[" + std::to_string(i) + "]";
+      if (!e.is_object() || !e.value("serial", nlohmann::json()).is_string() || !e.value("frame", nlohmann::json()).is_number_integer())
+        throw io::FormatError(file, where + ": needs \"serial\" (string) and \"frame\" (integer)");
+      // jsonIntValue: get<int>() would wrap 2^32 + 5 to 5, an image of the set.
+      const int frame = io::jsonIntValue(e["frame"], where + ".frame", file);
+      const auto it = indexOf.find({e["serial"].get<std::string>(), frame});
+      if (it == indexOf.end())
+        throw io::FormatError(file, where + ": " + e["serial"].get<std::string>() + " frame " + std::to_string(frame) +
+                                        " is not an image of label set '" + set + "' in " + seq.folder.string());
+      if (e.contains("objects"))
+        for (const auto& [id, pts] : e["objects"].items()) {
+          // Stored as a target name: only the recording's own objects, as the export writes them.
+          if (std::none_of(seq.objects.begin(), seq.objects.end(), [&](const io::SequenceObject& o) { return o.id == id; }))
+            throw io::FormatError(file, where + ".objects: '" + id + "' is not an object of " + seq.folder.string());
+          if (!pts.is_array()) throw io::FormatError(file, where + ".objects." + id + ": expected a list of [u, v] or null");
+          for (std::size_t k = 0; k < pts.size(); ++k) take(it->second, objectTarget(id, static_cast<int>(k)), pts[k], where + ".objects." + id);
+        }
+      for (int s = 0; s < 2; ++s) {
+        const char* side = s == 0 ? "right" : "left";
+        if (!e.contains(side) || e[side].is_null()) continue;
+        for (std::size_t jn = 0; jn < e[side].size() && jn < 21; ++jn) take(it->second, handTarget(s, static_cast<int>(jn)), e[side][jn], where + "." + side);
+      }
     }
-  }
+  });
   // An image the file gives a point on is finished; one with nothing but nulls may be one the
   // export listed unlabelled, so it stays open.
   for (const auto& [index, l] : pending) finished.insert(index);

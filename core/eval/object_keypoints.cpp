@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "io/format_error.h"
+#include "io/yaml_fields.h"
 #include "objects/object_registry.h"
 
 namespace hocap::eval {
@@ -46,14 +47,8 @@ std::vector<Eigen::Vector3d> objectKeypoints(const std::filesystem::path& meshFi
   }
   const auto file = meshFile.parent_path() / "keypoints.json";
   if (!std::filesystem::exists(file)) return farthestPointSample(mesh.vertices, kDefaultObjectKeypoints);
-  std::ifstream in(file);
-  nlohmann::json j;
-  try {
-    in >> j;
-  } catch (const nlohmann::json::exception& e) {
-    throw io::FormatError(file, std::string("not JSON: ") + e.what());
-  }
-  if (!j.contains("keypoints") || !j["keypoints"].is_array() || j["keypoints"].empty())
+  const nlohmann::json j = io::loadJsonFile(file);  // bounded: size, nesting, numbers
+  if (!j.is_object() || !j.contains("keypoints") || !j["keypoints"].is_array() || j["keypoints"].empty())
     throw io::FormatError(file, "needs \"keypoints\": [[x, y, z], ...] (object frame, metres)");
   std::vector<Eigen::Vector3d> out;
   for (const auto& p : j["keypoints"]) {

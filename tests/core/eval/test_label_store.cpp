@@ -28,6 +28,7 @@ class TestLabelStore : public QObject {
  private slots:
   void samplingIsSeededAndStratified();
   void labelsRoundTripThroughTheJson();
+  void hostileLabelFilesRefused();
   void simulatedAnnotatorReproducesTheTruthTable();
 };
 
@@ -130,6 +131,45 @@ void TestLabelStore::labelsRoundTripThroughTheJson() {
   }
   QVERIFY(store.labels("v1", 0, "third").empty());
   QVERIFY_THROWS_EXCEPTION(objects::RegistryError, store.images("nope"));
+}
+
+// A labels JSON from elsewhere: a frame 2^32 + f was read as frame f (get<int> wraps), an
+// object the recording does not have was stored as a target; both must be refused, by the
+// import and by `hocap eval --labels`, naming the file and storing nothing.
+void TestLabelStore::hostileLabelFilesRefused() {
+  test::TempDir tmp("labels_hostile");
+  objects::ObjectRegistry reg(tmp.path() / "objects.sqlite");
+  eval::LabelStore store(reg);
+  const auto s = load(clean());
+  store.createSet("v1", 3, eval::sampleLabelImages({&s}, 4, 3));
+  const auto img = store.images("v1").at(0);
+  const fs::path file = tmp.path() / "labels.json";
+  const std::string serial = R"({"images": [{"serial": ")" + img.serial + R"(", "frame": )";
+  const std::string wrapped = std::to_string((std::int64_t{1} << 32) + img.frame);
+  const std::vector<std::pair<std::string, std::string>> cases{
+      {serial + wrapped + R"(, "right": [[1, 2]]}]})", "frame"},
+      {serial + std::to_string(img.frame) + R"(, "objects": {"not_an_object": [[1, 2]]}}]})", "not_an_object"},
+      {serial + std::to_string(img.frame) + R"(, "objects": {")" + s.objects[0].id + R"(": 7}}]})", "expected a list"},
+      {serial + std::to_string(img.frame) + R"(, "right": [[1, 1e400]]}]})", "1e400"},
+      {R"({"images": )" + std::string(100000, '[') + std::string(100000, ']') + "}", "nests deeper"}};
+  for (const auto& [text, words] : cases) {
+    test::writeText(file, text);
+    try {
+      store.importJson("v1", s, "hostile", file);
+      QFAIL(qPrintable(QString::fromStdString("imported: " + text.substr(0, 120))));
+    } catch (const io::FormatError& e) {
+      QCOMPARE(e.file(), file);
+      QVERIFY2(QString(e.what()).contains(QString::fromStdString(words)), e.what());
+    }
+    QVERIFY(store.labels("v1", img.index, "hostile").empty());
+  }
+  // hocap eval's reader: the wrapped frame is not frame f either.
+  test::writeText(file, serial + wrapped + R"(, "right": null}]})");
+  const std::vector<std::vector<Eigen::Vector3d>> kp(s.objects.size(), std::vector<Eigen::Vector3d>(3, Eigen::Vector3d::Zero()));
+  QVERIFY_THROWS_EXCEPTION(io::FormatError, eval::readValidationLabels(file, s, kp));
+  test::writeText(file, serial + std::to_string(img.frame) + R"(, "right": null}], "object_keypoints": {")" + s.objects[0].id +
+                            R"(": [[0, "x", 0]]}})");
+  QVERIFY_THROWS_EXCEPTION(io::FormatError, eval::readValidationLabels(file, s, kp));
 }
 
 void TestLabelStore::simulatedAnnotatorReproducesTheTruthTable() {

@@ -365,11 +365,12 @@ std::string ExternalWorker::spawn() {
     }
     line = trim(line);
     if (line.empty()) continue;
-    const json answer = json::parse(line, nullptr, false);
-    if (answer.is_discarded() || !answer.is_object()) {
+    const auto parsed = parseAnswerLine(line);
+    if (!parsed || !parsed->is_object()) {
       lastGarbage = line;
       continue;
     }
+    const json& answer = *parsed;
     const std::string error = validateReady(answer, config_.kind, info_);
     if (!error.empty()) {
       reap(true);
@@ -454,12 +455,11 @@ WorkerResult ExternalWorker::request(json request) {
     if (r == Read::Eof) return gone();
     line = trim(line);
     if (line.empty()) continue;
-    json answer = json::parse(line, nullptr, false);
-    if (answer.is_discarded()) return fail("answer is not JSON: " + excerpt(line));
+    auto parsed = parseAnswerLine(line);
+    if (!parsed) return fail("answer is not JSON: " + excerpt(line));
+    json answer = std::move(*parsed);
     // A late answer to a request that already timed out or failed: skip it.
-    if (answer.is_object() && answer.contains("id") && answer["id"].is_number_integer() &&
-        answer["id"].get<long long>() < id)
-      continue;
+    if (isLateAnswer(answer, id)) continue;
     if (std::string error = validateAnswer(request, answer); !error.empty()) return fail(error);
     result.ok = true;
     result.answer = std::move(answer);

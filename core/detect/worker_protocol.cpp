@@ -1,9 +1,12 @@
 #include "detect/worker_protocol.h"
 
 #include <cmath>
+#include <cstdint>
 #include <Eigen/Dense>
 
+#include "io/format_error.h"
 #include "io/image_io.h"
+#include "io/yaml_fields.h"
 
 namespace hocap::detect {
 
@@ -176,6 +179,22 @@ std::string validateAnswer(const json& request, const json& answer) {
   if (task == "estimate_pose") return validatePose(answer);
   if (task == "hand_landmarks") return validateHands(answer);
   return {};  // a task this version does not know: passed through unchecked
+}
+
+std::optional<json> parseAnswerLine(std::string_view line) {
+  try {
+    return io::parseJsonText(line, "worker answer");
+  } catch (const io::FormatError&) {
+    return std::nullopt;
+  }
+}
+
+bool isLateAnswer(const json& answer, long long id) {
+  if (!answer.is_object() || !answer.contains("id")) return false;
+  const json& a = answer["id"];
+  // nlohmann keeps a non-negative integer as unsigned: 2^64 - 1 read as long long would be -1.
+  if (a.is_number_unsigned()) return id > 0 && a.get<std::uint64_t>() < static_cast<std::uint64_t>(id);
+  return a.is_number_integer() && a.get<std::int64_t>() < id;
 }
 
 Eigen::Matrix4d answerPose(const json& answer) {

@@ -71,6 +71,14 @@ nlohmann::json handLandmarksRequest(const std::filesystem::path& image);
 // "worker error: <its error>".
 std::string validateAnswer(const nlohmann::json& request, const nlohmann::json& answer);
 
+// One line of a worker's output as JSON, bounded as every JSON file is (io::parseJsonText): nullopt
+// for bad syntax, a number out of range (1e400) or nesting deeper than io::kMaxJsonDepth (whose
+// dump() in an error message would overflow the stack).
+std::optional<nlohmann::json> parseAnswerLine(std::string_view line);
+// Whether `answer` carries an integer id below `id`: the late answer to an earlier request that
+// already timed out, to be skipped. Compared as the file's 64-bit value, never wrapped.
+bool isLateAnswer(const nlohmann::json& answer, long long id);
+
 // Readers of validated answers.
 Eigen::Matrix4d answerPose(const nlohmann::json& answer);
 struct HandDetection {

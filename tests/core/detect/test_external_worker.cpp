@@ -53,6 +53,7 @@ class TestExternalWorker : public QObject {
  private slots:
   void answersEveryTask();
   void garbageIsReportedPerRequest();
+  void hostileAnswerLinesAreErrors();
   void crashIsReportedAndRestarted();
   void hangIsKilledAndRestarted();
   void handshakeFailures();
@@ -146,6 +147,32 @@ void TestExternalWorker::garbageIsReportedPerRequest() {
   r = worker.request(hands(d, "fine"));
   QVERIFY2(r.ok, r.error.c_str());
   QCOMPARE(worker.restarts(), 0);
+}
+
+// An id of 2^64 - 1 read as long long is -1: taken for a late answer and skipped, the request
+// then waited out its time-out. 100000 nested brackets parsed (nlohmann's parser does not
+// recurse) and then overflowed the stack in the error message's dump(). Both are answers of
+// this request, wrong ones.
+void TestExternalWorker::hostileAnswerLinesAreErrors() {
+  test::TempDir dir("external-worker-hostile");
+  const fs::path d = dir.path();
+  detect::ExternalWorker worker(config(writeScript(d, "answer.sh", kAnswering), detect::WorkerKind::HandLandmarker));
+  QElapsedTimer clock;
+  clock.start();
+  auto r = worker.request(hands(d, "hugeid"));
+  QVERIFY(!r.ok);
+  QVERIFY2(r.error.starts_with("answer has id 18446744073709551615, expected"), r.error.c_str());
+  QVERIFY2(clock.elapsed() < 900, qPrintable(QString::number(clock.elapsed()) + " ms: waited for the time-out"));
+  r = worker.request(hands(d, "deep"));
+  QVERIFY(!r.ok);
+  QVERIFY2(r.error.starts_with("answer is not JSON: [[[["), r.error.c_str());
+  QVERIFY(!detect::parseAnswerLine(std::string(100000, '[') + std::string(100000, ']')));
+  QVERIFY(!detect::parseAnswerLine(R"({"id": 1, "ok": true, "pose": [[1e400]]})"));
+  QVERIFY(detect::isLateAnswer(json{{"id", 3}}, 5) && !detect::isLateAnswer(json{{"id", 5}}, 5));
+  QVERIFY(!detect::isLateAnswer(json::parse(R"({"id": 18446744073709551615})"), 5) && detect::isLateAnswer(json{{"id", -2}}, 5));
+  // The same process answers the next request.
+  r = worker.request(hands(d, "fine"));
+  QVERIFY2(r.ok, r.error.c_str());
 }
 
 void TestExternalWorker::crashIsReportedAndRestarted() {

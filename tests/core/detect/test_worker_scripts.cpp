@@ -1,6 +1,6 @@
 // The small bash workers of test_external_worker.cpp, kept out of moc's way.
-// Answers every task; the image's file name picks a misbehaviour: hang, garbage, wrongid, nokeys,
-// shape, fail, chatty (3 MB on stderr first), nomask, badmask, crash. $2 is a mask PNG to copy for "segment", $3 a wrong-size one.
+// Answers every task; the image's file name picks a misbehaviour: hang, garbage, wrongid, hugeid
+// (2^64 - 1), deep (100000 nested brackets), nokeys, shape, fail, chatty (3 MB on stderr first), nomask, badmask, crash. $2 is a mask PNG to copy for "segment", $3 a wrong-size one.
 extern const char* const kAnswering;
 const char* const kAnswering = R"(read -r hello || exit 2
 echo "starting" >&2
@@ -15,6 +15,8 @@ while read -r line; do
     *crash*) echo "out of GPU memory" >&2; exit 1 ;;
     *garbage*) echo "Traceback (most recent call last): oops"; continue ;;
     *wrongid*) echo "{\"id\": $((id+5)), \"ok\": true, \"hands\": []}"; continue ;;
+    *hugeid*) echo '{"id": 18446744073709551615, "ok": true, "hands": []}'; continue ;;
+    *deep*) head -c 100000 /dev/zero | tr '\0' '['; head -c 100000 /dev/zero | tr '\0' ']'; echo; continue ;;
     *nokeys*) echo "{\"id\": $id, \"ok\": true}"; continue ;;
     *shape*) echo "{\"id\": $id, \"ok\": true, \"hands\": [{\"side\": \"right\", \"score\": 0.9, \"landmarks\": [[1,2],[3,4]]}], \"pose\": [[1,0,0],[0,1,0]], \"mask\": 7}"; continue ;;
     *chatty*) head -c 3000000 /dev/zero | tr '\0' 'x' >&2; echo >&2 ;;

@@ -20,6 +20,7 @@
 #include "io/atomic_write.h"
 #include "io/format_error.h"
 #include "io/utc_time.h"
+#include "io/yaml_fields.h"
 #include "pipeline/chunk_merge.h"
 
 namespace hocap::pipeline {
@@ -86,6 +87,60 @@ class PlanLock {
  private:
   int fd_;
 };
+
+// Every key the methods below read, of the type they read it as: plan.json lies in the
+// recording, where anyone may have edited it, and a missing key read from a const json is
+// undefined behaviour, a mistyped one an exception far from the file.
+void checkPlan(const nlohmann::json& plan, const fs::path& folder, const fs::path& file) {
+  const auto need = [&](bool ok, const std::string& what) {
+    if (!ok) throw io::FormatError(file, what);
+  };
+  const auto isInt = [&](const nlohmann::json& v, const std::string& where, int lo) {
+    need(io::jsonIntValue(v, where, file) >= lo, where + " is below " + std::to_string(lo));
+  };
+  const auto isRange = [&](const nlohmann::json& v, const std::string& where) {
+    need(v.is_array() && v.size() == 2, where + ": expected [A, B]");
+    need(io::jsonIntValue(v[0], where + "[0]", file) >= 0 && io::jsonIntValue(v[0], where + "[0]", file) <= io::jsonIntValue(v[1], where + "[1]", file),
+         where + ": expected [A, B] with 0 <= A <= B");
+  };
+  need(plan.is_object(), "expected a JSON object");
+  for (const char* key : {"job", "sequence", "state"}) need(plan.contains(key) && plan[key].is_string(), std::string(key) + ": expected a text");
+  // The job's name makes paths (jobs/<name>): it is the folder's own name, nothing else.
+  need(plan["job"].get<std::string>() == folder.filename().string(), "job is '" + plan["job"].get<std::string>() + "', not its folder's name");
+  need(plan.contains("retries"), "retries: missing");
+  isInt(plan["retries"], "retries", 0);
+  for (const char* key : {"chunks", "groups", "slurm"}) need(plan.contains(key) && plan[key].is_array(), std::string(key) + ": expected a list");
+  for (std::size_t k = 0; k < plan["chunks"].size(); ++k) {
+    const auto& c = plan["chunks"][k];
+    const std::string where = "chunks[" + std::to_string(k) + "]";
+    need(c.is_object() && c.contains("index") && c.contains("frames") && c.contains("core"), where + ": expected index, frames and core");
+    need(io::jsonIntValue(c["index"], where + ".index", file) == static_cast<int>(k), where + ".index is not " + std::to_string(k));
+    isRange(c["frames"], where + ".frames");
+    isRange(c["core"], where + ".core");
+  }
+  for (std::size_t g = 0; g < plan["groups"].size(); ++g) {
+    const auto& group = plan["groups"][g];
+    const std::string where = "groups[" + std::to_string(g) + "]";
+    need(group.is_object(), where + ": expected an object");
+    need(group.contains("stages") && group["stages"].is_array(), where + ".stages: expected a list");
+    for (const auto& st : group["stages"]) need(st.is_string(), where + ".stages: expected stage names");
+    need(group.contains("chunked") && group["chunked"].is_boolean(), where + ".chunked: expected true or false");
+    need(group.contains("state") && group["state"].is_string(), where + ".state: expected a text");
+    need(group.contains("attempts") && group["attempts"].is_object(), where + ".attempts: expected an object");
+    for (const auto& [task, n] : group["attempts"].items()) isInt(n, where + ".attempts." + task, 0);
+    if (group.contains("summary")) need(group["summary"].is_string(), where + ".summary: expected a text");
+  }
+  for (std::size_t i = 0; i < plan["slurm"].size(); ++i) {
+    const auto& e = plan["slurm"][i];
+    const std::string where = "slurm[" + std::to_string(i) + "]";
+    need(e.is_object() && e.contains("group") && e.contains("tasks") && e.contains("array_job") && e.contains("finish_job"),
+         where + ": expected group, tasks, array_job and finish_job");
+    isInt(e["group"], where + ".group", 0);
+    need(e["tasks"].is_array(), where + ".tasks: expected a list");
+    for (const auto& t : e["tasks"]) isInt(t, where + ".tasks", 0);
+    need(e["array_job"].is_string() && e["finish_job"].is_string(), where + ": job ids are texts");
+  }
+}
 
 }  // namespace
 
@@ -189,12 +244,9 @@ ClusterJob ClusterJob::open(const fs::path& sequenceFolder, const std::string& n
       if (fs::exists(e.path() / "plan.json") && (folder.empty() || e.path().filename() > folder.filename()) && !fs::exists(e.path() / "dry-run"))
         folder = e.path();
   if (folder.empty() || !fs::exists(folder / "plan.json")) throw io::FormatError(jobs, name.empty() ? "no job was submitted" : "no job named " + name);
-  std::ifstream in(folder / "plan.json");
-  try {
-    return ClusterJob(folder, nlohmann::json::parse(in));
-  } catch (const nlohmann::json::exception& e) {
-    throw io::FormatError(folder / "plan.json", e.what());
-  }
+  auto plan = io::loadJsonFile(folder / "plan.json");
+  checkPlan(plan, folder, folder / "plan.json");
+  return ClusterJob(folder, std::move(plan));
 }
 
 void ClusterJob::save() const { io::writeFileAtomic(folder_ / "plan.json", plan_.dump(1) + "\n"); }
@@ -282,6 +334,11 @@ int ClusterJob::finishGroup(int g, const CommandRunnerFn& run, std::string& summ
   const bool chunked = group["chunked"].get<bool>();
   bool ok = failed.empty();
   if (chunked) {
+    // The merge writes into the plan's recording: only the one this job folder lies in.
+    std::error_code ec;
+    const fs::path here = folder_.parent_path().parent_path().parent_path();
+    if (!fs::equivalent(plan_["sequence"].get<std::string>(), here, ec))
+      throw io::FormatError(folder_ / "plan.json", "sequence " + plan_["sequence"].get<std::string>() + " is not the recording it lies in, " + here.string());
     const auto loaded = io::loadSequence(plan_["sequence"].get<std::string>());
     if (!loaded.sequence) throw io::FormatError(plan_["sequence"].get<std::string>(), "the recording cannot be read for the merge");
     std::vector<Chunk> all;

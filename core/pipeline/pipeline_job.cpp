@@ -6,6 +6,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "io/yaml_fields.h"
+
 namespace hocap::pipeline {
 namespace {
 
@@ -29,9 +31,8 @@ std::string seconds(double s) {
 std::vector<std::string> firstFailures(const std::filesystem::path& runJson, std::size_t count) {
   std::vector<std::string> lines;
   try {
-    std::ifstream in(runJson);
-    if (!in) return lines;
-    const auto j = nlohmann::json::parse(in);
+    if (!std::filesystem::exists(runJson)) return lines;
+    const auto j = io::loadJsonFile(runJson);  // bounded: size, nesting, numbers
     for (const auto& f : j.value("failures", nlohmann::json::array())) {
       if (lines.size() == count) break;
       const int frame = f.value("frame", -1);

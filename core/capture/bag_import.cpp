@@ -17,6 +17,7 @@
 #include <memory>
 #include <mutex>
 #include <thread>
+#include <tuple>
 
 #include "capture/bag_reader.h"
 #include "capture/frame_writer.h"
@@ -498,13 +499,20 @@ BagImportResult importBag(const BagImportOptions& o) {
   int firstFrame = 0;
   if (fs::exists(stateFile)) {
     const auto state = io::loadJsonFile(stateFile);
+    // value() throws a type_error for a key of another type: a FormatError naming the file.
+    const auto [finished, sameImport, checkpoint] = io::readJsonFields(stateFile, [&] {
+      if (!state.is_object()) throw io::FormatError(stateFile, "expected a JSON object");
+      const bool same = state.value("identity", nlohmann::json()) == identity &&
+                        state.contains("num_frames") && io::jsonInt(state, "num_frames", stateFile) == N;
+      return std::tuple(state.value("finished", false), same, state.contains("checkpoint") ? io::jsonInt(state, "checkpoint", stateFile) : 0);
+    });
     // Looked at again under the lock: another import may have finished it meanwhile.
-    if (fs::exists(seq / "meta.yaml") || state.value("finished", false))
+    if (fs::exists(seq / "meta.yaml") || finished)
       throw io::FormatError(seq / "meta.yaml", "a finished recording is already here; remove " + seq.string() + " to import again");
-    if (state.value("identity", nlohmann::json()) != identity || state.value("num_frames", -1) != N)
+    if (!sameImport)
       throw io::FormatError(stateFile, "an unfinished import of another bag or with other options is in " + seq.string() +
                                            "; run it with the same options to finish it, or remove the folder");
-    firstFrame = std::clamp(state.value("checkpoint", 0), 0, N);
+    firstFrame = std::clamp(checkpoint, 0, N);
     result.resumed = true;
     removeStaleTemporaries(seq);
     result.notes.push_back("resuming an interrupted import at frame " + std::to_string(firstFrame) + " of " + std::to_string(N));

@@ -1,6 +1,8 @@
 #include "export/bop.h"
 
 #include <algorithm>
+#include <charconv>
+#include <limits>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -15,6 +17,7 @@
 #include "io/image_io.h"
 #include "io/mesh_io.h"
 #include "io/object_list.h"
+#include "io/yaml_fields.h"
 
 namespace hocap::exporting {
 namespace {
@@ -134,26 +137,26 @@ AloneRender renderAlone(const io::Camera& cam, const io::TriangleMesh& mesh, con
 
 Json box(const std::array<int, 4>& b) { return Json::array({b[0], b[1], b[2], b[3]}); }
 
-Eigen::Matrix3d matrix9(const Json& a, const fs::path& file, const std::string& what) {
+Eigen::Matrix3d matrix9(const nlohmann::json& a, const fs::path& file, const std::string& what) {
   if (!a.is_array() || a.size() != 9) throw io::FormatError(file, what + " must hold 9 numbers");
   Eigen::Matrix3d m;
   for (int i = 0; i < 9; ++i) m(i / 3, i % 3) = a[static_cast<std::size_t>(i)].get<double>();
   return m;
 }
 
-Eigen::Vector3d vector3(const Json& a, const fs::path& file, const std::string& what) {
+Eigen::Vector3d vector3(const nlohmann::json& a, const fs::path& file, const std::string& what) {
   if (!a.is_array() || a.size() != 3) throw io::FormatError(file, what + " must hold 3 numbers");
   return {a[0].get<double>(), a[1].get<double>(), a[2].get<double>()};
 }
 
-Json readJson(const fs::path& path) {
-  std::ifstream f(path);
-  if (!f) throw io::FormatError(path, "file is missing");
-  try {
-    return Json::parse(f);
-  } catch (const nlohmann::json::exception& e) {
-    throw io::FormatError(path, std::string("not valid JSON: ") + e.what());
-  }
+// A BOP image id ("000012"): std::stoi would throw out_of_range for "99999999999" (not caught
+// as a FormatError) and take "12abc" as 12.
+int imageId(const std::string& key, const fs::path& file) {
+  int id = 0;
+  const auto [end, ec] = std::from_chars(key.data(), key.data() + key.size(), id);
+  if (ec != std::errc() || end != key.data() + key.size() || key.empty() || id < 0)
+    throw io::FormatError(file, "image id '" + key.substr(0, 40) + "' is not a number from 0 to " + std::to_string(std::numeric_limits<int>::max()));
+  return id;
 }
 
 }  // namespace
@@ -298,39 +301,40 @@ ExportSummary exportBop(const ExportInput& in, const fs::path& out, const Export
   return sum;
 }
 
-BopScene readBopScene(const fs::path& sceneDir) try {
+BopScene readBopScene(const fs::path& sceneDir) {
   BopScene scene;
   const auto camPath = sceneDir / "scene_camera.json";
-  const Json cams = readJson(camPath);
-  for (const auto& [key, c] : cams.items()) {
-    BopImageCamera bc;
-    bc.K = matrix9(c.at("cam_K"), camPath, "cam_K of image " + key);
-    bc.depth_scale = c.value("depth_scale", 1.0);
-    if (c.contains("cam_R_w2c") && c.contains("cam_t_w2c")) {
-      Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-      T.linear() = matrix9(c["cam_R_w2c"], camPath, "cam_R_w2c of image " + key);
-      T.translation() = vector3(c["cam_t_w2c"], camPath, "cam_t_w2c of image " + key) / 1000.0;
-      bc.cam_from_world = T;
+  const nlohmann::json cams = io::loadJsonFile(camPath);  // bounded: size, nesting, numbers
+  // A value of another type (a list for an object, text for a number): a FormatError naming the file.
+  io::readJsonFields(camPath, [&] {
+    for (const auto& [key, c] : cams.items()) {
+      BopImageCamera bc;
+      bc.K = matrix9(c.at("cam_K"), camPath, "cam_K of image " + key);
+      bc.depth_scale = c.value("depth_scale", 1.0);
+      if (c.contains("cam_R_w2c") && c.contains("cam_t_w2c")) {
+        Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+        T.linear() = matrix9(c["cam_R_w2c"], camPath, "cam_R_w2c of image " + key);
+        T.translation() = vector3(c["cam_t_w2c"], camPath, "cam_t_w2c of image " + key) / 1000.0;
+        bc.cam_from_world = T;
+      }
+      scene.cameras[imageId(key, camPath)] = bc;
     }
-    scene.cameras[std::stoi(key)] = bc;
-  }
+  });
   const auto gtPath = sceneDir / "scene_gt.json";
-  const Json gt = readJson(gtPath);
-  for (const auto& [key, list] : gt.items()) {
-    auto& out = scene.gt[std::stoi(key)];
-    for (const auto& g : list) {
-      BopGt b;
-      b.obj_id = g.at("obj_id").get<int>();
-      b.cam_from_model.linear() = matrix9(g.at("cam_R_m2c"), gtPath, "cam_R_m2c of image " + key);
-      b.cam_from_model.translation() = vector3(g.at("cam_t_m2c"), gtPath, "cam_t_m2c of image " + key) / 1000.0;
-      out.push_back(b);
+  const nlohmann::json gt = io::loadJsonFile(gtPath);
+  io::readJsonFields(gtPath, [&] {
+    for (const auto& [key, list] : gt.items()) {
+      auto& out = scene.gt[imageId(key, gtPath)];
+      for (const auto& g : list) {
+        BopGt b;
+        b.obj_id = io::jsonIntValue(g.at("obj_id"), "obj_id of image " + key, gtPath);
+        b.cam_from_model.linear() = matrix9(g.at("cam_R_m2c"), gtPath, "cam_R_m2c of image " + key);
+        b.cam_from_model.translation() = vector3(g.at("cam_t_m2c"), gtPath, "cam_t_m2c of image " + key) / 1000.0;
+        out.push_back(b);
+      }
     }
-  }
+  });
   return scene;
-} catch (const nlohmann::json::exception& e) {
-  throw io::FormatError(sceneDir, std::string("not a BOP scene: ") + e.what());
-} catch (const std::invalid_argument&) {
-  throw io::FormatError(sceneDir, "not a BOP scene: an image id is not a number");
 }
 
 }  // namespace hocap::exporting

@@ -7,9 +7,11 @@
 #include <ctime>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 
 #include "io/object_list.h"
 #include "io/utc_time.h"
+#include "io/yaml_fields.h"
 #include "objects/registry_sql.h"
 
 namespace hocap::objects {
@@ -33,8 +35,16 @@ ObjectRecord readRecord(const Statement& s, const fs::path& file) {
   r.textured_mesh = s.text(2);
   r.cleaned_mesh = s.text(3);
   try {
-    r.keypoint_vertices = nlohmann::json::parse(s.text(4)).get<std::vector<int>>();
-    r.symmetry = symmetryFromJson(nlohmann::json::parse(s.text(5)));
+    // Bounded like a JSON file (the registry is a file others hand around), and each vertex an
+    // index: get<std::vector<int>>() would wrap 4294967295 to -1.
+    const auto keypoints = io::parseJsonText(s.text(4), file);
+    if (!keypoints.is_array()) throw std::invalid_argument("keypoints are not a list of vertex indices");
+    for (std::size_t i = 0; i < keypoints.size(); ++i) {
+      const int v = io::jsonIntValue(keypoints[i], "keypoints[" + std::to_string(i) + "]", file);
+      if (v < 0) throw std::invalid_argument("keypoint vertex " + std::to_string(v) + " is negative");
+      r.keypoint_vertices.push_back(v);
+    }
+    r.symmetry = symmetryFromJson(io::parseJsonText(s.text(5), file));
   } catch (const std::exception& e) {
     throw RegistryError(file, "object " + r.id + ": unreadable keypoints or symmetry (" + e.what() + ")");
   }

@@ -72,8 +72,10 @@ nlohmann::json symmetryJson(const Symmetry& s) {
 
 Symmetry symmetryFromJson(const nlohmann::json& j) {
   Symmetry s;
-  const std::string kind = j.value("kind", "none");
   try {
+    // Inside the try: value() throws a type_error for a kind that is not a text.
+    if (!j.is_object()) throw std::invalid_argument("symmetry is not a JSON object");
+    const std::string kind = j.value("kind", "none");
     if (kind == "continuous") {
       s.kind = Symmetry::Kind::Continuous;
       const auto& a = j.at("axis");

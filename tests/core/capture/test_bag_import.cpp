@@ -227,6 +227,15 @@ class TestBagImport : public QObject {
     const auto state = nlohmann::json::parse(test::readText(first.sequence / "processed" / "import" / "state.json"));
     QVERIFY(state["checkpoint"].get<int>() >= 30);
     QVERIFY(!state["finished"].get<bool>());
+    // A state.json of another shape (value() threw a type_error) names the file; nothing is lost.
+    const fs::path stateFile = first.sequence / "processed" / "import" / "state.json";
+    const std::string kept = test::readText(stateFile);
+    for (const char* text : {R"({"finished": "no"})", R"({"identity": {}, "num_frames": 4294967386, "checkpoint": 0})", "[1, 2]"}) {
+      test::writeText(stateFile, text);
+      const auto e = errorOf([&] { importInto(spec, dir.path() / "data"); });
+      QVERIFY2(e.contains("state.json"), qPrintable(e));
+    }
+    test::writeText(stateFile, kept);
     // A run with other options refuses to mix into it.
     QVERIFY(errorOf([&] { importInto(spec, dir.path() / "data", [](BagImportOptions& o) { o.keep_gaps = true; }); })
                 .contains("an unfinished import of another bag or with other options"));

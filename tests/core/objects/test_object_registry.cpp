@@ -31,6 +31,7 @@ class TestObjectRegistry : public QObject {
   void addsMeshWithProposedUnits();
   void updateAndRemoveKeepTimes();
   void storesSymmetryAndKeypoints();
+  void hostileKeypointsAndSymmetryRefused();
   void corruptFileIsAClearError();
   void newerSchemaIsRefused();
   void twoThreadsWritingLoseNothing();
@@ -184,6 +185,30 @@ void TestObjectRegistry::storesSymmetryAndKeypoints() {
   QVERIFY(back.symmetry.kind == objects::Symmetry::Kind::Discrete);
   QCOMPARE(back.symmetry.rotations.size(), std::size_t(1));
   QVERIFY(back.symmetry.rotations[0].isApprox(d.symmetry.rotations[0]));
+}
+
+// The registry is a file handed around: keypoint vertices are indices (get<std::vector<int>>
+// wrapped 4294967297 to vertex 1), and its JSON columns are parsed bounded.
+void TestObjectRegistry::hostileKeypointsAndSymmetryRefused() {
+  test::TempDir tmp("registry_hostile");
+  const fs::path file = tmp.path() / "objects.sqlite";
+  { ObjectRegistry reg(file); }
+  const std::string deep = std::string(100000, '[') + std::string(100000, ']');
+  const std::vector<std::pair<std::string, std::string>> cases{
+      {"[4294967297]", "{}"}, {"[-3]", "{}"}, {"{\"a\": 1}", "{}"}, {deep, "{}"}, {"[]", "{\"kind\": 5}"}, {"[]", "[]"}};
+  for (const auto& [keypoints, symmetry] : cases) {
+    test::writeText(fs::path(file.string() + ".keypoints"), keypoints);
+    test::writeText(fs::path(file.string() + ".symmetry"), symmetry);
+    py(file, "k = open(sys.argv[1] + '.keypoints').read()\ns = open(sys.argv[1] + '.symmetry').read()\n"
+             "con.execute('UPDATE objects SET keypoints = ?, symmetry = ? WHERE id = ?', (k, s, 'G01_1'))\ncon.commit()");
+    ObjectRegistry reg(file);
+    try {
+      reg.find("G01_1");
+      QFAIL(qPrintable(QString::fromStdString("read: " + keypoints.substr(0, 40) + " " + symmetry)));
+    } catch (const objects::RegistryError& e) {
+      QVERIFY2(QString(e.what()).contains("G01_1"), e.what());
+    }
+  }
 }
 
 void TestObjectRegistry::corruptFileIsAClearError() {

@@ -150,7 +150,7 @@ int runRun(const RunArgs& a) {
       else std::cout << name << ": FAILED: " << r.error << "\n";
     }
     if (!r.ok) {
-      exitCode = 1;
+      exitCode = r.bad_input ? 2 : 1;
       break;  // later stages need this one's results
     }
   }

@@ -134,6 +134,12 @@ StageRun runStage(Stage& stage, const StageContext& ctx) {
   } catch (const std::exception& e) {
     // Earlier results stay; what went wrong is kept beside them, not over them.
     result.error = e.what();
+    // A file that is there but unreadable is bad input; a missing one (no prompts yet, an
+    // earlier stage not run) is a stage that cannot run yet.
+    if (const auto* bad = dynamic_cast<const io::FormatError*>(&e)) {
+      std::error_code ec;
+      result.bad_input = std::filesystem::is_regular_file(bad->file(), ec);
+    }
     nlohmann::json failure{{"stage", stage.name()}, {"error", e.what()}, {"start", isoTime(start)}, {"frames", {ctx.frames.begin, ctx.frames.end}}};
     try {
       io::writeFileAtomic(folder / "last_failure.json", failure.dump(1) + "\n");

@@ -25,6 +25,9 @@ struct StageRun {
   std::string stage;
   bool ok = false;
   std::string error;  // when !ok
+  // The stage stopped on a file that is there but could not be read (io::FormatError naming
+  // it): the command line's "bad input", exit 2, rather than a stage that could not run (1).
+  bool bad_input = false;
   int failed_frames = 0;
   double seconds = 0;
   std::filesystem::path run_json;

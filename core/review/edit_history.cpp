@@ -32,6 +32,19 @@ void setAside(const fs::path& file) {
   fs::rename(file, fs::path(file.string() + ".bad"), ec);
 }
 
+// The labels stage writes beside processed/: <serial>/label_XXXXXX.npz and the root poses_*.npy.
+// A run of it in the window is one undo step too, so these names (and only these) are restored
+// outside processed/.
+bool isAnnotationFile(const fs::path& path) {
+  const std::vector<fs::path> parts(path.begin(), path.end());
+  if (path.is_absolute() || parts.empty() || parts.size() > 2) return false;
+  const std::string name = parts.back().string();
+  if (parts.size() == 1) return name == "poses_o.npy" || name == "poses_m.npy" || name == "poses_pv.npy";
+  const bool digits = name.size() == 16 && name.starts_with("label_") && name.ends_with(".npz") &&
+                      std::all_of(name.begin() + 6, name.begin() + 12, [](char c) { return c >= '0' && c <= '9'; });
+  return digits && io::pathComponentProblem(parts.front().string()).empty() && parts.front() != "processed";
+}
+
 // A refusal of the history as a whole (a path or an id), told apart from a malformed file.
 struct Refused : io::FormatError {
   using io::FormatError::FormatError;
@@ -97,13 +110,16 @@ void EditHistory::checkId(int id) const {
 
 EditHistory::Place EditHistory::place(int id, const char* side, const fs::path& path) const {
   const fs::path file = historyFile();
+  const bool annotation = isAnnotationFile(path);
   auto part = path.begin();
-  if (path.is_absolute() || part == path.end() || *part != "processed" || std::next(part) == path.end())
-    throw Refused(file, "edit " + std::to_string(id) + ": '" + path.string() + "' is not a file inside processed/ (the only files undo restores)");
+  if (!annotation && (path.is_absolute() || part == path.end() || *part != "processed" || std::next(part) == path.end()))
+    throw Refused(file, "edit " + std::to_string(id) + ": '" + path.string() +
+                            "' is neither a file inside processed/ nor an annotation file (the only files undo restores)");
   fs::path inProcessed;
-  for (++part; part != path.end(); ++part) inProcessed /= *part;
+  if (!annotation)
+    for (++part; part != path.end(); ++part) inProcessed /= *part;
   try {
-    Place p{io::containedPath(root_ / "processed", inProcessed, file), {}};
+    Place p{annotation ? io::containedPath(root_, path, file) : io::containedPath(root_ / "processed", inProcessed, file), {}};
     // Undo must not write the history's own copies (or history.json) from another step.
     if (io::isInside(folder(), p.live)) throw Refused(file, "'" + path.string() + "' is a file of the undo history itself");
     p.copy = io::containedPath(folder(), fs::path(std::to_string(id)) / side / path, file);

@@ -6,8 +6,10 @@
 // reopen, and nothing is ever restored half.
 //
 // history.json may come with a recording someone else wrote: every path it names must lie
-// inside <root>/processed/ (links followed) and every id must be a sane folder name, or the
-// history is refused as a whole and undo/redo say why instead of touching any file.
+// inside <root>/processed/ (links followed), or be one of the annotation files the labels stage
+// writes beside it (<serial>/label_XXXXXX.npz, the root poses_*.npy), and every id must be a
+// sane folder name, or the history is refused as a whole and undo/redo say why instead of
+// touching any file.
 #include <filesystem>
 #include <string>
 #include <vector>

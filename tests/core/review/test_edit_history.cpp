@@ -24,6 +24,7 @@ class TestEditHistory : public QObject {
   void historyFolderLinkedOutside();
   void missingCopyChangesNothing();
   void beginRefusesOutsideFiles();
+  void labelsRunIsOneStep();
   void newEditAfterRefusal();
 };
 
@@ -196,6 +197,28 @@ void TestEditHistory::beginRefusesOutsideFiles() {
   QVERIFY_THROWS_EXCEPTION(io::FormatError, h.commit(id, {"../outside.txt"}));
   QCOMPARE(h.size(), 0);
   QVERIFY(!fs::exists(h.folder() / std::to_string(id)));
+}
+
+// A labels run writes the annotation files beside processed/: its step undoes them, and only
+// names of that shape pass (a label name in a folder that is no camera's, or one level deeper,
+// does not).
+void TestEditHistory::labelsRunIsOneStep() {
+  test::TempDir dir("history-labels");
+  const fs::path label = dir.path() / "105322251564/label_000000.npz", poses = dir.path() / "poses_o.npy";
+  test::writeText(label, "old label");
+  review::EditHistory h(dir.path());
+  const int id = h.begin("labels", {"105322251564/label_000000.npz", "poses_o.npy"});
+  test::writeText(label, "new label");
+  test::writeText(poses, "new poses");
+  h.commit(id);
+  h.undo();
+  QCOMPARE(test::readText(label), std::string("old label"));
+  QVERIFY(!fs::exists(poses));
+  h.redo();
+  QCOMPARE(test::readText(poses), std::string("new poses"));
+  for (const char* bad : {"meta.yaml", "a/b/label_000000.npz", "../label_000000.npz", "cam/label_00000x.npz", "cam/poses_o.npy",
+                          "processed.npy", "cam/label_000000.npz.tmp"})
+    QVERIFY_THROWS_EXCEPTION(io::FormatError, h.begin("edit", {bad}));
 }
 
 void TestEditHistory::newEditAfterRefusal() {

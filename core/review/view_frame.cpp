@@ -91,7 +91,9 @@ ViewFrame readViewFrame(const ReviewData& data, int view, int frame, int reduce,
     const auto labelPath = seq.labelPath(cam.serial, frame);
     if (!data.isHoloLens(view) && fs::exists(labelPath)) {
       try {
-        const auto label = io::readLabelFrame(labelPath);
+        // The camera's size bounds the mask when the intrinsics give it (0: not known).
+        const bool sized = cam.width > 0 && cam.height > 0;
+        const auto label = io::readLabelFrame(labelPath, sized ? cam.height : -1, sized ? cam.width : -1);
         f.labels = toSize(label.seg_mask, size);
         f.labelSource = "labels";
         for (int s = 0; s < 2; ++s) {

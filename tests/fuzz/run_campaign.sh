@@ -3,6 +3,7 @@
 # (clang, libFuzzer, ASan/UBSan) into build-fuzz/, then runs each harness for SECONDS on its
 # growing corpus (build-fuzz/campaign/corpus/<harness>, seeded from tests/fuzz/corpus/<harness>).
 #   bash tests/fuzz/run_campaign.sh [--seconds S] [--jobs J] [HARNESS...]
+# HOCAP_FUZZ_BUILD=DIR uses another build folder (a second campaign beside a running one).
 # Findings: a crash, an uncaught exception or a sanitizer report fails the run (exit 1), its
 # input kept in build-fuzz/campaign/findings/<harness>/ (add it to tests/fuzz/corpus/<harness>/
 # once fixed). A slow input (over 5 s) or one using over 2 GiB is printed and kept, not failed:
@@ -26,8 +27,14 @@ while [ $# -gt 0 ]; do
 done
 
 export CCACHE_DIR=${CCACHE_DIR:-$HOME/.cache/ccache}
-[ -f build-fuzz/CMakeCache.txt ] || cmake --preset fuzz >/dev/null
-cmake --build build-fuzz -j"$(nproc)"
+build=${HOCAP_FUZZ_BUILD:-build-fuzz}
+if [ ! -f "$build/CMakeCache.txt" ]; then
+  if [ "$build" = build-fuzz ]; then cmake --preset fuzz >/dev/null
+  else cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang \
+         -DCMAKE_CXX_COMPILER=clang++ -DHOCAP_FUZZ=ON >/dev/null
+  fi
+fi
+cmake --build "$build" -j"$(nproc)"
 
 harnesses=("${only[@]}")
 if [ ${#harnesses[@]} -eq 0 ]; then
@@ -44,7 +51,7 @@ dictionary_of() {
   esac
 }
 
-camp=build-fuzz/campaign
+camp=$build/campaign
 mkdir -p "$camp"
 ledger=$camp/ledger.tsv
 [ -f "$ledger" ] || printf 'date\tharness\tseconds\texecutions\tcorpus\tcrashes\ttimeouts\tooms\n' > "$ledger"
@@ -54,7 +61,7 @@ export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 failed=()
 printf '%-18s %8s %12s %8s %s\n' harness seconds executions corpus findings
 for h in "${harnesses[@]}"; do
-  bin=build-fuzz/tests/fuzz/fuzz_$h
+  bin=$build/tests/fuzz/fuzz_$h
   [ -x "$bin" ] || { echo "no harness $h (known: see tests/fuzz/CMakeLists.txt)" >&2; exit 2; }
   corpus=$camp/corpus/$h findings=$camp/findings/$h
   mkdir -p "$corpus" "$findings"

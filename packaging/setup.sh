@@ -67,6 +67,9 @@ fi
 
 cd "$repo"
 export CCACHE_DIR=${CCACHE_DIR:-$HOME/.cache/ccache}
+# Paths relative to the checkout in ccache's keys, so that a clone in another folder (CI's)
+# reuses what an earlier build compiled.
+export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$repo} CCACHE_NOHASHDIR=${CCACHE_NOHASHDIR:-1}
 if [ ! -f build/CMakeCache.txt ]; then
   cmake --preset default
 fi

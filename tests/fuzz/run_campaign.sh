@@ -27,6 +27,7 @@ while [ $# -gt 0 ]; do
 done
 
 export CCACHE_DIR=${CCACHE_DIR:-$HOME/.cache/ccache}
+export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$repo} CCACHE_NOHASHDIR=${CCACHE_NOHASHDIR:-1}
 build=${HOCAP_FUZZ_BUILD:-build-fuzz}
 if [ ! -f "$build/CMakeCache.txt" ]; then
   if [ "$build" = build-fuzz ]; then cmake --preset fuzz >/dev/null

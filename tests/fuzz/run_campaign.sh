@@ -59,6 +59,8 @@ ledger=$camp/ledger.tsv
 # ASan's own limits match the oracle: more than 2 GiB is a finding, not a machine brought down.
 export ASAN_OPTIONS=${ASAN_OPTIONS:-allocator_may_return_null=1:detect_leaks=1:malloc_limit_mb=2048}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+# Leaks inside third-party libraries that we cannot fix, each named with its input.
+export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$repo/tests/fuzz/lsan.supp}
 failed=()
 printf '%-18s %8s %12s %8s %s\n' harness seconds executions corpus findings
 for h in "${harnesses[@]}"; do

@@ -84,10 +84,21 @@ void checkHeaderCounts(std::string_view head, std::size_t size, const fs::path& 
                                 std::to_string(size) + " bytes");
   };
   if (head.rfind("ply", 0) == 0) {
-    // "element <name> <count>" lines up to end_header.
+    // Every count up to end_header, not only on well-spelt "element <name> <count>" lines:
+    // assimp's reader also takes a garbled "e-ement vertex 4000000000" (found by fuzz_mesh:
+    // 20 s copying garbage). Comments may hold any number.
+    // A header without end_header or without any element is no PLY; assimp's reader loops on
+    // some such files for minutes (found by fuzz_mesh), so they never reach it.
+    if (head.find("\nend_header") == std::string_view::npos || head.find("\nelement ") == std::string_view::npos)
+      throw FormatError(name, "PLY header has no element or no end_header line (truncated or not a PLY file)");
     const auto t = headerTokens(head, 4096, true);
-    for (std::size_t i = 0; i + 2 < t.size(); ++i)
-      if (t[i] == "element" && headerNumber(t[i + 2]) > size) refuse(t[i + 1] + " elements", headerNumber(t[i + 2]));
+    bool comment = false;
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      if (t[i] == "\n") { comment = false; continue; }
+      if (i == 0 || t[i - 1] == "\n") comment = t[i] == "comment" || t[i] == "obj_info";
+      if (comment || t[i].empty() || t[i].find_first_not_of("0123456789") != std::string::npos) continue;
+      if (headerNumber(t[i]) > size) refuse(i >= 2 && t[i - 2] == "element" ? t[i - 1] + " elements" : "elements", headerNumber(t[i]));
+    }
     return;
   }
   // OFF and its variants (COFF, NOFF, ...): the keyword, then vertex, face and edge counts.

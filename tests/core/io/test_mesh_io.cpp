@@ -1,5 +1,7 @@
 // Meshes through assimp: vertex order kept, real scanned meshes from Debian packages read.
 #include <QtTest>
+#include <QElapsedTimer>
+#include <fstream>
 
 #include <cstring>
 
@@ -24,6 +26,8 @@ class TestMeshIo : public QObject {
   void headerCountBeyondFile_data();
   void headerCountBeyondFile();
   void nonFiniteVertex();
+  void fuzzedPlyHeaders_data();
+  void fuzzedPlyHeaders();
   void fromMemoryReadsNoOtherFile();
 };
 
@@ -208,6 +212,28 @@ void TestMeshIo::fromMemoryReadsNoOtherFile() {
   const auto m = io::loadMeshFromMemory(bytesOf(obj), "obj", "memory.obj");
   QVERIFY2(m.texture.empty(), m.texture.c_str());
   QCOMPARE(m.faces.size(), std::size_t(1));
+}
+
+// Headers fuzz_mesh found: assimp copied garbage for 20 s on a misspelt element line with a huge
+// count, and looped for minutes on a "PLY" without end_header. Both are refused before assimp.
+void TestMeshIo::fuzzedPlyHeaders_data() {
+  QTest::addColumn<QString>("file");
+  QTest::newRow("garbled element count") << "ply_garbled_element_count.bin";
+  QTest::newRow("no end_header") << "ply_without_end_header.bin";
+}
+
+void TestMeshIo::fuzzedPlyHeaders() {
+  QFETCH(QString, file);
+  const auto path = std::filesystem::path(HOCAP_SOURCE_DIR) / "tests/fuzz/corpus/mesh" / file.toStdString();
+  std::ifstream in(path, std::ios::binary);
+  std::vector<std::byte> bytes;
+  for (char c; in.get(c);) bytes.push_back(static_cast<std::byte>(c));
+  QVERIFY(bytes.size() > 1);
+  bytes.erase(bytes.begin());  // the harness's format byte
+  QElapsedTimer timer;
+  timer.start();
+  QVERIFY_THROWS_EXCEPTION(io::FormatError, io::loadMeshFromMemory(bytes, "ply", "fuzzed.ply"));
+  QVERIFY2(timer.elapsed() < 2000, qPrintable(QString::number(timer.elapsed()) + " ms"));
 }
 
 QTEST_GUILESS_MAIN(TestMeshIo)

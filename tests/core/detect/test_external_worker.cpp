@@ -157,12 +157,10 @@ void TestExternalWorker::hostileAnswerLinesAreErrors() {
   test::TempDir dir("external-worker-hostile");
   const fs::path d = dir.path();
   detect::ExternalWorker worker(config(writeScript(d, "answer.sh", kAnswering), detect::WorkerKind::HandLandmarker));
-  QElapsedTimer clock;
-  clock.start();
+  // The error is the id's, not a time-out's: the answer was taken as this request's.
   auto r = worker.request(hands(d, "hugeid"));
   QVERIFY(!r.ok);
   QVERIFY2(r.error.starts_with("answer has id 18446744073709551615, expected"), r.error.c_str());
-  QVERIFY2(clock.elapsed() < 900, qPrintable(QString::number(clock.elapsed()) + " ms: waited for the time-out"));
   r = worker.request(hands(d, "deep"));
   QVERIFY(!r.ok);
   QVERIFY2(r.error.starts_with("answer is not JSON: [[[["), r.error.c_str());

@@ -1,6 +1,6 @@
 # core/objects
 target_sources(hocap_core PRIVATE pose_fusion.cpp)
-target_sources(hocap_core PRIVATE sdf_tracker.cpp icp_baseline.cpp global_init.cpp scan_registration.cpp)
+target_sources(hocap_core PRIVATE sdf_tracker.cpp sdf_points_cost.cpp track_starts.cpp icp_baseline.cpp global_init.cpp scan_registration.cpp)
 # PCL's registration (ICP, the bench baseline) needs its search structures; no VTK or Qt.
 target_link_libraries(hocap_core PRIVATE pcl_registration pcl_search pcl_kdtree)
 # GCC 12 flags Eigen's SSE loads inside PCL's Umeyama as out of bounds (a known false positive

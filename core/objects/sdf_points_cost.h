@@ -1,7 +1,7 @@
 #pragma once
 // The object SDF term of the paper's eq. 3 as one Ceres cost over a pose block (q as x, y, z, w
 // with Eigen's quaternion manifold; t in metres): r_i = sqrt(w_i) SDF(object_from_world * p_i),
-// analytic derivatives. SdfTracker and the joint refinement both solve with it.
+// analytic derivatives. The joint refinement solves with it (SdfTracker has its own 6x6 solver).
 #include <Eigen/Core>
 #include <vector>
 

@@ -1,191 +1,338 @@
-// Ceres lives here and in few other files: its templates are heavy on a 2-core build machine.
 #include "objects/sdf_tracker.h"
-#include "objects/sdf_points_cost.h"
 
-#include <ceres/ceres.h>
-
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
-#include <memory>
+#include <cstdint>
 
 namespace hocap::objects {
 namespace {
 
-// r_i = sqrt(w_i) SDF(object_from_world * p_i) for every point in one block, with
-// world_from_object = (q, t), q stored x, y, z, w (Eigen). One block rather than one per point:
-// Ceres' per-block bookkeeping would cost more than the residuals. Derivatives come from
-// the grid's analytic trilinear gradient and the chain rule through the rotation.
-class SdfPointsCost : public ceres::CostFunction {
- public:
-  SdfPointsCost(const std::vector<Eigen::Vector3d>& points, const std::vector<double>& weights, const sdf::SdfGrid* grid)
-      : points_(points), sqrtWeights_(weights.size()), grid_(grid) {
-    for (std::size_t i = 0; i < weights.size(); ++i) sqrtWeights_[i] = std::sqrt(weights[i]);
-    set_num_residuals(static_cast<int>(points.size()));
-    mutable_parameter_block_sizes()->push_back(4);
-    mutable_parameter_block_sizes()->push_back(3);
-  }
+using Mat6 = Eigen::Matrix<double, 6, 6>;
+using Vec6 = Eigen::Matrix<double, 6, 1>;
 
-  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
-    const double* q = parameters[0];
-    const double* t = parameters[1];
-    if (!jacobians || (!jacobians[0] && !jacobians[1])) {
-      const Eigen::Quaterniond rotation(q[3], q[0], q[1], q[2]);
-      const Eigen::Matrix3d objectFromWorld = rotation.conjugate().toRotationMatrix();
-      const Eigen::Vector3d tt(t[0], t[1], t[2]);
-      for (std::size_t i = 0; i < points_.size(); ++i) {
-        const Eigen::Vector3d local = objectFromWorld * (points_[i] - tt);
-        residuals[i] = sqrtWeights_[i] * grid_->sample<double>(local.data());
-      }
-      return true;
-    }
-    // Analytic derivatives: r = SDF(R^T (p - t)) with R = R(q) as Eigen builds it from
-    // x, y, z, w; dr/dt = -(R g)^T and dr/dq_k = (p - t)^T (dR/dq_k) g, g the grid's gradient.
-    const double x = q[0], y = q[1], z = q[2], w = q[3];
-    const Eigen::Quaterniond rotation(w, x, y, z);
-    const Eigen::Matrix3d R = rotation.toRotationMatrix();
-    Eigen::Matrix3d dR[4];
-    rotationDerivatives(q, dR);
-    const Eigen::Vector3d tt(t[0], t[1], t[2]);
-    const Eigen::Matrix3d Rt = R.transpose();
-    for (std::size_t i = 0; i < points_.size(); ++i) {
-      const Eigen::Vector3d v = points_[i] - tt;
-      const Eigen::Vector3d local = Rt * v;
-      const double sw = sqrtWeights_[i];
-      Eigen::Vector3d g;
-      residuals[i] = sw * grid_->sampleWithGradient(local, g);
-      if (jacobians[0])
-        for (int k = 0; k < 4; ++k) jacobians[0][i * 4 + k] = sw * v.dot(dR[k] * g);
-      if (jacobians[1]) {
-        const Eigen::Vector3d dt = -sw * (R * g);
-        for (int k = 0; k < 3; ++k) jacobians[1][i * 3 + k] = dt[k];
-      }
-    }
-    return true;
-  }
-
- private:
-  const std::vector<Eigen::Vector3d>& points_;
-  std::vector<double> sqrtWeights_;
-  const sdf::SdfGrid* grid_;
+// The unknown is object_from_world M = (R, t), so that a point's object-frame position is
+// l = R p + t. A step d = (w, v) moves it to Exp(w) l + v: the Jacobian of SDF(l) is then
+// (l x g, g) with g the grid's gradient, no chain rule through a parameterisation.
+struct ObjectFromWorld {
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d t = Eigen::Vector3d::Zero();
 };
 
-// sqrt(w) (q - q_ref, t - t_ref), q_ref sign-aligned with q: the paper's smoothness term with
-// the previous frame as reference, and the tie to the initial pose with that as reference.
-struct SmoothnessResidual {
-  SmoothnessResidual(const Eigen::Quaterniond& q, const Eigen::Vector3d& t, double w) : q_(q), t_(t), w_(std::sqrt(w)) {}
-  template <typename T>
-  bool operator()(const T* q, const T* t, T* r) const {
-    for (int i = 0; i < 4; ++i) r[i] = T(w_) * (q[i] - T(q_.coeffs()[i]));
-    for (int i = 0; i < 3; ++i) r[4 + i] = T(w_) * (t[i] - T(t_[i]));
-    return true;
-  }
-  static ceres::CostFunction* Create(const Eigen::Quaterniond& q, const Eigen::Vector3d& t, double w) {
-    return new ceres::AutoDiffCostFunction<SmoothnessResidual, 7, 4, 3>(new SmoothnessResidual(q, t, w));
-  }
-  Eigen::Quaterniond q_;
-  Eigen::Vector3d t_;
-  double w_;
+ObjectFromWorld fromWorldFromObject(const Eigen::Isometry3d& T) {
+  ObjectFromWorld m;
+  m.R = T.linear().transpose();
+  m.t = -m.R * T.translation();
+  return m;
+}
+
+Eigen::Isometry3d worldFromObject(const ObjectFromWorld& m) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = m.R.transpose();
+  T.translation() = -m.R.transpose() * m.t;
+  return T;
+}
+
+Eigen::Matrix3d expSo3(const Eigen::Vector3d& w) {
+  const double a = w.norm();
+  return a < 1e-12 ? Eigen::Matrix3d::Identity() : Eigen::AngleAxisd(a, w / a).toRotationMatrix();
+}
+
+Eigen::Vector3d logSo3(const Eigen::Matrix3d& R) {
+  const Eigen::AngleAxisd aa(R);
+  return aa.angle() * aa.axis();
+}
+
+ObjectFromWorld retract(const ObjectFromWorld& m, const Vec6& d) {
+  const Eigen::Matrix3d E = expSo3(d.head<3>());
+  ObjectFromWorld out;
+  out.R = E * m.R;
+  // Orthonormal again: thousands of small steps over a recording must not drift off SO(3).
+  const Eigen::Quaterniond q(out.R);
+  out.R = q.normalized().toRotationMatrix();
+  out.t = E * m.t + d.tail<3>();
+  return out;
+}
+
+// Cost (sum of squares) and Gauss-Newton normal equations H d = -b at one pose.
+struct Normal {
+  Mat6 H = Mat6::Zero();
+  Vec6 b = Vec6::Zero();
+  double cost = 0;
 };
 
-double sdfAt(const sdf::SdfGrid& grid, const Eigen::Isometry3d& objectFromWorld, const Eigen::Vector3f& p) {
-  const Eigen::Vector3d local = objectFromWorld * p.cast<double>();
-  return grid.sample(local);
+// The data term on `points` (object-frame positions come from m): Huber cost, with the
+// reweighted least-squares weights of this pose.
+void addData(const std::vector<Eigen::Vector3d>& points, const sdf::SdfGrid& grid, const ObjectFromWorld& m, double huber, Normal& n) {
+  // Upper triangle of H and b summed in plain arrays: Eigen's 6x6 outer product would touch
+  // all 36 entries per point.
+  double h[21] = {}, b[6] = {}, cost = 0;
+  for (const auto& p : points) {
+    const Eigen::Vector3d l = m.R * p + m.t;
+    Eigen::Vector3d g;
+    const double s = grid.sampleWithGradient(l, g);
+    const double a = std::abs(s);
+    double w = 1;
+    if (huber > 0 && a > huber) {
+      w = huber / a;
+      cost += 2 * huber * a - huber * huber;
+    } else {
+      cost += s * s;
+    }
+    const Eigen::Vector3d c = l.cross(g);
+    const double J[6] = {c.x(), c.y(), c.z(), g.x(), g.y(), g.z()};
+    int k = 0;
+    for (int i = 0; i < 6; ++i) {
+      const double wi = w * J[i];
+      b[i] += wi * s;
+      for (int j = i; j < 6; ++j) h[k++] += wi * J[j];
+    }
+  }
+  int k = 0;
+  for (int i = 0; i < 6; ++i) {
+    n.b[i] += b[i];
+    for (int j = i; j < 6; ++j, ++k) {
+      n.H(i, j) += h[k];
+      if (i != j) n.H(j, i) += h[k];
+    }
+  }
+  n.cost += cost;
+}
+
+// weight * (|log(R_ref^T R_T) / 2|^2 + |t_T - t_ref|^2) of world_from_object T = M^-1: the
+// quaternion-difference tie of the paper's smoothness term, to first order. Under a step,
+// R_T becomes R_T Exp(-w) and t_T becomes t_T - R_T v.
+void addTie(const ObjectFromWorld& m, const Eigen::Isometry3d& ref, double weight, Normal& n) {
+  const Eigen::Matrix3d RT = m.R.transpose();
+  const Eigen::Vector3d tT = -RT * m.t;
+  const Eigen::Vector3d rr = 0.5 * logSo3(ref.linear().transpose() * RT);
+  const Eigen::Vector3d rt = tT - ref.translation();
+  n.cost += weight * (rr.squaredNorm() + rt.squaredNorm());
+  n.H.topLeftCorner<3, 3>() += weight * 0.25 * Eigen::Matrix3d::Identity();
+  n.b.head<3>() += weight * -0.5 * rr;
+  n.H.bottomRightCorner<3, 3>() += weight * Eigen::Matrix3d::Identity();
+  n.b.tail<3>() += weight * -(RT.transpose() * rt);
+}
+
+// The gate: weight * (excess beyond the gate)^2, for rotation (half-angle, as addTie) and
+// translation separately; zero within it.
+void addGate(const ObjectFromWorld& m, const Eigen::Isometry3d& prior, double weight, double gateRad, double gateM, Normal& n) {
+  const Eigen::Matrix3d RT = m.R.transpose();
+  const Eigen::Vector3d e = logSo3(prior.linear().transpose() * RT);
+  const double angle = e.norm();
+  if (angle > gateRad) {
+    const Eigen::Vector3d u = e / angle;
+    const double excess = angle - gateRad;
+    const Eigen::Vector3d r = 0.5 * excess * u;
+    // d excess/dw = -u; the direction u turns with w at rate 1/angle.
+    const Eigen::Matrix3d J = -0.5 * (u * u.transpose() + excess / angle * (Eigen::Matrix3d::Identity() - u * u.transpose()));
+    n.cost += weight * r.squaredNorm();
+    n.H.topLeftCorner<3, 3>() += weight * J.transpose() * J;
+    n.b.head<3>() += weight * J.transpose() * r;
+  }
+  const Eigen::Vector3d d = -RT * m.t - prior.translation();
+  const double dist = d.norm();
+  if (dist > gateM) {
+    const Eigen::Vector3d u = d / dist;
+    const double excess = dist - gateM;
+    const Eigen::Vector3d r = excess * u;
+    const Eigen::Matrix3d J = -(u * u.transpose() + excess / dist * (Eigen::Matrix3d::Identity() - u * u.transpose())) * RT;
+    n.cost += weight * r.squaredNorm();
+    n.H.bottomRightCorner<3, 3>() += weight * J.transpose() * J;
+    n.b.tail<3>() += weight * J.transpose() * r;
+  }
+}
+
+// The hold of undetermined directions: a quadratic pull toward the prior along the directions
+// `basis` (6 x k, in steps d scaled to metres by `scale`), each with its share in `shares`.
+struct Undetermined {
+  Eigen::Matrix<double, 6, Eigen::Dynamic> basis;  // columns: unit directions in scaled steps
+  std::vector<double> shares;
+  Vec6 scale = Vec6::Ones();
+};
+
+void addHold(const ObjectFromWorld& m, const Eigen::Isometry3d& prior, double weight, const Undetermined& u, Normal& n) {
+  if (u.basis.cols() == 0) return;
+  const Eigen::Matrix3d RT = m.R.transpose();
+  // The step that reaches the prior, to first order: R_T Exp(-w) = R_prior, t_T - R_T v = t_prior.
+  Vec6 toPrior;
+  toPrior.head<3>() = logSo3(prior.linear().transpose() * RT);
+  toPrior.tail<3>() = RT.transpose() * (-RT * m.t - prior.translation());
+  const Vec6 scaled = u.scale.cwiseProduct(toPrior);
+  for (Eigen::Index j = 0; j < u.basis.cols(); ++j) {
+    const Vec6 dir = u.scale.cwiseProduct(u.basis.col(j));  // J of r = dir . (d - toPrior)
+    const double w = weight * u.shares[static_cast<std::size_t>(j)];
+    const double r = -u.basis.col(j).dot(scaled);
+    n.cost += w * r * r;
+    n.H += w * dir * dir.transpose();
+    n.b += w * dir * r;
+  }
+}
+
+// The directions of the data term's curvature `H` that are below `ambiguity` of the strongest,
+// rotations scaled by the points' spread `radius` so that both kinds are metres of motion.
+Undetermined undeterminedDirections(const Mat6& H, double radius, double ambiguity) {
+  Undetermined u;
+  u.scale << radius, radius, radius, 1, 1, 1;
+  const Vec6 inv = u.scale.cwiseInverse();
+  const Mat6 scaled = inv.asDiagonal() * H * inv.asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Mat6> eig(scaled);
+  const double top = eig.eigenvalues().maxCoeff();
+  if (!(top > 0) || ambiguity <= 0) return u;
+  std::vector<int> weak;
+  for (int j = 0; j < 6; ++j)
+    if (eig.eigenvalues()[j] < ambiguity * top) weak.push_back(j);
+  u.basis.resize(6, static_cast<Eigen::Index>(weak.size()));
+  for (std::size_t j = 0; j < weak.size(); ++j) {
+    u.basis.col(static_cast<Eigen::Index>(j)) = eig.eigenvectors().col(weak[j]);
+    // Fully held when the points say nothing, less as they start to: no step at the threshold.
+    u.shares.push_back(1.0 - std::max(0.0, eig.eigenvalues()[weak[j]]) / (ambiguity * top));
+  }
+  return u;
+}
+
+// The points sorted by the block of grid cells (4^3) they fall in at `m`: the grid of a
+// hand-held object is megabytes, and points in capture order jump across it, each sample a
+// cache miss. In block order neighbours share cache lines through every pass of the solve
+// (the pose moves by millimetres, the order stays good).
+std::vector<Eigen::Vector3d> inGridOrder(const std::vector<Eigen::Vector3f>& points, const sdf::SdfGrid& grid, const ObjectFromWorld& m) {
+  const Eigen::Vector3i blocks = (grid.dims.array() + 3) / 4;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> keys(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3d g = (m.R * points[i].cast<double>() + m.t - grid.origin) / (4 * grid.voxel);
+    std::uint32_t key = 0;
+    for (int a = 2; a >= 0; --a) {
+      const int c = std::clamp(static_cast<int>(std::floor(g[a])), 0, blocks[a] - 1);
+      key = key * static_cast<std::uint32_t>(blocks[a]) + static_cast<std::uint32_t>(c);
+    }
+    keys[i] = {key, static_cast<std::uint32_t>(i)};
+  }
+  std::sort(keys.begin(), keys.end());
+  std::vector<Eigen::Vector3d> out(points.size());
+  for (std::size_t i = 0; i < keys.size(); ++i) out[i] = points[keys[i].second].cast<double>();
+  return out;
 }
 
 }  // namespace
 
-void rotationDerivatives(const double* q, Eigen::Matrix3d dR[4]) {
-  const double x = q[0], y = q[1], z = q[2], w = q[3];
-  dR[0] << 0, 2 * y, 2 * z, 2 * y, -4 * x, -2 * w, 2 * z, 2 * w, -4 * x;
-  dR[1] << -4 * y, 2 * x, 2 * w, 2 * x, 0, 2 * z, -2 * w, 2 * z, -4 * y;
-  dR[2] << -4 * z, -2 * w, 2 * x, 2 * w, -4 * z, 2 * y, 2 * x, 2 * y, 0;
-  dR[3] << 0, -2 * z, 2 * y, 2 * z, 0, -2 * x, -2 * y, 2 * x, 0;
-}
-
-ceres::CostFunction* makeSdfPointsCost(const std::vector<Eigen::Vector3d>& points, const std::vector<double>& weights, const sdf::SdfGrid* grid) {
-  return new SdfPointsCost(points, weights, grid);
-}
-
 SdfTracker::SdfTracker(const sdf::SdfGrid& grid, TrackerParams params) : grid_(grid), params_(std::move(params)) {}
 
-TrackResult SdfTracker::track(const std::vector<Eigen::Vector3f>& points, const Eigen::Isometry3d& init,
-                              const std::optional<Eigen::Isometry3d>& previous, const std::optional<Eigen::Isometry3d>& prior) const {
+double SdfTracker::score(const std::vector<Eigen::Vector3f>& points, const Eigen::Isometry3d& pose) const {
+  if (points.empty()) return 0;
+  const ObjectFromWorld m = fromWorldFromObject(pose);
+  const double cap = params_.bands_m.empty() ? 0.01 : params_.bands_m.back();
+  double sum = 0;
+  for (const auto& p : points) {
+    const Eigen::Vector3d l = m.R * p.cast<double>() + m.t;
+    sum += std::min(cap * cap, std::pow(grid_.sample(l), 2));
+  }
+  return sum / static_cast<double>(points.size());
+}
+
+TrackResult SdfTracker::track(const std::vector<Eigen::Vector3f>& points, const Eigen::Isometry3d& start,
+                              const std::optional<Eigen::Isometry3d>& reference, const std::optional<Eigen::Isometry3d>& prior) const {
   TrackResult result;
-  result.world_from_object = init;
+  result.world_from_object = start;
   if (points.empty()) {
     result.reason = "no points of the object in any view";
     return result;
   }
-  Eigen::Quaterniond q(init.linear());
-  Eigen::Vector3d t = init.translation();
-  std::optional<Eigen::Quaterniond> qPrev;
-  if (previous) {
-    qPrev = Eigen::Quaterniond(previous->linear());
-    if (qPrev->coeffs().dot(q.coeffs()) < 0) qPrev->coeffs() *= -1;  // the same rotation, nearer sign
-  }
-  std::optional<Eigen::Quaterniond> qPrior;
-  if (prior) {
-    qPrior = Eigen::Quaterniond(prior->linear());
-    if (qPrior->coeffs().dot(q.coeffs()) < 0) qPrior->coeffs() *= -1;
-  }
-  std::vector<int> kept;
+  ObjectFromWorld m = fromWorldFromObject(start);
+  const std::vector<Eigen::Vector3d> ordered = inGridOrder(points, grid_, m);
+  std::vector<Eigen::Vector3d> band;
+  const double gateRad = params_.prior_gate_deg * M_PI / 180;
   for (std::size_t b = 0; b < params_.bands_m.size(); ++b) {
-    const double band = params_.bands_m[b];
+    const double width = params_.bands_m[b];
+    const bool last = b + 1 == params_.bands_m.size();
     // Coarse to fine in points as well: every earlier band only has to bring the pose into the
     // last band's reach, and a quarter of the points does that as well as all of them.
-    const int stride = b + 1 < params_.bands_m.size() && points.size() > 4000 ? 4 : 1;
-    Eigen::Isometry3d current = Eigen::Isometry3d::Identity();
-    current.linear() = q.normalized().toRotationMatrix();
-    current.translation() = t;
-    const Eigen::Isometry3d objectFromWorld = current.inverse();
-    kept.clear();
-    for (int i = 0; i < static_cast<int>(points.size()); i += stride)
-      if (std::abs(sdfAt(grid_, objectFromWorld, points[static_cast<std::size_t>(i)])) < band) kept.push_back(i);
-    if (static_cast<int>(kept.size()) < params_.min_points) {
-      result.reason = "only " + std::to_string(kept.size()) + " points within " + std::to_string(band) + " m of the surface";
+    const std::size_t stride = !last && ordered.size() > 4000 ? 4 : 1;
+    band.clear();
+    for (std::size_t i = 0; i < ordered.size(); i += stride) {
+      const Eigen::Vector3d& p = ordered[i];
+      if (std::abs(grid_.sample(Eigen::Vector3d(m.R * p + m.t))) < width) band.push_back(p);
+    }
+    if (static_cast<int>(band.size()) < params_.min_points) {
+      result.reason = "only " + std::to_string(band.size()) + " points within " + std::to_string(width) + " m of the surface";
       return result;
     }
-    ceres::Problem::Options problemOptions;
-    problemOptions.manifold_ownership = ceres::TAKE_OWNERSHIP;
-    ceres::Problem problem(problemOptions);
-    problem.AddParameterBlock(q.coeffs().data(), 4, new ceres::EigenQuaternionManifold);
-    problem.AddParameterBlock(t.data(), 3);
-    // Robust loss as iteratively reweighted least squares: Huber weights from this band's
-    // starting residuals (a loss on one block of all points would act on their sum).
-    std::vector<Eigen::Vector3d> bandPoints;
-    std::vector<double> weights;
-    for (int i : kept) {
-      bandPoints.push_back(points[static_cast<std::size_t>(i)].cast<double>());
-      const double r = std::abs(sdfAt(grid_, objectFromWorld, points[static_cast<std::size_t>(i)]));
-      weights.push_back(params_.huber_m > 0 && r > params_.huber_m ? params_.huber_m / r : 1.0);
+    const double count = static_cast<double>(band.size());
+    const double smooth = reference && params_.smoothness > 0 ? params_.smoothness * count : 0;
+    const double tie = prior && params_.prior_weight > 0 ? params_.prior_weight * count : 0;
+    // Which directions the points leave open is a property of the shape seen from here: found
+    // once per band, at its start, so that every step of the band minimises the same cost.
+    Undetermined open;
+    double holdWeight = 0;
+    if (tie > 0) {
+      Normal data;
+      addData(band, grid_, m, params_.huber_m, data);
+      Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+      for (const auto& p : band) centre += m.R * p + m.t;
+      centre /= count;
+      double spread = 0;
+      for (const auto& p : band) spread += (m.R * p + m.t - centre).squaredNorm();
+      const double radius = std::max(1e-3, std::sqrt(spread / count));
+      open = undeterminedDirections(data.H, radius, params_.ambiguity);
+      // As strong on a rotation as the quadratic tie was (per half-angle^2): scaled steps are
+      // metres, a rotation's are radius times its angle.
+      holdWeight = tie / (4 * radius * radius);
+      if (last) result.undetermined_directions = static_cast<int>(open.basis.cols());
     }
-    problem.AddResidualBlock(new SdfPointsCost(bandPoints, weights, &grid_), nullptr, q.coeffs().data(), t.data());
-    if (qPrev && params_.smoothness > 0)
-      problem.AddResidualBlock(SmoothnessResidual::Create(*qPrev, previous->translation(), params_.smoothness * static_cast<double>(kept.size())), nullptr,
-                               q.coeffs().data(), t.data());
-    if (qPrior && params_.prior_weight > 0)
-      problem.AddResidualBlock(SmoothnessResidual::Create(*qPrior, prior->translation(), params_.prior_weight * static_cast<double>(kept.size())), nullptr,
-                               q.coeffs().data(), t.data());
-    ceres::Solver::Options options;
-    options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;  // 7 unknowns: J^T J is tiny
-    options.max_num_iterations = params_.iterations_per_band;
+    auto evaluate = [&](const ObjectFromWorld& at) {
+      Normal n;
+      addData(band, grid_, at, params_.huber_m, n);
+      if (smooth > 0) addTie(at, *reference, smooth, n);
+      if (tie > 0) {
+        addGate(at, *prior, tie, gateRad, params_.prior_gate_m, n);
+        addHold(at, *prior, holdWeight, open, n);
+      }
+      return n;
+    };
+    Normal current = evaluate(m);
     // Earlier bands stop when a step improves the cost by under 0.1% (they only bring the pose
     // into reach); the last band converges fully.
-    options.function_tolerance = b + 1 < params_.bands_m.size() ? 1e-3 : 1e-5;
-    options.num_threads = 1;  // frames are the unit of parallel work, not residuals
-    options.logging_type = ceres::SILENT;
-    ceres::Solver::Summary summary;
-    ceres::Solve(options, &problem, &summary);
-    result.iterations += static_cast<int>(summary.iterations.size());
+    const double tolerance = last ? 1e-6 : 1e-3;
+    double lambda = 1e-4;
+    for (int it = 0; it < params_.iterations_per_band; ++it) {
+      Mat6 A = current.H;
+      for (int k = 0; k < 6; ++k) A(k, k) += lambda * std::max(current.H(k, k), 1e-12 * count);
+      const Vec6 step = A.ldlt().solve(-current.b);
+      if (!step.allFinite()) break;
+      const ObjectFromWorld next = retract(m, step);
+      // A step under a thousandth of a degree and a micrometre changes nothing anyone can
+      // measure: taken without another pass over the points.
+      if (step.head<3>().norm() < 2e-5 && step.tail<3>().norm() < 1e-6) {
+        m = next;
+        break;
+      }
+      Normal trial = evaluate(next);
+      ++result.iterations;
+      if (trial.cost < current.cost) {
+        const double gain = (current.cost - trial.cost) / std::max(current.cost, 1e-300);
+        m = next;
+        current = trial;
+        lambda = std::max(lambda / 3, 1e-9);
+        if (gain < tolerance) break;
+      } else {
+        lambda *= 8;
+        if (lambda > 1e6) break;
+      }
+    }
   }
-  result.world_from_object = Eigen::Isometry3d::Identity();
-  result.world_from_object.linear() = q.normalized().toRotationMatrix();
-  result.world_from_object.translation() = t;
-  const Eigen::Isometry3d objectFromWorld = result.world_from_object.inverse();
-  double sum = 0;
-  for (int i : kept) sum += std::pow(sdfAt(grid_, objectFromWorld, points[static_cast<std::size_t>(i)]), 2);
-  result.points = static_cast<int>(kept.size());
-  result.rms_sdf_m = std::sqrt(sum / std::max(1, result.points));
-  result.inlier_fraction = static_cast<double>(kept.size()) / static_cast<double>(points.size());
+  result.world_from_object = worldFromObject(m);
+  const double cap = params_.bands_m.back();
+  double sum = 0, capped = 0;
+  int kept = 0;
+  for (const auto& p : ordered) {
+    const double s = grid_.sample(Eigen::Vector3d(m.R * p + m.t));
+    capped += std::min(cap * cap, s * s);
+    if (std::abs(s) < cap) sum += s * s, ++kept;
+  }
+  result.points = kept;
+  result.rms_sdf_m = std::sqrt(sum / std::max(1, kept));
+  result.inlier_fraction = static_cast<double>(kept) / static_cast<double>(points.size());
+  result.score = capped / static_cast<double>(points.size());
   result.ok = true;
   return result;
 }

@@ -23,6 +23,10 @@ struct FrameImages {
 FrameImages readFrameImages(const io::Sequence& seq, const std::filesystem::path& masks, int frame, std::vector<FrameFailure>& failures);
 
 inline constexpr double kObjectCloudVoxel = 0.003;  // about 1-6k points per hand-held object
+// object-track's own: the voxel's centroid is one point whatever it averages, so 3 mm voxels
+// weigh a sparse noisy voxel as much as a dense one; at 1.5 mm the cloud keeps almost every
+// pixel's depth (measured: the bunny of the synthetic world 0.18 -> 0.13 deg median error).
+inline constexpr double kObjectTrackVoxel = 0.0015;
 
 std::vector<Eigen::Vector3f> objectCloud(const io::Sequence& seq, const FrameImages& images, int objectIndex,
                                          double voxel = kObjectCloudVoxel);

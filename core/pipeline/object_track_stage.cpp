@@ -1,15 +1,22 @@
 // Stage `object-track`: every frame's object poses refined by SdfTracker against the fused
-// cloud of all RealSense views, segmented by the masks (SAM2 layout), starting from
-// object-init's poses and tied to the previous frame (the paper's eq. 3). Writes
-// processed/object_pose_solver/poses_o.npy (num_objects,N,7).
+// cloud of all RealSense views, segmented by the masks (SAM2 layout), tied to the motion of
+// the frames before (the paper's eq. 3). Each frame is solved from several starts (the
+// constant-velocity prediction, the previous result, object-init's pose; a global search when
+// the residual jumps) and keeps the best fit; object-init's pose gates the solve (see
+// SdfTracker). After the pass, isolated flips are re-solved from their neighbours. Writes
+// processed/object_pose_solver/poses_o.npy (num_objects,N,7); quality.json says per frame
+// which start won ("start", codes in run.json's start_codes) and whether a flip was refused.
 #include <cmath>
+#include <map>
 
 #include "geometry/se3.h"
 #include "io/annotation_files.h"
 #include "io/format_error.h"
 #include "io/mesh_io.h"
 #include "io/npy.h"
+#include "objects/object_registry.h"
 #include "objects/sdf_tracker.h"
+#include "objects/track_starts.h"
 #include "pipeline/constraints.h"
 #include "pipeline/object_cloud.h"
 #include "pipeline/stages.h"
@@ -19,6 +26,15 @@
 
 namespace hocap::pipeline {
 namespace {
+
+// A frame this far from both neighbours (which agree) and from its initial pose is a flip.
+constexpr double kFlipDeg = 10.0, kFlipM = 0.02;
+// The neighbours' solution is taken unless the flipped pose fits clearly better.
+constexpr double kFlipScoreSlack = 1.2;
+// A frame whose score is this many times the object's median fits poorly.
+constexpr double kPoorFit = 4.0;
+// ... and with fewer of its points than this within the last band, it is not annotated.
+constexpr double kMinInliers = 0.6;
 
 class ObjectTrackStage : public Stage {
  public:
@@ -50,9 +66,13 @@ class ObjectTrackStage : public Stage {
     params.huber_m = paramOr(ctx, name(), "huber_m", params.huber_m);
     params.iterations_per_band = paramOr(ctx, name(), "iterations_per_band", params.iterations_per_band);
     params.prior_weight = paramOr(ctx, name(), "prior_weight", params.prior_weight);
+    params.prior_gate_deg = paramOr(ctx, name(), "prior_gate_deg", params.prior_gate_deg);
     report.parameters = {{"bands_m", params.bands_m}, {"iterations_per_band", params.iterations_per_band},
                          {"smoothness", params.smoothness}, {"huber_m", params.huber_m}, {"prior_weight", params.prior_weight},
-                         {"voxel_m", kObjectCloudVoxel}, {"sdf_voxel_m", 0.002}};
+                         {"prior_gate_deg", params.prior_gate_deg}, {"prior_gate_m", params.prior_gate_m}, {"ambiguity", params.ambiguity},
+                         {"voxel_m", kObjectTrackVoxel}, {"sdf_voxel_m", 0.002},
+                         {"flip_deg", kFlipDeg}, {"flip_m", kFlipM},
+                         {"start_codes", {"predicted", "previous", "object-init", "neighbours", "search"}}};
     const auto constraintsPath = ctx.input(kConstraintsFile);
     const Constraints constraints = readConstraints(constraintsPath, N);
     if (std::filesystem::exists(constraintsPath)) report.inputs.push_back(constraintsPath);
@@ -69,65 +89,197 @@ class ObjectTrackStage : public Stage {
         for (int f = ctx.frames.begin; f < ctx.frames.end; ++f) report.failures.push_back({f, obj.id, e.what()});
       }
     }
+    // Flips are judged up to the object's symmetry (the registry's): a can turned about its
+    // axis is the same can.
+    std::map<std::string, objects::Symmetry> symmetries;
+    {
+      std::vector<std::string> ids;
+      for (const auto& obj : seq.objects) ids.push_back(obj.id);
+      try {
+        symmetries = objects::registeredSymmetries(ids, ctx.registry);
+      } catch (const objects::RegistryError& e) {
+        report.failures.push_back({-1, "", std::string("symmetries taken as none: ") + e.what()});
+      }
+    }
     QualityTable q(name(), N);
     for (const auto& [metric, unit] : std::vector<std::pair<std::string, std::string>>{
-             {"rms_sdf", "mm"}, {"inlier_fraction", "ratio"}, {"points", "count"}, {"rotation_change", "deg"}, {"translation_change", "mm"}})
+             {"rms_sdf", "mm"}, {"inlier_fraction", "ratio"}, {"points", "count"}, {"rotation_change", "deg"}, {"translation_change", "mm"},
+             {"start", "code"}, {"flip_refused", "flag"}})
       q.setUnit(metric, unit);
     if (!constraints.objects.empty()) q.setUnit("held", "ratio");
-    std::vector<std::optional<Eigen::Isometry3d>> previous(static_cast<std::size_t>(K));
-    if (ctx.frames.begin > 0)
-      for (int k = 0; k < K; ++k) {
-        const float* p = poses.data() + (static_cast<std::size_t>(k) * N + ctx.frames.begin - 1) * 7;
-        if (const auto h = held(k, ctx.frames.begin - 1)) previous[static_cast<std::size_t>(k)] = *h;
-        else if (!io::isUnsetPose(p)) previous[static_cast<std::size_t>(k)] = io::poseFromXyzwT(p);
+    // Per object: the last two results (the previous pose and the prediction) and the last
+    // frames' scores (a jump in the residual is a lost track).
+    struct Recent {
+      std::optional<Eigen::Isometry3d> previous, before_previous;
+      std::vector<double> scores;
+      void push(const std::optional<Eigen::Isometry3d>& pose, std::optional<double> score) {
+        before_previous = previous;
+        previous = pose;
+        if (!pose) before_previous.reset();
+        if (score) {
+          scores.push_back(*score);
+          if (scores.size() > 15) scores.erase(scores.begin());
+        }
       }
+    };
+    std::vector<Recent> recent(static_cast<std::size_t>(K));
+    // A range run continues from the frames before it (a fix there, or the earlier result).
+    for (int k = 0; k < K; ++k)
+      for (int f = std::max(0, ctx.frames.begin - 2); f < ctx.frames.begin; ++f) {
+        const float* p = poses.data() + (static_cast<std::size_t>(k) * N + f) * 7;
+        if (const auto h = held(k, f)) recent[static_cast<std::size_t>(k)].push(*h, std::nullopt);
+        else recent[static_cast<std::size_t>(k)].push(io::isUnsetPose(p) ? std::nullopt : std::optional(io::poseFromXyzwT(p)), std::nullopt);
+      }
+    // Each frame's result, for the flip check after the pass.
+    struct Solved {
+      bool ok = false;
+      Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+      double score = 0;
+      double inlier_fraction = 1;
+    };
+    std::vector<std::vector<Solved>> solved(static_cast<std::size_t>(K), std::vector<Solved>(static_cast<std::size_t>(N)));
+    auto initialPose = [&](int k, int f) -> std::optional<Eigen::Isometry3d> {
+      const float* p = init.data() + (static_cast<std::size_t>(k) * N + f) * 7;
+      if (io::isUnsetPose(p)) return std::nullopt;
+      return io::poseFromXyzwT(p);
+    };
+    auto record = [&](int k, int f, const objects::TrackResult& r, objects::TrackStart start, const std::optional<Eigen::Isometry3d>& initPose,
+                      bool flipRefused) {
+      const auto& id = seq.objects[static_cast<std::size_t>(k)].id;
+      io::poseToXyzwT(r.world_from_object, poses.data() + (static_cast<std::size_t>(k) * N + f) * 7);
+      solved[static_cast<std::size_t>(k)][static_cast<std::size_t>(f)] = {true, r.world_from_object, r.score, r.inlier_fraction};
+      q.set(id, "rms_sdf", f, r.rms_sdf_m * 1000);
+      q.set(id, "inlier_fraction", f, r.inlier_fraction);
+      q.set(id, "points", f, r.points);
+      q.set(id, "start", f, static_cast<int>(start));
+      q.set(id, "flip_refused", f, flipRefused ? 1 : 0);
+      if (initPose) {
+        q.set(id, "rotation_change", f, geometry::rotationAngle(initPose->linear(), r.world_from_object.linear()) * 180 / M_PI);
+        q.set(id, "translation_change", f, (initPose->translation() - r.world_from_object.translation()).norm() * 1000);
+      }
+    };
     for (int f = ctx.frames.begin; f < ctx.frames.end; ++f) {
       if (ctx.cancelled()) return report;
       // Depth and masks of all views, read once per frame for every object.
       const FrameImages images = readFrameImages(seq, masks, f, report.failures);
       for (int k = 0; k < K; ++k) {
         const auto& obj = seq.objects[static_cast<std::size_t>(k)];
+        auto& mine = recent[static_cast<std::size_t>(k)];
         if (const auto h = held(k, f)) {
           // The next frame's smoothness term and start then come from the fix.
           io::poseToXyzwT(*h, poses.data() + (static_cast<std::size_t>(k) * N + f) * 7);
-          previous[static_cast<std::size_t>(k)] = *h;
+          mine.push(*h, std::nullopt);
           q.set(obj.id, "held", f, 1);
           continue;
         }
         if (!grids[static_cast<std::size_t>(k)]) continue;
-        const float* start = init.data() + (static_cast<std::size_t>(k) * N + f) * 7;
-        if (io::isUnsetPose(start)) {
+        const auto initPose = initialPose(k, f);
+        if (!initPose && !mine.previous) {
           report.failures.push_back({f, obj.id, "no initial pose"});
           continue;
         }
-        const auto cloud = objectCloud(seq, images, k);
-        const Eigen::Isometry3d initPose = io::poseFromXyzwT(start);
-        // Start from the initial pose (a few mm off, whatever the motion); when the previous
-        // result also exists, start from it too and keep the better fit.
+        const auto cloud = objectCloud(seq, images, k, kObjectTrackVoxel);
         const objects::SdfTracker tracker(*grids[static_cast<std::size_t>(k)], params);
-        const auto& prev = previous[static_cast<std::size_t>(k)];
-        auto r = tracker.track(cloud, initPose, prev, initPose);
-        if (prev) {
-          auto fromPrev = tracker.track(cloud, *prev, prev, initPose);
-          auto score = [](const objects::TrackResult& t) { return t.ok ? t.rms_sdf_m / std::max(1e-3, t.inlier_fraction) : 1e9; };
-          if (score(fromPrev) < score(r)) r = fromPrev;
-        }
-        float* out = poses.data() + (static_cast<std::size_t>(k) * N + f) * 7;
-        if (!r.ok) {
-          report.failures.push_back({f, obj.id, r.reason});
-          std::copy(start, start + 7, out);  // the initial pose stands in, marked as failed
-          previous[static_cast<std::size_t>(k)] = initPose;
+        objects::FrameStarts starts{initPose, mine.previous, mine.before_previous, mine.scores};
+        const auto t = objects::trackFromStarts(tracker, *grids[static_cast<std::size_t>(k)], cloud, starts);
+        if (!t.result.ok) {
+          float* out = poses.data() + (static_cast<std::size_t>(k) * N + f) * 7;
+          // The initial pose stands in, marked as failed. Not when no view sees the object at
+          // all: the depth says nothing, and object-init then only repeats an older pose (an
+          // object carried out of view would be annotated where it was last seen).
+          if (initPose && !cloud.empty()) {
+            report.failures.push_back({f, obj.id, t.result.reason});
+            io::poseToXyzwT(*initPose, out);
+          } else {
+            report.failures.push_back({f, obj.id, t.result.reason + ": no pose written (-1)"});
+            std::fill(out, out + 7, -1.f);
+          }
+          mine.push(initPose, std::nullopt);
           continue;
         }
-        io::poseToXyzwT(r.world_from_object, out);
-        previous[static_cast<std::size_t>(k)] = r.world_from_object;
-        q.set(obj.id, "rms_sdf", f, r.rms_sdf_m * 1000);
-        q.set(obj.id, "inlier_fraction", f, r.inlier_fraction);
-        q.set(obj.id, "points", f, r.points);
-        q.set(obj.id, "rotation_change", f, geometry::rotationAngle(initPose.linear(), r.world_from_object.linear()) * 180 / M_PI);
-        q.set(obj.id, "translation_change", f, (initPose.translation() - r.world_from_object.translation()).norm() * 1000);
+        record(k, f, t.result, t.start, initPose, false);
+        mine.push(t.result.world_from_object, t.result.score);
       }
       if (ctx.progress) ctx.progress(f - ctx.frames.begin + 1, ctx.frames.size(), "tracking");
+    }
+    // A second look, from the last frame back, so that a frame fixed here can fix the one
+    // before it (an object coming back into view is first seen from one side):
+    // - a flip: a frame far from both its neighbours, which agree with each other, and from its
+    //   own initial pose is a wrong minimum, not motion; it is solved again from its neighbours'
+    //   poses and refused when that fits (nearly) as well: the data did not ask for the jump;
+    // - a poor fit: a frame fitting far worse than the object's usual, next to one that fits
+    //   well, is solved again from that neighbour (and its motion) and takes what fits better.
+    for (int k = 0; k < K; ++k) {
+      const auto& obj = seq.objects[static_cast<std::size_t>(k)];
+      const auto& row = solved[static_cast<std::size_t>(k)];
+      const auto symmetry = symmetries.count(obj.id) ? symmetries.at(obj.id) : objects::Symmetry{};
+      std::vector<double> scores;
+      for (int f = ctx.frames.begin; f < ctx.frames.end; ++f)
+        if (row[static_cast<std::size_t>(f)].ok) scores.push_back(row[static_cast<std::size_t>(f)].score);
+      if (scores.empty()) continue;
+      std::nth_element(scores.begin(), scores.begin() + static_cast<std::ptrdiff_t>(scores.size() / 2), scores.end());
+      const double usual = scores[scores.size() / 2];
+      auto at = [&](int f) -> const Solved* {
+        return f >= ctx.frames.begin && f < ctx.frames.end && row[static_cast<std::size_t>(f)].ok ? &row[static_cast<std::size_t>(f)] : nullptr;
+      };
+      auto fitsWell = [&](const Solved* s) { return s && s->score <= kPoorFit * usual; };
+      for (int f = ctx.frames.end - 1; f >= ctx.frames.begin; --f) {
+        if (ctx.cancelled()) return report;
+        const Solved* here = at(f);
+        if (!here) continue;
+        const Solved *before = at(f - 1), *after = at(f + 1);
+        const auto initPose = initialPose(k, f);
+        const bool flip = before && after && objects::poseGap(here->pose, before->pose, symmetry).beyond(kFlipDeg, kFlipM) &&
+                          objects::poseGap(here->pose, after->pose, symmetry).beyond(kFlipDeg, kFlipM) &&
+                          !objects::poseGap(before->pose, after->pose, symmetry).beyond(kFlipDeg, kFlipM) &&
+                          (!initPose || objects::poseGap(here->pose, *initPose, symmetry).beyond(kFlipDeg, kFlipM));
+        const bool poor = here->score > kPoorFit * usual && (fitsWell(before) || fitsWell(after));
+        if (!flip && !poor) continue;
+        std::vector<Eigen::Isometry3d> starts;
+        if (before && after) starts.push_back(geometry::interpolate(before->pose, after->pose, 0.5));
+        if (before) starts.push_back(before->pose);
+        if (after) starts.push_back(after->pose);
+        if (before && at(f - 2)) starts.push_back(objects::predictConstantVelocity(at(f - 2)->pose, before->pose));
+        if (after && at(f + 2)) starts.push_back(objects::predictConstantVelocity(at(f + 2)->pose, after->pose));
+        const Eigen::Isometry3d reference = starts.front();
+        std::vector<FrameFailure> ignored;  // already reported by the pass
+        const auto cloud = objectCloud(seq, readFrameImages(seq, masks, f, ignored), k, kObjectTrackVoxel);
+        const objects::SdfTracker tracker(*grids[static_cast<std::size_t>(k)], params);
+        std::optional<objects::TrackResult> best;
+        for (const auto& start : starts) {
+          const auto r = tracker.track(cloud, start, reference, initPose);
+          if (r.ok && (!best || r.score < best->score)) best = r;
+        }
+        // Still a poor fit, most points off the surface, and where neither neighbour is: not a
+        // pose anyone should trust (an object seen again from one side). Not annotated, and said
+        // so. Next to its neighbours it stays: the pose held, only the mask took in too much.
+        auto refuse = [&](const Solved& fit) {
+          if (!poor || fit.score <= kPoorFit * usual || fit.inlier_fraction >= kMinInliers) return false;
+          for (const Solved* n : {before, after})
+            if (n && !objects::poseGap(fit.pose, n->pose, symmetry).beyond(kFlipDeg, kFlipM)) return false;
+          std::fill_n(poses.data() + (static_cast<std::size_t>(k) * N + f) * 7, 7, -1.f);
+          solved[static_cast<std::size_t>(k)][static_cast<std::size_t>(f)].ok = false;
+          report.failures.push_back({f, obj.id, "fits poorly (" + std::to_string(static_cast<int>(100 * fit.inlier_fraction)) +
+                                                    "% of the points within the band, from every start): no pose written (-1)"});
+          return true;
+        };
+        if (!best) {
+          refuse(*here);
+          continue;
+        }
+        const double gapDeg = objects::poseGap(here->pose, best->world_from_object, symmetry).deg;
+        if (flip && best->score <= kFlipScoreSlack * here->score && !objects::poseGap(best->world_from_object, reference, symmetry).beyond(kFlipDeg, kFlipM)) {
+          record(k, f, *best, objects::TrackStart::Neighbours, initPose, true);
+          report.failures.push_back({f, obj.id, "flip refused: re-solved from the neighbouring frames (" + std::to_string(gapDeg) + " deg away)"});
+        } else if (poor && best->score < here->score * (1 - 1e-6)) {
+          if (refuse({true, best->world_from_object, best->score, best->inlier_fraction})) continue;
+          record(k, f, *best, objects::TrackStart::Neighbours, initPose, gapDeg > kFlipDeg);
+          if (gapDeg > kFlipDeg)
+            report.failures.push_back({f, obj.id, "wrong minimum refused: re-solved from the neighbouring frames (" + std::to_string(gapDeg) + " deg away)"});
+        } else {
+          refuse(*here);
+        }
+      }
     }
     report.outputs.add(outPath, io::serializeNpy(io::NpyArray::from<float>({static_cast<std::size_t>(K), static_cast<std::size_t>(N), 7}, poses)));
     report.quality = std::move(q);

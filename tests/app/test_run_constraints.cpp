@@ -10,6 +10,7 @@
 #include "io/npy.h"
 #include "io/sequence.h"
 #include "pipeline/constraints.h"
+#include "objects/sdf_tracker.h"
 #include "test_support.h"
 
 using namespace hocap;
@@ -126,10 +127,12 @@ void TestRunConstraints::paramOverrideShowsAndChangesResults() {
   qInfo("largest change of a pose value: %.2e with smoothness 2 and no Huber, %.2e with the defaults", changed, reference);
   QVERIFY(changed > 1e-4);
   QVERIFY(reference < 1e-5);
-  QCOMPARE(nlohmann::json::parse(test::readText(seq_ / "processed/object_pose_solver/run.json"))["parameters"]["smoothness"].get<double>(), 1e-3);
+  QCOMPARE(nlohmann::json::parse(test::readText(seq_ / "processed/object_pose_solver/run.json"))["parameters"]["smoothness"].get<double>(),
+           objects::TrackerParams{}.smoothness);
 }
 
 void TestRunConstraints::badParamOrConstraintsExitTwo() {
+  const auto before = read(kPoses);  // what the earlier tests left
   for (const char* bad : {"object-track.smoothnes=1", "object-track.smoothness=-3", "teleport.speed=1", "object-track.smoothness"}) {
     const auto r = run({"--stages", "object-track", "--frames", "10:12", "--param", bad});
     QCOMPARE(r.exitCode, 2);
@@ -139,7 +142,7 @@ void TestRunConstraints::badParamOrConstraintsExitTwo() {
   const auto r = run({"--stages", "object-track", "--frames", "10:12"});
   QCOMPARE(r.exitCode, 2);
   QVERIFY2(r.err.contains(qs(constraintsFile())), qPrintable(r.err));
-  QVERIFY(read(kPoses) == tracked_);  // nothing ran
+  QVERIFY(read(kPoses) == before);  // nothing ran
 }
 
 void TestRunConstraints::heldHandJointPullsTheFit() {

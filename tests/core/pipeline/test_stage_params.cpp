@@ -109,6 +109,7 @@ void TestStageParams::defaultsAreTheCodes() {
   QCOMPARE(specDefault("object-track", "huber_m"), t.huber_m);
   QCOMPARE(specDefault("object-track", "iterations_per_band"), double(t.iterations_per_band));
   QCOMPARE(specDefault("object-track", "prior_weight"), t.prior_weight);
+  QCOMPARE(specDefault("object-track", "prior_gate_deg"), t.prior_gate_deg);
   const hands::FitParams h;
   QCOMPARE(specDefault("hand-fit", "smoothness"), h.smoothness);
   QCOMPARE(specDefault("hand-fit", "pose_prior"), h.pose_prior);

@@ -21,6 +21,7 @@ struct SynthArgs {
   std::uint64_t seed = 1;
   std::string noise = "realistic";
   std::string badStretch;
+  std::string hardCase = "none";
   int threads = 0;
   bool json = false;
 };
@@ -34,6 +35,7 @@ int runSynth(const SynthArgs& a) {
   o.left = a.hands == "left" || a.hands == "both";
   o.seed = a.seed;
   o.realistic = a.noise == "realistic";
+  o.hard_case = synth::parseHardCase(a.hardCase);  // the option's check already allows only the names
   o.threads = a.threads > 0 ? a.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   if (!a.badStretch.empty()) {
     int first = 0, last = 0;
@@ -66,6 +68,10 @@ CommandRunner addSynthCommand(CLI::App& app) {
   cmd->add_option("--seed", a->seed, "same seed, same bytes");
   cmd->add_option("--noise", a->noise, "realistic (RealSense-like depth and colour noise) or clean")->check(CLI::IsMember({"clean", "realistic"}));
   cmd->add_option("--bad-stretch", a->badStretch, "A:B frames where the simulated detectors fail badly");
+  cmd->add_option("--hard-case", a->hardCase,
+                  "object 0 made hard to track: fast-turn (tumbles while carried, up to 8 deg/frame), thin (an 8 mm plate), "
+                  "occluded (a hand-sized plate hides it for a third of its carry), leave-view (carried out of every view and back)")
+      ->check(CLI::IsMember({"none", "fast-turn", "thin", "occluded", "leave-view"}));
   cmd->add_option("--threads", a->threads, "worker threads (default: all cores); output does not depend on it");
   cmd->add_flag("--json", a->json, "print one JSON document on stdout");
   return [a] {

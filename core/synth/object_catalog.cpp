@@ -31,6 +31,9 @@ const std::vector<Kind>& kinds() {
       {"parasaurolophus", kOpencvData / "surface_matching/data/parasaurolophus_6700.ply", "", {0, 0, 0}, 0.16, {80, 180, 80}},
       {"armadillo", kCgalData, "data/meshes/armadillo.off", {M_PI / 2, 0, 0}, 0.14, {160, 160, 160}},
       {"dragon", kCgalData, "data/meshes/ChineseDragon-10kv.off", {M_PI / 2, 0, 0}, 0.15, {40, 170, 210}},
+      // Only for `--hard-case thin`, not in availableObjectKinds(): the seed's shuffle of the
+      // catalog, and so every recording made before it, stays as it was.
+      {"plate", "", "", {0, 0, 0}, 0.15, {150, 90, 170}},
   };
   return k;
 }
@@ -48,6 +51,7 @@ cv::Mat makeTexture(const cv::Scalar& base, int index) {
 io::TriangleMesh loadKindMesh(const Kind& k) {
   if (k.name == "box") return makeBox({0.16, 0.10, 0.06});
   if (k.name == "cylinder") return makeCylinder(0.035, 0.13);
+  if (k.name == "plate") return makeBox({0.15, 0.09, 0.008});
   if (!std::filesystem::exists(k.file)) throw io::FormatError(k.file, "real mesh for '" + k.name + "' is missing (install its Debian package)");
   if (k.member.empty()) return io::loadMesh(k.file);
   const auto bytes = io::readTarGzMember(k.file, k.member);
@@ -59,7 +63,7 @@ io::TriangleMesh loadKindMesh(const Kind& k) {
 std::vector<std::string> availableObjectKinds() {
   std::vector<std::string> out;
   for (const auto& k : kinds())
-    if (k.file.empty() || std::filesystem::exists(k.file)) out.push_back(k.name);
+    if (k.name != "plate" && (k.file.empty() || std::filesystem::exists(k.file))) out.push_back(k.name);
   return out;
 }
 

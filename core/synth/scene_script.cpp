@@ -4,9 +4,11 @@
 #include <cmath>
 #include <map>
 #include <random>
+#include <stdexcept>
 
 #include "geometry/se3.h"
 #include "sdf/mesh_distance.h"
+#include "synth/mesh_tools.h"
 #include "synth/standin_hand.h"
 
 namespace hocap::synth {
@@ -72,7 +74,38 @@ struct Task {
   double yawTurn = 0;
 };
 
+// Out to `peakDeg` about a tumbling axis and back over [a, b) of a task's phase, the profile
+// scaled so that the fastest frame turns `peakRateDeg` whatever the task's length.
+Iso spin(double tau, double a, double b, int taskFrames, double peakRateDeg) {
+  const double half = 0.5 * (b - a);
+  // A minimum-jerk move over `half` of the phase peaks at 1.875 times its mean rate.
+  const double peakDeg = peakRateDeg * half * std::max(1, taskFrames) / 1.875;
+  const double angle = peakDeg * (minJerk(phase(tau, a, a + half)) - minJerk(phase(tau, a + half, b)));
+  Iso r = Iso::Identity();
+  r.linear() = Eigen::AngleAxisd(angle * M_PI / 180, Vec3(0.3, 1.0, 0.2).normalized()).toRotationMatrix();
+  return r;
+}
+
 }  // namespace
+
+HardCase parseHardCase(const std::string& name) {
+  for (const auto c : {HardCase::None, HardCase::FastTurn, HardCase::Thin, HardCase::Occluded, HardCase::LeaveView})
+    if (hardCaseName(c) == name) return c;
+  throw std::invalid_argument("unknown hard case '" + name + "' (none, fast-turn, thin, occluded, leave-view)");
+}
+
+std::string hardCaseName(HardCase c) {
+  switch (c) {
+    case HardCase::None: return "none";
+    case HardCase::FastTurn: return "fast-turn";
+    case HardCase::Thin: return "thin";
+    case HardCase::Occluded: return "occluded";
+    case HardCase::LeaveView: return "leave-view";
+  }
+  return "none";
+}
+
+io::TriangleMesh occluderMesh() { return makeBox({0.20, 0.20, 0.02}); }
 
 std::vector<SceneFrame> scriptScene(const std::vector<SynthObject>& objects, const std::array<const hands::ManoModel*, 2>& models,
                                     const std::array<double, 10>& betas, const ScriptOptions& opt) {
@@ -217,6 +250,9 @@ std::vector<SceneFrame> scriptScene(const std::vector<SynthObject>& objects, con
       lifted.translation().z() += 0.18;
       Iso mid = geometry::interpolate(t.from, t.to, 0.5);
       mid.translation().z() += 0.22;
+      // 0.8 m above the table: above every camera's view (the highest looks down from 0.85 m,
+      // its view's top edge 0.5 m above the table's centre).
+      if (opt.hard_case == HardCase::LeaveView && t.object == 0) mid.translation().z() += 0.6;
       Iso above = t.to;
       above.translation().z() += 0.12;
       auto& carrier = hand[static_cast<std::size_t>(t.carrier)];
@@ -238,6 +274,8 @@ std::vector<SceneFrame> scriptScene(const std::vector<SynthObject>& objects, con
         } else {
           o = tau < 0.42 ? lerpPose(t.from, lifted, phase(tau, 0.32, 0.42)) : lerpPose(lifted, mid, phase(tau, 0.42, 0.5));
         }
+        if (opt.hard_case == HardCase::FastTurn && t.object == 0)
+          o = o * (handover ? spin(tau, 0.34, 0.5, t.last - t.first, 8) : spin(tau, 0.38, 0.7, t.last - t.first, 8));
         carrier.pose = o * handFromObject.inverse();
         carrier.curl = hold;
       } else {
@@ -275,6 +313,16 @@ std::vector<SceneFrame> scriptScene(const std::vector<SynthObject>& objects, con
       }
     }
     out.objects = obj;
+    if (opt.hard_case == HardCase::Occluded && !tasks.empty()) {
+      // Over object 0 for the middle third of its carry, 1.5 cm above its top.
+      const auto& t = tasks.front();
+      const double tau = (f - t.first + 0.5) / std::max(1, t.last - t.first);
+      if (tau >= 0.4 && tau < 0.7) {
+        Iso c = Iso::Identity();
+        c.translation() = obj[0].translation() + Vec3(0, 0, objects[0].half_height + 0.025);
+        out.occluder = c;
+      }
+    }
     for (int s : sides) {
       if (!models[static_cast<std::size_t>(s)]) continue;
       const auto& h = hand[static_cast<std::size_t>(s)];

@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "hands/mano_model.h"
@@ -16,16 +17,31 @@ namespace hocap::synth {
 
 using Pose51 = Eigen::Matrix<double, 51, 1>;
 
+// Recordings that are hard for object tracking (`hocap synth --hard-case`), all on object 0:
+// fast-turn: while carried it tumbles and turns back (peaks of 8 deg per frame); thin: it is a
+// plate 8 mm thick (the turn about its normal is seen only at its rim); occluded: for a third of
+// its carry a hand-sized plate hides it from above; leave-view: its carry goes up out of every
+// camera's view and comes back.
+enum class HardCase { None, FastTurn, Thin, Occluded, LeaveView };
+// Throws std::invalid_argument listing the names.
+HardCase parseHardCase(const std::string& name);
+std::string hardCaseName(HardCase c);
+
 struct SceneFrame {
   std::vector<Eigen::Isometry3d> objects;      // world_from_object, in object order
   std::array<std::optional<Pose51>, 2> hands;  // 0 right, 1 left; empty: side not in the recording
+  std::optional<Eigen::Isometry3d> occluder;   // world_from_occluder (HardCase::Occluded), see occluderMesh()
 };
+
+// The occluder of HardCase::Occluded: a plate of 20 x 20 x 2 cm, centred on its frame.
+io::TriangleMesh occluderMesh();
 
 struct ScriptOptions {
   int frames = 60;
   bool right = true;
   bool left = true;
   std::uint64_t seed = 1;
+  HardCase hard_case = HardCase::None;
 };
 
 // models[0] right, models[1] left (nullptr where that side is absent); betas shared by both.

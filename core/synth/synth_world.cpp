@@ -135,7 +135,8 @@ SynthResult generateSynthetic(const SynthOptions& opt, const std::function<void(
   std::mt19937_64 rng(opt.seed);
   std::shuffle(kinds.begin(), kinds.end(), rng);
   if (static_cast<int>(kinds.size()) < opt.objects) throw std::runtime_error("not enough object meshes installed for --objects");
-  for (int i = 0; i < opt.objects; ++i) w.objects.push_back(makeSynthObject(kinds[static_cast<std::size_t>(i)], i));
+  for (int i = 0; i < opt.objects; ++i)
+    w.objects.push_back(makeSynthObject(i == 0 && opt.hard_case == HardCase::Thin ? "plate" : kinds[static_cast<std::size_t>(i)], i));
 
   const auto root = opt.out;
   const auto seq = root / "subject_1" / sequenceNameForSeed(opt.seed);
@@ -148,7 +149,9 @@ SynthResult generateSynthetic(const SynthOptions& opt, const std::function<void(
     if ((s == 0 && opt.right) || (s == 1 && opt.left)) w.hands[static_cast<std::size_t>(s)] = hands::loadManoModel(path, side);
   }
   const std::array<const hands::ManoModel*, 2> models{w.hands[0] ? &*w.hands[0] : nullptr, w.hands[1] ? &*w.hands[1] : nullptr};
-  w.frames = scriptScene(w.objects, models, kBetas, {N, opt.right, opt.left, opt.seed});
+  w.frames = scriptScene(w.objects, models, kBetas, {N, opt.right, opt.left, opt.seed, opt.hard_case});
+  const io::TriangleMesh occluder = occluderMesh();
+  const std::vector<Eigen::Vector3f> occluderColours(occluder.vertices.size(), Eigen::Vector3f(170, 190, 225));  // skin-like, BGR
   w.table = tableMesh();
   w.tableTexture = woodTexture();
 
@@ -213,6 +216,12 @@ SynthResult generateSynthetic(const SynthOptions& opt, const std::function<void(
         geometry::RenderMesh m{&o.mesh.vertices, &o.mesh.faces, sf.objects[static_cast<std::size_t>(i)], static_cast<std::uint8_t>(i + 1)};
         m.uvs = &o.mesh.uvs;
         m.texture = &o.texture;
+        r.draw(m);
+      }
+      if (sf.occluder) {
+        // Label 0: it is nothing the masks or the detectors know, only in the way.
+        geometry::RenderMesh m{&occluder.vertices, &occluder.faces, *sf.occluder, 0};
+        m.colors = &occluderColours;
         r.draw(m);
       }
       for (int s = 0; s < 2; ++s) {

@@ -10,6 +10,7 @@
 #include <optional>
 #include <string>
 
+#include "synth/scene_script.h"
 #include "synth/sensor_noise.h"
 #include "synth/simulated_detectors.h"
 
@@ -24,6 +25,7 @@ struct SynthOptions {
   std::uint64_t seed = 1;
   bool realistic = true;      // false: --noise clean
   std::optional<std::pair<int, int>> bad_stretch;  // [A, B): detectors fail badly there
+  HardCase hard_case = HardCase::None;             // see scene_script.h
   int threads = 2;
   NoiseModel noise;
   DetectorModel detectors;

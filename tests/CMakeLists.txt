@@ -87,11 +87,13 @@ seq=$(ls -d bad_a/subject_*/*/ | head -n1); $<TARGET_FILE:hocap> run \"$seq\" --
   WORKING_DIRECTORY ${HOCAP_TEST_DATA})
 set_tests_properties(fixture_bad_stretch PROPERTIES FIXTURES_SETUP bad_stretch TIMEOUT 1800)
 # Issue 26's recordings, 60 frames each (seed 11, realistic noise, two objects, right hand): the
-# plain one and the four hard cases of object 0, each through object-init and object-track.
+# plain one through every stage (the joint stage is checked against object-track) and the four
+# hard cases of object 0 through object-init and object-track.
 add_test(NAME fixture_object_hard_cases
   COMMAND bash -c "set -e; for c in none fast-turn thin occluded leave-view; do rm -rf hard_$c; \
 $<TARGET_FILE:hocap> synth --out hard_$c --frames 60 --objects 2 --hands right --seed 11 --hard-case $c --threads 2 >/dev/null; \
-seq=$(ls -d hard_$c/subject_*/*/ | head -n1); $<TARGET_FILE:hocap> run \"$seq\" --stages object-init,object-track --threads 2 >/dev/null; done"
+seq=$(ls -d hard_$c/subject_*/*/ | head -n1); stages=object-init,object-track; [ $c = none ] && stages=all; \
+$<TARGET_FILE:hocap> run \"$seq\" --stages $stages --threads 2 >/dev/null; done"
   WORKING_DIRECTORY ${HOCAP_TEST_DATA})
 set_tests_properties(fixture_object_hard_cases PROPERTIES FIXTURES_SETUP object_hard_cases TIMEOUT 1200)
 hocap_add_qtest(test_object_track_hard_cases SOURCES app/test_object_track_hard_cases.cpp FIXTURES object_hard_cases LIBS opencv_imgcodecs opencv_imgproc)

@@ -188,7 +188,7 @@ struct FrameState {
     for (std::size_t k = 0; k < K; ++k) {
       q[k] = Eigen::Quaterniond(objects[k].world_from_object.rotation());
       t[k] = objects[k].world_from_object.translation();
-      objectPoints[k] = thinned(objects[k].points, params.max_points);
+      objectPoints[k] = thinned(objects[k].points, params.max_object_points);
       grids[k] = objects[k].grid;
     }
     handStates.reserve(handsIn.size());

@@ -38,7 +38,12 @@ struct JointParams {
   double object_band_m = 0.01;       // object points farther from the surface are left out
   double huber_m = 0.004;            // IRLS weights beyond (both data terms)
   double surface_max_distance_m = 0.02;
-  int max_points = 1500;             // per object and per hand; more are thinned evenly
+  int max_points = 1500;             // per hand; more are thinned evenly
+  // Per object: object-track's whole cloud. Thinned to 1500 points, the objects' own SDF
+  // minimum was noisier than object-track's (0.25 against 0.14 deg median on the synthetic
+  // world) and the joint stage made them worse; with the same points it is the same minimum,
+  // and only the hands move it.
+  int max_object_points = 40000;
   double max_hand_shift_m = 0.02;    // a hand vertex moved farther: the hand keeps its input
   double max_object_sdf_increase_m = 0.001;  // an object's rms SDF residual grew more: it keeps its input
   // Per held joint (an annotator's fix, HandInput::held_joints), on its distance in mm^2: next

@@ -68,7 +68,7 @@ class JointStage : public Stage {
                          {"penetration", params.penetration},       {"penetration_band_m", params.penetration_band_m},
                          {"huber_m", params.huber_m},               {"rounds", params.rounds},                 {"iterations", params.iterations},
                          {"held_joint_weight", params.held_joint},
-                         {"max_hand_shift_m", params.max_hand_shift_m}, {"max_object_sdf_increase_m", params.max_object_sdf_increase_m},
+                         {"max_hand_shift_m", params.max_hand_shift_m}, {"max_object_points", params.max_object_points}, {"max_object_sdf_increase_m", params.max_object_sdf_increase_m},
                          {"hand_point_radius_m", kHandPointRadius}, {"betas", input.betas}};
 
     std::vector<std::optional<sdf::SdfGrid>> grids(static_cast<std::size_t>(K));
@@ -125,7 +125,7 @@ class JointStage : public Stage {
         }
         objects.push_back({id, &*grids[static_cast<std::size_t>(k)], *pose,
                            smoothReference(prevObject[static_cast<std::size_t>(k)], f > 0 ? input.objects[static_cast<std::size_t>(k)][static_cast<std::size_t>(f - 1)] : std::nullopt, *pose),
-                           objectCloud(seq, images, k), heldPose.has_value()});
+                           objectCloud(seq, images, k, kObjectTrackVoxel), heldPose.has_value()});
         objectIndex.push_back(k);
         if (heldPose) q.set(id, "held", f, 1);
       }

@@ -57,7 +57,10 @@ void TestEvalCommand::tableAgainstTruthDecreasesBelowThePaper() {
     qInfo("%s: initial %.2f, sdf %.2f, joint %.2f px", t, meanPx(j, "initial", t), meanPx(j, "sdf", t), meanPx(j, "joint", t));
     QVERIFY(j["stages"]["joint"][t]["n"].get<int>() > 100);
     QVERIFY(meanPx(j, "initial", t) > meanPx(j, "sdf", t));
-    QVERIFY(meanPx(j, "sdf", t) > meanPx(j, "joint", t));
+    // The hands gain from the joint solve; the objects, tracked by object-track to what the
+    // depth allows, must not lose (issue 26: within a hundredth of a pixel).
+    if (std::string(t) == "object") QVERIFY(meanPx(j, "joint", t) <= meanPx(j, "sdf", t) + 0.01);
+    else QVERIFY(meanPx(j, "sdf", t) > meanPx(j, "joint", t));
   }
   QVERIFY(meanPx(j, "joint", "object") < 3.42);
   QVERIFY(meanPx(j, "joint", "left") < 4.58);

@@ -26,6 +26,7 @@ class TestObjectTrackHardCases : public QObject {
   Q_OBJECT
  private slots:
   void plainRecordingAtTheDepthsLimit();
+  void jointNoWorseThanObjectTrack();
   void hardCases_data();
   void hardCases();
   void qualitySaysWhichStartWon();
@@ -48,11 +49,11 @@ double quantile(std::vector<double> v, double q) {
   return v[static_cast<std::size_t>(std::floor(q * static_cast<double>(v.size() - 1)))];
 }
 
-// Object k of object-track's result against ground truth; frames left unset (-1) are not
-// annotated and so not counted (the issue: "no flip kept").
-Figures figures(const fs::path& seq, int k) {
+// Object k of a stage's result (object-track's by default) against ground truth; frames left
+// unset (-1) are not annotated and so not counted (the issue: "no flip kept").
+Figures figures(const fs::path& seq, int k, const std::string& folder = "object_pose_solver") {
   const auto gt = io::readPosesO(seq / "ground_truth/poses_o.npy");
-  const auto est = io::readPosesO(seq / "processed/object_pose_solver/poses_o.npy");
+  const auto est = io::readPosesO(seq / "processed" / folder / "poses_o.npy");
   const auto g = gt.values<float>(), e = est.values<float>();
   const std::size_t N = gt.shape[1];
   std::vector<double> deg, mm;
@@ -111,6 +112,20 @@ void TestObjectTrackHardCases::plainRecordingAtTheDepthsLimit() {
     QVERIFY2(f.medianDeg <= 0.15, qPrintable(QString::number(f.medianDeg)));
     QVERIFY2(f.medianMm <= 0.35, qPrintable(QString::number(f.medianMm)));
     QVERIFY2(f.p90Deg <= 0.5, qPrintable(QString::number(f.p90Deg)));
+  }
+}
+
+void TestObjectTrackHardCases::jointNoWorseThanObjectTrack() {
+  // The joint stage's ties are to object-track's poses: with those at the depth's limit, the
+  // hands must not pull the objects off them (within a hundredth of a degree and a millimetre).
+  const auto seq = recording("none");
+  for (int k = 0; k < 2; ++k) {
+    const auto track = figures(seq, k), joint = figures(seq, k, "joint_pose_solver");
+    report("joint", k, joint);
+    QCOMPARE(joint.frames, 60);
+    QVERIFY2(joint.medianDeg <= track.medianDeg + 0.01, qPrintable(QString::number(joint.medianDeg)));
+    QVERIFY2(joint.medianMm <= track.medianMm + 0.01, qPrintable(QString::number(joint.medianMm)));
+    QVERIFY2(joint.p90Deg <= track.p90Deg + 0.01, qPrintable(QString::number(joint.p90Deg)));
   }
 }
 

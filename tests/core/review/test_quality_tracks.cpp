@@ -23,6 +23,7 @@ class TestQualityTracks : public QObject {
   void tracksFollowPipelineOrder();
   void badnessDirectionMmVersusRatio();
   void flatTrackIsNotAllRed();
+  void refusedFlipsAndUnusualStartsShowAsBad();
   void nextWorstWalksThroughBadStretches();
   void nextWorstIsMinusOneWithoutValues();
   void readsTheDemoRecording();
@@ -247,6 +248,24 @@ void TestQualityTracks::flatTrackIsNotAllRed() {
   QCOMPARE(*t.badness(0), 0.f);
   QCOMPARE(*t.badness(7), 0.f);
   QCOMPARE(*t.badness(9), 1.f);
+}
+
+void TestQualityTracks::refusedFlipsAndUnusualStartsShowAsBad() {
+  // object-track's per-frame start codes (0 predicted, 1 previous, 2 object-init, 3 neighbours,
+  // 4 search) and its flip flag: a reviewer scanning the timeline sees the refused flip and the
+  // frames that needed their neighbours or a search, not the usual starts.
+  std::vector<std::optional<float>> flips(40, 0.f), starts(40, 0.f);
+  flips[12] = 1.f;
+  for (int f = 0; f < 40; f += 3) starts[static_cast<std::size_t>(f)] = 1.f;
+  starts[12] = 3.f;
+  starts[30] = 4.f;
+  const auto flip = makeTrack("flip_refused", "flag", flips), start = makeTrack("start", "code", starts);
+  QVERIFY(!flip.higherIsBetter && !start.higherIsBetter);
+  QCOMPARE(*flip.badness(11), 0.f);
+  QCOMPARE(*flip.badness(12), 1.f);
+  QCOMPARE(*start.badness(1), 0.f);
+  QVERIFY(*start.badness(12) >= 0.5f);
+  QCOMPARE(*start.badness(30), 1.f);
 }
 
 void TestQualityTracks::nextWorstWalksThroughBadStretches() {

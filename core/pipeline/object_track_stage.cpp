@@ -104,7 +104,7 @@ class ObjectTrackStage : public Stage {
     QualityTable q(name(), N);
     for (const auto& [metric, unit] : std::vector<std::pair<std::string, std::string>>{
              {"rms_sdf", "mm"}, {"inlier_fraction", "ratio"}, {"points", "count"}, {"rotation_change", "deg"}, {"translation_change", "mm"},
-             {"start", "code"}, {"flip_refused", "flag"}})
+             {"start", "grade"}, {"flip_refused", "flag"}})
       q.setUnit(metric, unit);
     if (!constraints.objects.empty()) q.setUnit("held", "ratio");
     // Per object: the last two results (the previous pose and the prediction) and the last

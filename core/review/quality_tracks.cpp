@@ -159,6 +159,14 @@ bool isHigherBetter(const std::string& metric, const std::string& unit) {
 void fitBadnessAnchors(QualityTrack& track) {
   constexpr float kBadDeviations = 6;  // how many robust standard deviations from good is fully bad
   track.higherIsBetter = isHigherBetter(track.metric, track.unit);
+  // Fixed scales, not a track's spread: a flag is bad at 1 however often it is set, and a
+  // grade runs from 0 (as expected) to 4 (worst), e.g. object-track's start codes.
+  if (track.unit == "flag" || track.unit == "grade") {
+    track.higherIsBetter = false;
+    track.good = 0;
+    track.bad = track.unit == "flag" ? 1.f : 4.f;
+    return;
+  }
   std::vector<float> sorted;
   for (const auto& v : track.values)
     if (v) sorted.push_back(*v);

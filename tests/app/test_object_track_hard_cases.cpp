@@ -180,7 +180,7 @@ void TestObjectTrackHardCases::qualitySaysWhichStartWon() {
   const auto quality = nlohmann::json::parse(test::readText(seq / "processed/object_pose_solver/quality.json"));
   const auto run = runJson(seq);
   QCOMPARE(run["parameters"]["start_codes"].size(), std::size_t{5});
-  QCOMPARE(quality["units"]["start"].get<std::string>(), std::string("code"));
+  QCOMPARE(quality["units"]["start"].get<std::string>(), std::string("grade"));
   for (const auto& [track, metrics] : quality["tracks"].items()) {
     std::set<int> codes;
     int tracked = 0;

@@ -259,13 +259,19 @@ void TestQualityTracks::refusedFlipsAndUnusualStartsShowAsBad() {
   for (int f = 0; f < 40; f += 3) starts[static_cast<std::size_t>(f)] = 1.f;
   starts[12] = 3.f;
   starts[30] = 4.f;
-  const auto flip = makeTrack("flip_refused", "flag", flips), start = makeTrack("start", "code", starts);
+  const auto flip = makeTrack("flip_refused", "flag", flips), start = makeTrack("start", "grade", starts);
   QVERIFY(!flip.higherIsBetter && !start.higherIsBetter);
   QCOMPARE(*flip.badness(11), 0.f);
   QCOMPARE(*flip.badness(12), 1.f);
+  // A grade's scale is fixed (0 to 4), not the track's spread: the previous frame's start is a
+  // quarter, the neighbours three quarters, a search fully bad.
   QCOMPARE(*start.badness(1), 0.f);
-  QVERIFY(*start.badness(12) >= 0.5f);
+  QCOMPARE(*start.badness(3), 0.25f);
+  QCOMPARE(*start.badness(12), 0.75f);
   QCOMPARE(*start.badness(30), 1.f);
+  // A flag set on most frames is still bad where set.
+  const auto mostly = makeTrack("flip_refused", "flag", std::vector<std::optional<float>>(10, 1.f));
+  QCOMPARE(*mostly.badness(4), 1.f);
 }
 
 void TestQualityTracks::nextWorstWalksThroughBadStretches() {

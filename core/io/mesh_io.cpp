@@ -7,7 +7,10 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <cctype>
 #include <fstream>
+#include <optional>
+#include <set>
 #include <iomanip>
 #include <limits>
 #include <locale>
@@ -26,6 +29,36 @@ namespace {
 // assimp opens the other files a model names (an OBJ's mtllib, a glTF's buffers, ...) through
 // this: only inside the model's folder (links followed), only for reading. Without a folder (a
 // mesh from memory) nothing but the model itself is opened.
+// Offset of the first NUL byte of a text format, if any. assimp's OBJ and MTL parsers take a
+// NUL for the end of their buffer in some places and not in others, and read past the end
+// (found by fuzz_mesh: "mtllib s\n\0\0map_Kd" is a SEGV); a text file never holds one.
+std::optional<std::size_t> firstNul(std::string_view text) {
+  const auto at = text.find('\0');
+  return at == std::string_view::npos ? std::nullopt : std::optional<std::size_t>(at);
+}
+
+std::optional<std::size_t> firstNul(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string chunk(1 << 20, '\0');
+  std::size_t offset = 0;
+  while (in) {
+    in.read(chunk.data(), static_cast<std::streamsize>(chunk.size()));
+    const auto n = static_cast<std::size_t>(std::max<std::streamsize>(0, in.gcount()));
+    if (const auto at = firstNul(std::string_view(chunk.data(), n))) return offset + *at;
+    offset += n;
+  }
+  return std::nullopt;
+}
+
+bool isObj(std::string ext) {
+  for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext == ".obj" || ext == "obj";
+}
+
+void refuseBinaryObj(std::optional<std::size_t> nul, const fs::path& name) {
+  if (nul) throw FormatError(name, "an OBJ file is text, but byte " + std::to_string(*nul) + " is NUL (binary data or a damaged file)");
+}
+
 class FolderIOSystem : public Assimp::DefaultIOSystem {
  public:
   FolderIOSystem(fs::path model, fs::path folder) : model_(normal(std::move(model))), folder_(std::move(folder)) {}
@@ -33,6 +66,9 @@ class FolderIOSystem : public Assimp::DefaultIOSystem {
   Assimp::IOStream* Open(const char* file, const char* mode) override {
     const std::string m = mode ? mode : "rb";
     if (m.find_first_of("wa+") != std::string::npos || !allowed(file)) return nullptr;
+    // A material library with a NUL byte would meet the same parser fault as an OBJ: it is
+    // left out (the geometry is read without its materials), as a missing one is.
+    if (normal(file) != model_ && fs::path(file).extension() == ".mtl" && firstNul(fs::path(file))) return nullptr;
     return DefaultIOSystem::Open(file, mode);
   }
 
@@ -78,6 +114,47 @@ std::vector<std::string> headerTokens(std::string_view text, std::size_t maxToke
   return out;
 }
 
+// The PLY header's grammar, line by line up to end_header: ply, format, comment/obj_info,
+// "element <name> <count>", "property <type> <name>", "property list <type> <type> <name>".
+// assimp's reader takes garbled headers too and then loops on some for minutes (found by
+// fuzz_mesh: "element veexr t400000", a property line of control bytes), so a header outside
+// the grammar never reaches it.
+void checkPlyHeaderLines(std::string_view head, const fs::path& name) {
+  static const std::set<std::string, std::less<>> types{"char",  "uchar", "short",  "ushort", "int",    "uint",   "float",   "double",
+                                                        "int8",  "uint8", "int16",  "uint16", "int32",  "uint32", "float32", "float64"};
+  std::istringstream in{std::string(head)};
+  std::string line;
+  int number = 0;
+  auto refuse = [&](const std::string& why) {
+    throw FormatError(name, "PLY header line " + std::to_string(number) + " " + why + " (not a PLY file, or a damaged one)");
+  };
+  while (std::getline(in, line)) {
+    ++number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream words(line);
+    std::vector<std::string> w;
+    for (std::string x; words >> x;) w.push_back(x);
+    if (number == 1) {
+      if (w.size() != 1 || w[0] != "ply") refuse("is not 'ply'");
+      continue;
+    }
+    if (w.empty()) refuse("is empty");
+    const auto& k = w[0];
+    if (k == "end_header") return;
+    if (k == "comment" || k == "obj_info") continue;
+    if (k == "format") {
+      if (w.size() != 3 || (w[1] != "ascii" && w[1] != "binary_little_endian" && w[1] != "binary_big_endian")) refuse("is not a format line");
+    } else if (k == "element") {
+      if (w.size() != 3 || w[2].find_first_not_of("0123456789") != std::string::npos) refuse("is not 'element <name> <count>'");
+    } else if (k == "property") {
+      const bool list = w.size() == 5 && w[1] == "list" && types.count(w[2]) && types.count(w[3]);
+      if (!list && !(w.size() == 3 && types.count(w[1]))) refuse("is not 'property <type> <name>' or 'property list <type> <type> <name>'");
+    } else {
+      refuse("starts with '" + k.substr(0, 32) + "', no PLY keyword");
+    }
+  }
+}
+
 void checkHeaderCounts(std::string_view head, std::size_t size, const fs::path& name) {
   auto refuse = [&](const std::string& what, std::uint64_t n) {
     throw FormatError(name, "its header declares " + std::to_string(n) + " " + what + " but the file holds only " +
@@ -91,6 +168,7 @@ void checkHeaderCounts(std::string_view head, std::size_t size, const fs::path& 
     // some such files for minutes (found by fuzz_mesh), so they never reach it.
     if (head.find("\nend_header") == std::string_view::npos || head.find("\nelement ") == std::string_view::npos)
       throw FormatError(name, "PLY header has no element or no end_header line (truncated or not a PLY file)");
+    checkPlyHeaderLines(head, name);
     const auto t = headerTokens(head, 4096, true);
     bool comment = false;
     for (std::size_t i = 0; i < t.size(); ++i) {
@@ -219,6 +297,7 @@ TriangleMesh loadMesh(const fs::path& path) {
   if (ec) throw FormatError(path, "mesh file cannot be read: " + ec.message());
   if (size > kMaxMeshBytes) throw FormatError(path, "mesh file of " + std::to_string(size) + " bytes is larger than the 1 GiB accepted");
   checkHeaderCounts(headOf(path), static_cast<std::size_t>(size), path);
+  if (isObj(path.extension().string())) refuseBinaryObj(firstNul(path), path);
   const fs::path folder = path.has_parent_path() ? path.parent_path() : fs::path(".");
   Assimp::Importer importer;
   importer.SetIOHandler(new FolderIOSystem(path, folder));  // the importer owns it
@@ -230,6 +309,7 @@ TriangleMesh loadMeshFromMemory(const std::vector<std::byte>& bytes, const std::
   if (bytes.size() > kMaxMeshBytes) throw FormatError(name, "mesh of " + std::to_string(bytes.size()) + " bytes is larger than the 1 GiB accepted");
   checkHeaderCounts(std::string_view(reinterpret_cast<const char*>(bytes.data()), std::min<std::size_t>(bytes.size(), 64 * 1024)),
                     bytes.size(), name);
+  if (isObj(formatHint)) refuseBinaryObj(firstNul(std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size())), name);
   Assimp::Importer importer;
   importer.SetIOHandler(new FolderIOSystem({}, {}));  // nothing but the bytes
   return importWith(importer, name, {}, [&] { return importer.ReadFileFromMemory(bytes.data(), bytes.size(), kImportFlags, formatHint.c_str()); });

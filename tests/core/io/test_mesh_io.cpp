@@ -28,6 +28,7 @@ class TestMeshIo : public QObject {
   void nonFiniteVertex();
   void fuzzedPlyHeaders_data();
   void fuzzedPlyHeaders();
+  void objWithNulBytesRefused();
   void fromMemoryReadsNoOtherFile();
 };
 
@@ -220,6 +221,9 @@ void TestMeshIo::fuzzedPlyHeaders_data() {
   QTest::addColumn<QString>("file");
   QTest::newRow("garbled element count") << "ply_garbled_element_count.bin";
   QTest::newRow("no end_header") << "ply_without_end_header.bin";
+  // assimp looped on these for over a minute: a garbled element name, a count that is no number.
+  QTest::newRow("garbled element name") << "ply_garbled_element_name_loop.bin";
+  QTest::newRow("count not a number") << "ply_count_not_a_number_loop.bin";
 }
 
 void TestMeshIo::fuzzedPlyHeaders() {
@@ -234,6 +238,29 @@ void TestMeshIo::fuzzedPlyHeaders() {
   timer.start();
   QVERIFY_THROWS_EXCEPTION(io::FormatError, io::loadMeshFromMemory(bytes, "ply", "fuzzed.ply"));
   QVERIFY2(timer.elapsed() < 2000, qPrintable(QString::number(timer.elapsed()) + " ms"));
+}
+
+// fuzz_mesh: an OBJ with NUL bytes after an mtllib line made assimp's OBJ parser read past its
+// buffer (SEGV). OBJ is text: refused, from memory and from a file.
+void TestMeshIo::objWithNulBytesRefused() {
+  for (const char* file : {"obj_nul_bytes_min.bin", "obj_nul_bytes_segv.bin"}) {
+    const auto path = std::filesystem::path(HOCAP_SOURCE_DIR) / "tests/fuzz/corpus/mesh" / file;
+    std::ifstream in(path, std::ios::binary);
+    std::vector<std::byte> bytes;
+    for (char c; in.get(c);) bytes.push_back(static_cast<std::byte>(c));
+    QVERIFY(bytes.size() > 1);
+    bytes.erase(bytes.begin());  // the harness's format byte
+    try {
+      io::loadMeshFromMemory(bytes, "obj", "fuzzed.obj");
+      QFAIL("accepted");
+    } catch (const io::FormatError& e) {
+      QVERIFY2(std::string(e.what()).find("NUL") != std::string::npos, e.what());
+    }
+    test::TempDir dir("mesh-nul");
+    const auto onDisk = dir.path() / "mesh.obj";
+    test::writeText(onDisk, std::string(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+    QVERIFY_THROWS_EXCEPTION(io::FormatError, io::loadMesh(onDisk));
+  }
 }
 
 QTEST_GUILESS_MAIN(TestMeshIo)

@@ -8,6 +8,7 @@
 // worse than the frames before (the residual jumps: a lost track), a global search over
 // rotations is one more start.
 #include <Eigen/Geometry>
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -27,6 +28,8 @@ Eigen::Isometry3d predictConstantVelocity(const Eigen::Isometry3d& beforePreviou
 struct TrackedFrame {
   TrackResult result;  // result.ok false: no start converged (result.reason says why)
   TrackStart start = TrackStart::Initial;
+  double seen_through = 0;  // of the kept result (FrameStarts::seen_through)
+  double judged = 0;        // result.score + seen_through * last band^2: what chose it
 };
 
 struct FrameStarts {
@@ -35,8 +38,15 @@ struct FrameStarts {
   std::optional<Eigen::Isometry3d> before_previous;  // the one before (for the prediction)
   // Scores of the last frames' results: a result this many times worse than their median (and
   // an rms SDF over 2 mm) is a lost track, searched again.
-  std::vector<double> recent_scores;
+  std::vector<double> recent_scores;  // their judged values
   double jump_factor = 4.0;
+  // Visible-surface agreement: the share of the pose's surface that a camera sees past (the
+  // stage measures it on the depth images); each such share counts as that share of points
+  // at the score's cap. Empty: the SDF score alone.
+  std::function<double(const Eigen::Isometry3d&)> seen_through;
+  // No search on fewer points than this: a sliver of an object coming into view fits many
+  // wrong poses well (the stage asks for a share of the most it has seen of the object).
+  std::size_t min_search_points = 0;
 };
 
 // The smoothness reference a frame is tied to: the prediction when there is one, else the

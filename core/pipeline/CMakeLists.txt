@@ -14,6 +14,7 @@ target_sources(hocap_core PRIVATE
   joint_stage.cpp
   labels_stage.cpp
   object_cloud.cpp
+  visible_surface.cpp
   object_init_stage.cpp
   object_track_stage.cpp
   pipeline_job.cpp

@@ -22,6 +22,7 @@
 #include "pipeline/stages.h"
 #include "pipeline/segmentation_source.h"
 #include "pipeline/stage_params.h"
+#include "pipeline/visible_surface.h"
 #include "sdf/sdf_bake.h"
 
 namespace hocap::pipeline {
@@ -35,6 +36,8 @@ constexpr double kFlipScoreSlack = 1.2;
 constexpr double kPoorFit = 4.0;
 // ... and with fewer of its points than this within the last band, it is not annotated.
 constexpr double kMinInliers = 0.6;
+// ... or with more of its surface than this seen through by the cameras.
+constexpr double kMaxSeenThrough = 0.1;
 
 class ObjectTrackStage : public Stage {
  public:
@@ -80,11 +83,14 @@ class ObjectTrackStage : public Stage {
     auto held = [&](int k, int f) { return constraints.heldPose(seq.objects[static_cast<std::size_t>(k)].id, f); };
     // One baked grid per object mesh, cached across runs by the mesh's content.
     std::vector<std::optional<sdf::SdfGrid>> grids(static_cast<std::size_t>(K));
+    std::vector<SurfaceSamples> surfaces(static_cast<std::size_t>(K));
     for (int k = 0; k < K; ++k) {
       const auto& obj = seq.objects[static_cast<std::size_t>(k)];
       report.inputs.push_back(obj.cleaned_mesh);
       try {
-        grids[static_cast<std::size_t>(k)] = sdf::loadOrBakeSdf(io::loadMesh(obj.cleaned_mesh), sdf::BakeOptions{}, ctx.cache_dir / "sdf");
+        const auto mesh = io::loadMesh(obj.cleaned_mesh);
+        surfaces[static_cast<std::size_t>(k)] = surfaceSamples(mesh);
+        grids[static_cast<std::size_t>(k)] = sdf::loadOrBakeSdf(mesh, sdf::BakeOptions{}, ctx.cache_dir / "sdf");
       } catch (const io::FormatError& e) {
         for (int f = ctx.frames.begin; f < ctx.frames.end; ++f) report.failures.push_back({f, obj.id, e.what()});
       }
@@ -104,7 +110,7 @@ class ObjectTrackStage : public Stage {
     QualityTable q(name(), N);
     for (const auto& [metric, unit] : std::vector<std::pair<std::string, std::string>>{
              {"rms_sdf", "mm"}, {"inlier_fraction", "ratio"}, {"points", "count"}, {"rotation_change", "deg"}, {"translation_change", "mm"},
-             {"start", "grade"}, {"flip_refused", "flag"}})
+             {"start", "grade"}, {"flip_refused", "flag"}, {"seen_through", "ratio"}})
       q.setUnit(metric, unit);
     if (!constraints.objects.empty()) q.setUnit("held", "ratio");
     // Per object: the last two results (the previous pose and the prediction) and the last
@@ -112,6 +118,7 @@ class ObjectTrackStage : public Stage {
     struct Recent {
       std::optional<Eigen::Isometry3d> previous, before_previous;
       std::vector<double> scores;
+      std::size_t most_points = 0;  // the largest cloud of the object so far
       void push(const std::optional<Eigen::Isometry3d>& pose, std::optional<double> score) {
         before_previous = previous;
         previous = pose;
@@ -134,20 +141,26 @@ class ObjectTrackStage : public Stage {
     struct Solved {
       bool ok = false;
       Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-      double score = 0;
+      double score = 0;  // judged: the SDF score plus the seen-through share at its cap
       double inlier_fraction = 1;
+      double seen_through = 0;
     };
     std::vector<std::vector<Solved>> solved(static_cast<std::size_t>(K), std::vector<Solved>(static_cast<std::size_t>(N)));
+    // Object-init's pose, unless it only repeats the frame before's: it then kept an older pose
+    // for want of views, and is no estimate of this frame (an object leaving the view).
     auto initialPose = [&](int k, int f) -> std::optional<Eigen::Isometry3d> {
       const float* p = init.data() + (static_cast<std::size_t>(k) * N + f) * 7;
-      if (io::isUnsetPose(p)) return std::nullopt;
+      if (io::isUnsetPose(p) || (f > 0 && std::equal(p, p + 7, p - 7))) return std::nullopt;
       return io::poseFromXyzwT(p);
     };
-    auto record = [&](int k, int f, const objects::TrackResult& r, objects::TrackStart start, const std::optional<Eigen::Isometry3d>& initPose,
-                      bool flipRefused) {
+    const double cap2 = params.bands_m.back() * params.bands_m.back();
+    auto record = [&](int k, int f, const objects::TrackResult& r, double seenThrough, objects::TrackStart start,
+                      const std::optional<Eigen::Isometry3d>& initPose, bool flipRefused) {
       const auto& id = seq.objects[static_cast<std::size_t>(k)].id;
       io::poseToXyzwT(r.world_from_object, poses.data() + (static_cast<std::size_t>(k) * N + f) * 7);
-      solved[static_cast<std::size_t>(k)][static_cast<std::size_t>(f)] = {true, r.world_from_object, r.score, r.inlier_fraction};
+      solved[static_cast<std::size_t>(k)][static_cast<std::size_t>(f)] = {true, r.world_from_object, r.score + seenThrough * cap2, r.inlier_fraction,
+                                                                          seenThrough};
+      q.set(id, "seen_through", f, seenThrough);
       q.set(id, "rms_sdf", f, r.rms_sdf_m * 1000);
       q.set(id, "inlier_fraction", f, r.inlier_fraction);
       q.set(id, "points", f, r.points);
@@ -174,13 +187,16 @@ class ObjectTrackStage : public Stage {
         }
         if (!grids[static_cast<std::size_t>(k)]) continue;
         const auto initPose = initialPose(k, f);
-        if (!initPose && !mine.previous) {
-          report.failures.push_back({f, obj.id, "no initial pose"});
-          continue;
-        }
         const auto cloud = objectCloud(seq, images, k, kObjectTrackVoxel);
         const objects::SdfTracker tracker(*grids[static_cast<std::size_t>(k)], params);
-        objects::FrameStarts starts{initPose, mine.previous, mine.before_previous, mine.scores};
+        objects::FrameStarts starts;
+        starts.initial = initPose;
+        starts.previous = mine.previous;
+        starts.before_previous = mine.before_previous;
+        starts.recent_scores = mine.scores;
+        mine.most_points = std::max(mine.most_points, cloud.size());
+        starts.min_search_points = mine.most_points * 3 / 10;
+        starts.seen_through = [&](const Eigen::Isometry3d& pose) { return seenThroughShare(seq, images, surfaces[static_cast<std::size_t>(k)], pose); };
         const auto t = objects::trackFromStarts(tracker, *grids[static_cast<std::size_t>(k)], cloud, starts);
         if (!t.result.ok) {
           float* out = poses.data() + (static_cast<std::size_t>(k) * N + f) * 7;
@@ -197,8 +213,8 @@ class ObjectTrackStage : public Stage {
           mine.push(initPose, std::nullopt);
           continue;
         }
-        record(k, f, t.result, t.start, initPose, false);
-        mine.push(t.result.world_from_object, t.result.score);
+        record(k, f, t.result, t.seen_through, t.start, initPose, false);
+        mine.push(t.result.world_from_object, t.judged);
       }
       if (ctx.progress) ctx.progress(f - ctx.frames.begin + 1, ctx.frames.size(), "tracking");
     }
@@ -243,24 +259,29 @@ class ObjectTrackStage : public Stage {
         if (after && at(f + 2)) starts.push_back(objects::predictConstantVelocity(at(f + 2)->pose, after->pose));
         const Eigen::Isometry3d reference = starts.front();
         std::vector<FrameFailure> ignored;  // already reported by the pass
-        const auto cloud = objectCloud(seq, readFrameImages(seq, masks, f, ignored), k, kObjectTrackVoxel);
+        const auto images = readFrameImages(seq, masks, f, ignored);
+        const auto cloud = objectCloud(seq, images, k, kObjectTrackVoxel);
         const objects::SdfTracker tracker(*grids[static_cast<std::size_t>(k)], params);
         std::optional<objects::TrackResult> best;
+        double bestSeen = 0, bestJudged = 0;
         for (const auto& start : starts) {
           const auto r = tracker.track(cloud, start, reference, initPose);
-          if (r.ok && (!best || r.score < best->score)) best = r;
+          if (!r.ok) continue;
+          const double seen = seenThroughShare(seq, images, surfaces[static_cast<std::size_t>(k)], r.world_from_object);
+          if (!best || r.score + seen * cap2 < bestJudged) best = r, bestSeen = seen, bestJudged = r.score + seen * cap2;
         }
         // Still a poor fit, most points off the surface, and where neither neighbour is: not a
         // pose anyone should trust (an object seen again from one side). Not annotated, and said
         // so. Next to its neighbours it stays: the pose held, only the mask took in too much.
         auto refuse = [&](const Solved& fit) {
-          if (!poor || fit.score <= kPoorFit * usual || fit.inlier_fraction >= kMinInliers) return false;
+          if (!poor || fit.score <= kPoorFit * usual || (fit.inlier_fraction >= kMinInliers && fit.seen_through <= kMaxSeenThrough)) return false;
           for (const Solved* n : {before, after})
             if (n && !objects::poseGap(fit.pose, n->pose, symmetry).beyond(kFlipDeg, kFlipM)) return false;
           std::fill_n(poses.data() + (static_cast<std::size_t>(k) * N + f) * 7, 7, -1.f);
           solved[static_cast<std::size_t>(k)][static_cast<std::size_t>(f)].ok = false;
           report.failures.push_back({f, obj.id, "fits poorly (" + std::to_string(static_cast<int>(100 * fit.inlier_fraction)) +
-                                                    "% of the points within the band, from every start): no pose written (-1)"});
+                                                    "% of the points within the band, " + std::to_string(static_cast<int>(100 * fit.seen_through)) +
+                                                    "% of its surface seen through, from every start): no pose written (-1)"});
           return true;
         };
         if (!best) {
@@ -268,12 +289,12 @@ class ObjectTrackStage : public Stage {
           continue;
         }
         const double gapDeg = objects::poseGap(here->pose, best->world_from_object, symmetry).deg;
-        if (flip && best->score <= kFlipScoreSlack * here->score && !objects::poseGap(best->world_from_object, reference, symmetry).beyond(kFlipDeg, kFlipM)) {
-          record(k, f, *best, objects::TrackStart::Neighbours, initPose, true);
+        if (flip && bestJudged <= kFlipScoreSlack * here->score && !objects::poseGap(best->world_from_object, reference, symmetry).beyond(kFlipDeg, kFlipM)) {
+          record(k, f, *best, bestSeen, objects::TrackStart::Neighbours, initPose, true);
           report.failures.push_back({f, obj.id, "flip refused: re-solved from the neighbouring frames (" + std::to_string(gapDeg) + " deg away)"});
-        } else if (poor && best->score < here->score * (1 - 1e-6)) {
-          if (refuse({true, best->world_from_object, best->score, best->inlier_fraction})) continue;
-          record(k, f, *best, objects::TrackStart::Neighbours, initPose, gapDeg > kFlipDeg);
+        } else if (poor && bestJudged < here->score * (1 - 1e-6)) {
+          if (refuse({true, best->world_from_object, bestJudged, best->inlier_fraction, bestSeen})) continue;
+          record(k, f, *best, bestSeen, objects::TrackStart::Neighbours, initPose, gapDeg > kFlipDeg);
           if (gapDeg > kFlipDeg)
             report.failures.push_back({f, obj.id, "wrong minimum refused: re-solved from the neighbouring frames (" + std::to_string(gapDeg) + " deg away)"});
         } else {

@@ -12,6 +12,7 @@
 #include <optional>
 #include <set>
 #include <iomanip>
+#include <iterator>
 #include <limits>
 #include <locale>
 #include <sstream>
@@ -186,6 +187,44 @@ void checkHeaderCounts(std::string_view head, std::size_t size, const fs::path& 
   }
 }
 
+// An OFF file's faces, checked before assimp: its OFF reader passes a face naming a vertex
+// beyond the list on to the post-processing, which writes out of bounds (found by fuzz_mesh:
+// "30 1000" as a face line is a SEGV). Line by line: the counts, the vertex lines, then each
+// face's corner count and indices.
+void checkOffFaces(std::string_view text, const fs::path& name) {
+  std::istringstream in{std::string(text)};
+  std::string line;
+  auto next = [&](std::vector<std::string>& words) {
+    while (std::getline(in, line)) {
+      if (const auto hash = line.find('#'); hash != std::string::npos) line.resize(hash);
+      std::istringstream w(line);
+      words.clear();
+      for (std::string x; w >> x;) words.push_back(x);
+      if (!words.empty()) return true;
+    }
+    return false;
+  };
+  std::vector<std::string> w;
+  if (!next(w) || !w[0].ends_with("OFF")) return;  // not OFF: assimp decides
+  if (w.size() == 1 && !next(w)) throw FormatError(name, "OFF file has no counts line");
+  const std::size_t first = w[0].ends_with("OFF") ? 1 : 0;
+  if (w.size() < first + 2) throw FormatError(name, "OFF counts line needs a vertex and a face count");
+  const std::uint64_t vertices = headerNumber(w[first]), faces = headerNumber(w[first + 1]);
+  if (vertices == std::numeric_limits<std::uint64_t>::max() || faces == std::numeric_limits<std::uint64_t>::max())
+    throw FormatError(name, "OFF counts line is not two numbers");
+  for (std::uint64_t v = 0; v < vertices; ++v)
+    if (!next(w)) throw FormatError(name, "OFF file ends after " + std::to_string(v) + " of its " + std::to_string(vertices) + " vertices");
+  for (std::uint64_t f = 0; f < faces; ++f) {
+    if (!next(w)) throw FormatError(name, "OFF file ends after " + std::to_string(f) + " of its " + std::to_string(faces) + " faces");
+    const std::uint64_t corners = headerNumber(w[0]);
+    if (corners < 3 || corners > 1024 || w.size() < corners + 1)
+      throw FormatError(name, "OFF face " + std::to_string(f) + " is not a corner count (3 to 1024) and that many vertex indices");
+    for (std::uint64_t c = 1; c <= corners; ++c)
+      if (headerNumber(w[c]) >= vertices)
+        throw FormatError(name, "OFF face " + std::to_string(f) + " names vertex " + w[c].substr(0, 24) + " of " + std::to_string(vertices));
+  }
+}
+
 // A texture the material names, if it stays inside the model's folder; else a problem line.
 // Without a folder (from memory) only a plain relative name is kept.
 void setTexture(TriangleMesh& mesh, const std::string& name, const fs::path& file, const fs::path& folder) {
@@ -298,6 +337,11 @@ TriangleMesh loadMesh(const fs::path& path) {
   if (size > kMaxMeshBytes) throw FormatError(path, "mesh file of " + std::to_string(size) + " bytes is larger than the 1 GiB accepted");
   checkHeaderCounts(headOf(path), static_cast<std::size_t>(size), path);
   if (isObj(path.extension().string())) refuseBinaryObj(firstNul(path), path);
+  if (path.extension() == ".off") {
+    std::ifstream in(path, std::ios::binary);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    checkOffFaces(text, path);
+  }
   const fs::path folder = path.has_parent_path() ? path.parent_path() : fs::path(".");
   Assimp::Importer importer;
   importer.SetIOHandler(new FolderIOSystem(path, folder));  // the importer owns it
@@ -309,7 +353,9 @@ TriangleMesh loadMeshFromMemory(const std::vector<std::byte>& bytes, const std::
   if (bytes.size() > kMaxMeshBytes) throw FormatError(name, "mesh of " + std::to_string(bytes.size()) + " bytes is larger than the 1 GiB accepted");
   checkHeaderCounts(std::string_view(reinterpret_cast<const char*>(bytes.data()), std::min<std::size_t>(bytes.size(), 64 * 1024)),
                     bytes.size(), name);
-  if (isObj(formatHint)) refuseBinaryObj(firstNul(std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size())), name);
+  const std::string_view text(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+  if (isObj(formatHint)) refuseBinaryObj(firstNul(text), name);
+  if (formatHint == "off") checkOffFaces(text, name);
   Assimp::Importer importer;
   importer.SetIOHandler(new FolderIOSystem({}, {}));  // nothing but the bytes
   return importWith(importer, name, {}, [&] { return importer.ReadFileFromMemory(bytes.data(), bytes.size(), kImportFlags, formatHint.c_str()); });

@@ -224,6 +224,8 @@ void TestMeshIo::fuzzedPlyHeaders_data() {
   // assimp looped on these for over a minute: a garbled element name, a count that is no number.
   QTest::newRow("garbled element name") << "ply_garbled_element_name_loop.bin";
   QTest::newRow("count not a number") << "ply_count_not_a_number_loop.bin";
+  // An OFF face naming vertex 1000 of 3: assimp's post-processing wrote out of bounds (SEGV).
+  QTest::newRow("OFF face beyond the vertices") << "off_face_index_beyond_vertices_segv.bin";
 }
 
 void TestMeshIo::fuzzedPlyHeaders() {
@@ -236,7 +238,8 @@ void TestMeshIo::fuzzedPlyHeaders() {
   bytes.erase(bytes.begin());  // the harness's format byte
   QElapsedTimer timer;
   timer.start();
-  QVERIFY_THROWS_EXCEPTION(io::FormatError, io::loadMeshFromMemory(bytes, "ply", "fuzzed.ply"));
+  const std::string hint = file.startsWith("off") ? "off" : "ply";
+  QVERIFY_THROWS_EXCEPTION(io::FormatError, io::loadMeshFromMemory(bytes, hint, "fuzzed." + hint));
   QVERIFY2(timer.elapsed() < 2000, qPrintable(QString::number(timer.elapsed()) + " ms"));
 }
 

@@ -62,16 +62,12 @@ struct Normal {
   double cost = 0;
 };
 
-// The data term on `points` (object-frame positions come from m): Huber cost, with the
-// reweighted least-squares weights of this pose.
-void addData(const std::vector<Eigen::Vector3d>& points, const sdf::SdfGrid& grid, const ObjectFromWorld& m, double huber, Normal& n) {
-  // Upper triangle of H and b summed in plain arrays: Eigen's 6x6 outer product would touch
-  // all 36 entries per point.
+// The data term's sums, point by point: Huber cost with the reweighted least-squares weights
+// of this pose. The upper triangle of H and b in plain arrays: Eigen's 6x6 outer product would
+// touch all 36 entries per point.
+struct DataSums {
   double h[21] = {}, b[6] = {}, cost = 0;
-  for (const auto& p : points) {
-    const Eigen::Vector3d l = m.R * p + m.t;
-    Eigen::Vector3d g;
-    const double s = grid.sampleWithGradient(l, g);
+  void add(const Eigen::Vector3d& l, double s, const Eigen::Vector3d& g, double huber) {
     const double a = std::abs(s);
     double w = 1;
     if (huber > 0 && a > huber) {
@@ -89,15 +85,29 @@ void addData(const std::vector<Eigen::Vector3d>& points, const sdf::SdfGrid& gri
       for (int j = i; j < 6; ++j) h[k++] += wi * J[j];
     }
   }
-  int k = 0;
-  for (int i = 0; i < 6; ++i) {
-    n.b[i] += b[i];
-    for (int j = i; j < 6; ++j, ++k) {
-      n.H(i, j) += h[k];
-      if (i != j) n.H(j, i) += h[k];
+  void into(Normal& n) const {
+    int k = 0;
+    for (int i = 0; i < 6; ++i) {
+      n.b[i] += b[i];
+      for (int j = i; j < 6; ++j, ++k) {
+        n.H(i, j) += h[k];
+        if (i != j) n.H(j, i) += h[k];
+      }
     }
+    n.cost += cost;
   }
-  n.cost += cost;
+};
+
+// The data term on `points` (object-frame positions come from m).
+void addData(const std::vector<Eigen::Vector3d>& points, const sdf::SdfGrid& grid, const ObjectFromWorld& m, double huber, Normal& n) {
+  DataSums sums;
+  for (const auto& p : points) {
+    const Eigen::Vector3d l = m.R * p + m.t;
+    Eigen::Vector3d g;
+    const double s = grid.sampleWithGradient(l, g);
+    sums.add(l, s, g, huber);
+  }
+  sums.into(n);
 }
 
 // weight * (|log(R_ref^T R_T) / 2|^2 + |t_T - t_ref|^2) of world_from_object T = M^-1: the
@@ -248,11 +258,20 @@ TrackResult SdfTracker::track(const std::vector<Eigen::Vector3f>& points, const 
     // Coarse to fine in points as well: every earlier band only has to bring the pose into the
     // last band's reach, and a quarter of the points does that as well as all of them.
     const std::size_t stride = !last && ordered.size() > 4000 ? 4 : 1;
+    // The band's points and the data term at the band's start in one pass.
     band.clear();
+    DataSums startSums;
     for (std::size_t i = 0; i < ordered.size(); i += stride) {
       const Eigen::Vector3d& p = ordered[i];
-      if (std::abs(grid_.sample(Eigen::Vector3d(m.R * p + m.t))) < width) band.push_back(p);
+      const Eigen::Vector3d l = m.R * p + m.t;
+      Eigen::Vector3d g;
+      const double sdf = grid_.sampleWithGradient(l, g);
+      if (std::abs(sdf) >= width) continue;
+      band.push_back(p);
+      startSums.add(l, sdf, g, params_.huber_m);
     }
+    Normal data;
+    startSums.into(data);
     if (static_cast<int>(band.size()) < params_.min_points) {
       result.reason = "only " + std::to_string(band.size()) + " points within " + std::to_string(width) + " m of the surface";
       return result;
@@ -265,8 +284,6 @@ TrackResult SdfTracker::track(const std::vector<Eigen::Vector3f>& points, const 
     Undetermined open;
     double holdWeight = 0;
     if (tie > 0) {
-      Normal data;
-      addData(band, grid_, m, params_.huber_m, data);
       Eigen::Vector3d centre = Eigen::Vector3d::Zero();
       for (const auto& p : band) centre += m.R * p + m.t;
       centre /= count;
@@ -279,20 +296,24 @@ TrackResult SdfTracker::track(const std::vector<Eigen::Vector3f>& points, const 
       holdWeight = tie / (4 * radius * radius);
       if (last) result.undetermined_directions = static_cast<int>(open.basis.cols());
     }
-    auto evaluate = [&](const ObjectFromWorld& at) {
-      Normal n;
-      addData(band, grid_, at, params_.huber_m, n);
+    auto addTerms = [&](const ObjectFromWorld& at, Normal& n) {
       if (smooth > 0) addTie(at, *reference, smooth, n);
       if (tie > 0) {
         addGate(at, *prior, tie, gateRad, params_.prior_gate_m, n);
         addHold(at, *prior, holdWeight, open, n);
       }
+    };
+    auto evaluate = [&](const ObjectFromWorld& at) {
+      Normal n;
+      addData(band, grid_, at, params_.huber_m, n);
+      addTerms(at, n);
       return n;
     };
-    Normal current = evaluate(m);
+    Normal current = data;
+    addTerms(m, current);
     // Earlier bands stop when a step improves the cost by under 0.1% (they only bring the pose
     // into reach); the last band converges fully.
-    const double tolerance = last ? 1e-6 : 1e-3;
+    const double tolerance = last ? 1e-7 : 1e-3;
     double lambda = 1e-4;
     for (int it = 0; it < params_.iterations_per_band; ++it) {
       Mat6 A = current.H;
@@ -302,7 +323,7 @@ TrackResult SdfTracker::track(const std::vector<Eigen::Vector3f>& points, const 
       const ObjectFromWorld next = retract(m, step);
       // A step under a thousandth of a degree and a micrometre changes nothing anyone can
       // measure: taken without another pass over the points.
-      if (step.head<3>().norm() < 2e-5 && step.tail<3>().norm() < 1e-6) {
+      if (step.head<3>().norm() < 4e-6 && step.tail<3>().norm() < 2e-7) {
         m = next;
         break;
       }

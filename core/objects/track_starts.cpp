@@ -39,6 +39,10 @@ TrackedFrame trackFromStarts(const SdfTracker& tracker, const sdf::SdfGrid& grid
   if (s.previous) starts.emplace_back(TrackStart::Previous, *s.previous);
   if (s.initial) starts.emplace_back(TrackStart::Initial, *s.initial);
   TrackedFrame best;
+  if (cloud.empty()) {
+    best.result.reason = "no points of the object in any view";
+    return best;
+  }
   best.result.reason = "no start: neither an initial pose nor a previous frame";
   const double cap = tracker.params().bands_m.empty() ? 0.01 : tracker.params().bands_m.back();
   auto consider = [&](TrackStart code, const Eigen::Isometry3d& start) {

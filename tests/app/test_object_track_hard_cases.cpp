@@ -162,8 +162,10 @@ void TestObjectTrackHardCases::hardCases() {
     QVERIFY2(quantile(counts, 0.0) < 0.5 * quantile(counts, 0.5), qPrintable(QString::fromStdString(points.dump())));
   } else if (name == "leave-view") {
     QVERIFY2(failedWith(run, s.objects[0].id, "no points of the object in any view: no pose written"), qPrintable(QString::fromStdString(run["failures"].dump())));
-    // Seen again from one side first: that frame is refused or solved again, not kept as found.
-    QVERIFY2(failedWith(run, s.objects[0].id, "fits poorly") || failedWith(run, s.objects[0].id, "refused"),
+    // Seen again from one side first: that frame is not searched on a sliver, or refused, or
+    // solved again; never kept as a search found it.
+    QVERIFY2(failedWith(run, s.objects[0].id, "too few to search on") || failedWith(run, s.objects[0].id, "fits poorly") ||
+                 failedWith(run, s.objects[0].id, "refused"),
              qPrintable(QString::fromStdString(run["failures"].dump())));
   }
   for (int k = 0; k < 2; ++k) {

@@ -301,7 +301,8 @@ TriangleMesh fromScene(const aiScene* scene, const fs::path& path, const fs::pat
   return mesh;
 }
 
-// No JoinIdenticalVertices: it would renumber vertices that keypoints refer to.
+// No JoinIdenticalVertices: it would renumber vertices that keypoints refer to. Applied after
+// the raw scene's indices are checked (importWith).
 constexpr unsigned kImportFlags = aiProcess_Triangulate | aiProcess_SortByPType;
 
 // Runs assimp and turns whatever it throws (it may, for allocation failures) into FormatError.
@@ -309,8 +310,27 @@ template <typename Read>
 TriangleMesh importWith(Assimp::Importer& importer, const fs::path& name, const fs::path& folder, Read&& read) {
   try {
     const aiScene* scene = read();
-    if (!scene || !scene->mRootNode || scene->mNumMeshes == 0)
+    if (!scene || !scene->mRootNode || scene->mNumMeshes == 0 || !scene->mMeshes)
       throw FormatError(name, std::string("mesh cannot be read: ") + importer.GetErrorString());
+    // The readers pass a face naming a vertex beyond its mesh on to the post-processing, which
+    // then writes out of bounds or aborts (found by fuzz_mesh in PLY and OFF files): every index
+    // is checked on the raw scene, and only then are faces triangulated and sorted.
+    for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+      const aiMesh* am = scene->mMeshes[m];
+      if (!am || (am->mNumFaces > 0 && !am->mFaces)) throw FormatError(name, "mesh " + std::to_string(m) + " has faces without indices");
+      for (unsigned f = 0; f < am->mNumFaces; ++f) {
+        const aiFace& face = am->mFaces[f];
+        // A face without corners (a reader's leftover of a face it could not read) breaks the
+        // triangulation's count of what it makes (assimp aborts).
+        if (face.mNumIndices == 0 || !face.mIndices) throw FormatError(name, "face " + std::to_string(f) + " has no vertex indices");
+        for (unsigned k = 0; k < face.mNumIndices; ++k)
+          if (face.mIndices[k] >= am->mNumVertices)
+            throw FormatError(name, "face " + std::to_string(f) + " names vertex " + std::to_string(face.mIndices[k]) + " of " +
+                                        std::to_string(am->mNumVertices));
+      }
+    }
+    scene = importer.ApplyPostProcessing(kImportFlags);
+    if (!scene) throw FormatError(name, std::string("mesh cannot be read: ") + importer.GetErrorString());
     return fromScene(scene, name, folder);
   } catch (const FormatError&) {
     throw;
@@ -345,7 +365,7 @@ TriangleMesh loadMesh(const fs::path& path) {
   const fs::path folder = path.has_parent_path() ? path.parent_path() : fs::path(".");
   Assimp::Importer importer;
   importer.SetIOHandler(new FolderIOSystem(path, folder));  // the importer owns it
-  return importWith(importer, path, folder, [&] { return importer.ReadFile(path.string(), kImportFlags); });
+  return importWith(importer, path, folder, [&] { return importer.ReadFile(path.string(), 0); });
 }
 
 TriangleMesh loadMeshFromMemory(const std::vector<std::byte>& bytes, const std::string& formatHint, const std::string& name) {
@@ -358,7 +378,7 @@ TriangleMesh loadMeshFromMemory(const std::vector<std::byte>& bytes, const std::
   if (formatHint == "off") checkOffFaces(text, name);
   Assimp::Importer importer;
   importer.SetIOHandler(new FolderIOSystem({}, {}));  // nothing but the bytes
-  return importWith(importer, name, {}, [&] { return importer.ReadFileFromMemory(bytes.data(), bytes.size(), kImportFlags, formatHint.c_str()); });
+  return importWith(importer, name, {}, [&] { return importer.ReadFileFromMemory(bytes.data(), bytes.size(), 0, formatHint.c_str()); });
 }
 
 void writeObj(const std::filesystem::path& path, const TriangleMesh& mesh, const std::string& textureFile) {

@@ -226,6 +226,8 @@ void TestMeshIo::fuzzedPlyHeaders_data() {
   QTest::newRow("count not a number") << "ply_count_not_a_number_loop.bin";
   // An OFF face naming vertex 1000 of 3: assimp's post-processing wrote out of bounds (SEGV).
   QTest::newRow("OFF face beyond the vertices") << "off_face_index_beyond_vertices_segv.bin";
+  // A PLY face naming vertex 99 of 2: assimp's triangulation aborted.
+  QTest::newRow("PLY face beyond the vertices") << "ply_face_index_beyond_vertices_abort.bin";
 }
 
 void TestMeshIo::fuzzedPlyHeaders() {

@@ -60,6 +60,27 @@ void refuseBinaryObj(std::optional<std::size_t> nul, const fs::path& name) {
   if (nul) throw FormatError(name, "an OBJ file is text, but byte " + std::to_string(*nul) + " is NUL (binary data or a damaged file)");
 }
 
+// assimp's OBJ parser takes every line starting with 'm' for a material library it then
+// misreads (found by fuzz_mesh: "mtllib ./" then "map_dt" is a SEGV). OBJ's only such
+// statements are mtllib and mg; anything else there (map_Kd belongs in a .mtl) is refused.
+void refuseStrayObjStatements(std::string_view text, const fs::path& name) {
+  std::size_t line = 1;
+  for (std::size_t at = 0; at < text.size();) {
+    std::size_t end = text.find('\n', at);
+    if (end == std::string_view::npos) end = text.size();
+    std::string_view l = text.substr(at, end - at);
+    while (!l.empty() && (l.front() == ' ' || l.front() == '\t')) l.remove_prefix(1);
+    if (!l.empty() && l.front() == 'm') {
+      auto word = [&](std::string_view w) { return l.rfind(w, 0) == 0 && (l.size() == w.size() || std::isspace(static_cast<unsigned char>(l[w.size()]))); };
+      if (!word("mtllib") && !word("mg"))
+        throw FormatError(name, "OBJ line " + std::to_string(line) + " starts with '" + std::string(l.substr(0, std::min<std::size_t>(l.size(), 16))) +
+                                    "', no OBJ statement (map_* and the like belong in a .mtl file)");
+    }
+    at = end + 1;
+    ++line;
+  }
+}
+
 class FolderIOSystem : public Assimp::DefaultIOSystem {
  public:
   FolderIOSystem(fs::path model, fs::path folder) : model_(normal(std::move(model))), folder_(std::move(folder)) {}
@@ -356,7 +377,11 @@ TriangleMesh loadMesh(const fs::path& path) {
   if (ec) throw FormatError(path, "mesh file cannot be read: " + ec.message());
   if (size > kMaxMeshBytes) throw FormatError(path, "mesh file of " + std::to_string(size) + " bytes is larger than the 1 GiB accepted");
   checkHeaderCounts(headOf(path), static_cast<std::size_t>(size), path);
-  if (isObj(path.extension().string())) refuseBinaryObj(firstNul(path), path);
+  if (isObj(path.extension().string())) {
+    refuseBinaryObj(firstNul(path), path);
+    std::ifstream in(path, std::ios::binary);
+    refuseStrayObjStatements(std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>()), path);
+  }
   if (path.extension() == ".off") {
     std::ifstream in(path, std::ios::binary);
     const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -374,7 +399,10 @@ TriangleMesh loadMeshFromMemory(const std::vector<std::byte>& bytes, const std::
   checkHeaderCounts(std::string_view(reinterpret_cast<const char*>(bytes.data()), std::min<std::size_t>(bytes.size(), 64 * 1024)),
                     bytes.size(), name);
   const std::string_view text(reinterpret_cast<const char*>(bytes.data()), bytes.size());
-  if (isObj(formatHint)) refuseBinaryObj(firstNul(text), name);
+  if (isObj(formatHint)) {
+    refuseBinaryObj(firstNul(text), name);
+    refuseStrayObjStatements(text, name);
+  }
   if (formatHint == "off") checkOffFaces(text, name);
   Assimp::Importer importer;
   importer.SetIOHandler(new FolderIOSystem({}, {}));  // nothing but the bytes

@@ -248,7 +248,8 @@ void TestMeshIo::fuzzedPlyHeaders() {
 // fuzz_mesh: an OBJ with NUL bytes after an mtllib line made assimp's OBJ parser read past its
 // buffer (SEGV). OBJ is text: refused, from memory and from a file.
 void TestMeshIo::objWithNulBytesRefused() {
-  for (const char* file : {"obj_nul_bytes_min.bin", "obj_nul_bytes_segv.bin"}) {
+  // And a line "map_dt" after "mtllib ./" (no NUL): assimp took it for a material library (SEGV).
+  for (const char* file : {"obj_nul_bytes_min.bin", "obj_nul_bytes_segv.bin", "obj_stray_map_statement_min.bin", "obj_stray_map_statement_segv.bin"}) {
     const auto path = std::filesystem::path(HOCAP_SOURCE_DIR) / "tests/fuzz/corpus/mesh" / file;
     std::ifstream in(path, std::ios::binary);
     std::vector<std::byte> bytes;
@@ -259,7 +260,7 @@ void TestMeshIo::objWithNulBytesRefused() {
       io::loadMeshFromMemory(bytes, "obj", "fuzzed.obj");
       QFAIL("accepted");
     } catch (const io::FormatError& e) {
-      QVERIFY2(std::string(e.what()).find("NUL") != std::string::npos, e.what());
+      QVERIFY2(std::string(e.what()).find("NUL") != std::string::npos || std::string(e.what()).find("no OBJ statement") != std::string::npos, e.what());
     }
     test::TempDir dir("mesh-nul");
     const auto onDisk = dir.path() / "mesh.obj";

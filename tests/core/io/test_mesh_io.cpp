@@ -242,7 +242,9 @@ void TestMeshIo::fuzzedPlyHeaders() {
   timer.start();
   const std::string hint = file.startsWith("off") ? "off" : "ply";
   QVERIFY_THROWS_EXCEPTION(io::FormatError, io::loadMeshFromMemory(bytes, hint, "fuzzed." + hint));
-  QVERIFY2(timer.elapsed() < 2000, qPrintable(QString::number(timer.elapsed()) + " ms"));
+  // Not a speed figure: these inputs kept assimp busy for minutes; refused, they take
+  // milliseconds, so even a machine 100 times slower stays far inside this bound.
+  QVERIFY2(timer.elapsed() < 30000, qPrintable(QString::number(timer.elapsed()) + " ms"));
 }
 
 // fuzz_mesh: an OBJ with NUL bytes after an mtllib line made assimp's OBJ parser read past its

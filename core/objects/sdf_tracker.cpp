@@ -228,18 +228,6 @@ std::vector<Eigen::Vector3d> inGridOrder(const std::vector<Eigen::Vector3f>& poi
 
 SdfTracker::SdfTracker(const sdf::SdfGrid& grid, TrackerParams params) : grid_(grid), params_(std::move(params)) {}
 
-double SdfTracker::score(const std::vector<Eigen::Vector3f>& points, const Eigen::Isometry3d& pose) const {
-  if (points.empty()) return 0;
-  const ObjectFromWorld m = fromWorldFromObject(pose);
-  const double cap = params_.bands_m.empty() ? 0.01 : params_.bands_m.back();
-  double sum = 0;
-  for (const auto& p : points) {
-    const Eigen::Vector3d l = m.R * p.cast<double>() + m.t;
-    sum += std::min(cap * cap, std::pow(grid_.sample(l), 2));
-  }
-  return sum / static_cast<double>(points.size());
-}
-
 TrackResult SdfTracker::track(const std::vector<Eigen::Vector3f>& points, const Eigen::Isometry3d& start,
                               const std::optional<Eigen::Isometry3d>& reference, const std::optional<Eigen::Isometry3d>& prior) const {
   TrackResult result;
@@ -294,7 +282,6 @@ TrackResult SdfTracker::track(const std::vector<Eigen::Vector3f>& points, const 
       // As strong on a rotation as the quadratic tie was (per half-angle^2): scaled steps are
       // metres, a rotation's are radius times its angle.
       holdWeight = tie / (4 * radius * radius);
-      if (last) result.undetermined_directions = static_cast<int>(open.basis.cols());
     }
     auto addTerms = [&](const ObjectFromWorld& at, Normal& n) {
       if (smooth > 0) addTie(at, *reference, smooth, n);

@@ -56,7 +56,6 @@ struct TrackResult {
   // with the same points and the same cap for every start, so results from different starts
   // (and frames' neighbours) compare.
   double score = 0;
-  int undetermined_directions = 0;  // held by the prior in the last band (see ambiguity)
 };
 
 class SdfTracker {
@@ -68,8 +67,6 @@ class SdfTracker {
   TrackResult track(const std::vector<Eigen::Vector3f>& worldPoints, const Eigen::Isometry3d& start,
                     const std::optional<Eigen::Isometry3d>& reference,
                     const std::optional<Eigen::Isometry3d>& prior = std::nullopt) const;
-  // TrackResult::score of a pose found elsewhere.
-  double score(const std::vector<Eigen::Vector3f>& worldPoints, const Eigen::Isometry3d& worldFromObject) const;
   const TrackerParams& params() const { return params_; }
 
  private:

@@ -238,13 +238,9 @@ void TestMeshIo::fuzzedPlyHeaders() {
   for (char c; in.get(c);) bytes.push_back(static_cast<std::byte>(c));
   QVERIFY(bytes.size() > 1);
   bytes.erase(bytes.begin());  // the harness's format byte
-  QElapsedTimer timer;
-  timer.start();
   const std::string hint = file.startsWith("off") ? "off" : "ply";
   QVERIFY_THROWS_EXCEPTION(io::FormatError, io::loadMeshFromMemory(bytes, hint, "fuzzed." + hint));
-  // Not a speed figure: these inputs kept assimp busy for minutes; refused, they take
-  // milliseconds, so even a machine 100 times slower stays far inside this bound.
-  QVERIFY2(timer.elapsed() < 30000, qPrintable(QString::number(timer.elapsed()) + " ms"));
+  // A loop in assimp (these inputs kept it busy for minutes) shows as the suite's time-out.
 }
 
 // fuzz_mesh: an OBJ with NUL bytes after an mtllib line made assimp's OBJ parser read past its

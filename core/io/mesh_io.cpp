@@ -51,9 +51,24 @@ std::optional<std::size_t> firstNul(const fs::path& path) {
   return std::nullopt;
 }
 
-bool isObj(std::string ext) {
+// The format assimp's reader is chosen by: the extension (or the memory hint), lower case,
+// without its dot. assimp picks the reader by extension first and sniffs the content only when
+// no reader claims it, and its sniffing finds "ply" anywhere in the first 200 bytes: the
+// checks below are keyed by this same format, so no file reaches a reader they did not check.
+std::string meshFormat(std::string ext) {
+  if (!ext.empty() && ext[0] == '.') ext.erase(0, 1);
   for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return ext == ".obj" || ext == "obj";
+  return ext;
+}
+
+bool isObj(const std::string& format) { return format == "obj"; }
+
+// A file whose extension no assimp reader claims would be sniffed by content, each reader
+// guessing in turn: such files are refused, naming the formats that are read.
+void requireKnownFormat(const std::string& format, const fs::path& name) {
+  if (!format.empty() && Assimp::Importer().IsExtensionSupported("." + format)) return;
+  throw FormatError(name, "mesh format '" + (format.empty() ? std::string("(no extension)") : format.substr(0, 16)) +
+                              "' is not read; use .obj, .ply, .stl, .off, .glb, .gltf, .fbx, .dae or .3ds");
 }
 
 void refuseBinaryObj(std::optional<std::size_t> nul, const fs::path& name) {
@@ -177,12 +192,16 @@ void checkPlyHeaderLines(std::string_view head, const fs::path& name) {
   }
 }
 
-void checkHeaderCounts(std::string_view head, std::size_t size, const fs::path& name) {
+void checkHeaderCounts(std::string_view head, std::size_t size, const std::string& format, const fs::path& name) {
   auto refuse = [&](const std::string& what, std::uint64_t n) {
     throw FormatError(name, "its header declares " + std::to_string(n) + " " + what + " but the file holds only " +
                                 std::to_string(size) + " bytes");
   };
-  if (head.rfind("ply", 0) == 0) {
+  if (format == "ply" || head.rfind("ply", 0) == 0) {
+    // A .ply must begin with the magic line "ply": assimp's reader also takes "pLy" and then
+    // allocates for a count that the checks below would not have seen (found by fuzz_mesh).
+    if (head.rfind("ply\n", 0) != 0 && head.rfind("ply\r\n", 0) != 0)
+      throw FormatError(name, "PLY file does not begin with the line 'ply' (not a PLY file, or a damaged one)");
     // Every count up to end_header, not only on well-spelt "element <name> <count>" lines:
     // assimp's reader also takes a garbled "e-ement vertex 4000000000" (found by fuzz_mesh:
     // 20 s copying garbage). Comments may hold any number.
@@ -376,13 +395,15 @@ TriangleMesh loadMesh(const fs::path& path) {
   const auto size = fs::file_size(path, ec);
   if (ec) throw FormatError(path, "mesh file cannot be read: " + ec.message());
   if (size > kMaxMeshBytes) throw FormatError(path, "mesh file of " + std::to_string(size) + " bytes is larger than the 1 GiB accepted");
-  checkHeaderCounts(headOf(path), static_cast<std::size_t>(size), path);
-  if (isObj(path.extension().string())) {
+  const std::string format = meshFormat(path.extension().string());
+  requireKnownFormat(format, path);
+  checkHeaderCounts(headOf(path), static_cast<std::size_t>(size), format, path);
+  if (isObj(format)) {
     refuseBinaryObj(firstNul(path), path);
     std::ifstream in(path, std::ios::binary);
     refuseStrayObjStatements(std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>()), path);
   }
-  if (path.extension() == ".off") {
+  if (format == "off") {
     std::ifstream in(path, std::ios::binary);
     const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     checkOffFaces(text, path);
@@ -396,17 +417,19 @@ TriangleMesh loadMesh(const fs::path& path) {
 TriangleMesh loadMeshFromMemory(const std::vector<std::byte>& bytes, const std::string& formatHint, const std::string& name) {
   if (bytes.empty()) throw FormatError(name, "mesh file is empty");
   if (bytes.size() > kMaxMeshBytes) throw FormatError(name, "mesh of " + std::to_string(bytes.size()) + " bytes is larger than the 1 GiB accepted");
+  const std::string format = meshFormat(formatHint);
+  requireKnownFormat(format, name);
   checkHeaderCounts(std::string_view(reinterpret_cast<const char*>(bytes.data()), std::min<std::size_t>(bytes.size(), 64 * 1024)),
-                    bytes.size(), name);
+                    bytes.size(), format, name);
   const std::string_view text(reinterpret_cast<const char*>(bytes.data()), bytes.size());
-  if (isObj(formatHint)) {
+  if (isObj(format)) {
     refuseBinaryObj(firstNul(text), name);
     refuseStrayObjStatements(text, name);
   }
-  if (formatHint == "off") checkOffFaces(text, name);
+  if (format == "off") checkOffFaces(text, name);
   Assimp::Importer importer;
   importer.SetIOHandler(new FolderIOSystem({}, {}));  // nothing but the bytes
-  return importWith(importer, name, {}, [&] { return importer.ReadFileFromMemory(bytes.data(), bytes.size(), 0, formatHint.c_str()); });
+  return importWith(importer, name, {}, [&] { return importer.ReadFileFromMemory(bytes.data(), bytes.size(), 0, format.c_str()); });
 }
 
 void writeObj(const std::filesystem::path& path, const TriangleMesh& mesh, const std::string& textureFile) {

@@ -30,6 +30,7 @@ class TestMeshIo : public QObject {
   void fuzzedPlyHeaders();
   void objWithNulBytesRefused();
   void fromMemoryReadsNoOtherFile();
+  void unknownFormatRefused();
 };
 
 namespace {
@@ -215,6 +216,22 @@ void TestMeshIo::fromMemoryReadsNoOtherFile() {
   QCOMPARE(m.faces.size(), std::size_t(1));
 }
 
+// An extension no reader claims would leave assimp to guess the reader from the content; the
+// checks are keyed by format, so such a file is refused, naming it. Case does not matter.
+void TestMeshIo::unknownFormatRefused() {
+  test::TempDir dir("mesh-format");
+  const std::string ply = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                          "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  test::writeText(dir.path() / "tri.dat", ply);
+  const QString e = formatErrorOf([&] { io::loadMesh(dir.path() / "tri.dat"); });
+  QVERIFY2(e.contains("tri.dat") && e.contains("'dat' is not read"), qPrintable(e));
+  test::writeText(dir.path() / "TRI.PLY", ply);
+  QCOMPARE(io::loadMesh(dir.path() / "TRI.PLY").faces.size(), std::size_t(1));
+  test::writeText(dir.path() / "bad.PLY", "pLy" + ply.substr(3));
+  const QString bad = formatErrorOf([&] { io::loadMesh(dir.path() / "bad.PLY"); });
+  QVERIFY2(bad.contains("bad.PLY") && bad.contains("begin with the line 'ply'"), qPrintable(bad));
+}
+
 // Headers fuzz_mesh found: assimp copied garbage for 20 s on a misspelt element line with a huge
 // count, and looped for minutes on a "PLY" without end_header. Both are refused before assimp.
 void TestMeshIo::fuzzedPlyHeaders_data() {
@@ -228,6 +245,8 @@ void TestMeshIo::fuzzedPlyHeaders_data() {
   QTest::newRow("OFF face beyond the vertices") << "off_face_index_beyond_vertices_segv.bin";
   // A PLY face naming vertex 99 of 2: assimp's triangulation aborted.
   QTest::newRow("PLY face beyond the vertices") << "ply_face_index_beyond_vertices_abort.bin";
+  // A .ply beginning "pLy" with 4e9 vertices: assimp's reader took it and allocated 48 GB.
+  QTest::newRow("PLY magic in mixed case") << "ply_magic_mixed_case_oom.bin";
 }
 
 void TestMeshIo::fuzzedPlyHeaders() {

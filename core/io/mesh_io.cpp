@@ -227,10 +227,20 @@ void checkHeaderCounts(std::string_view head, std::size_t size, const std::strin
   }
 }
 
+// OFF's optional keyword: [ST][C][N][4][n]OFF. assimp's reader also takes what follows "OFF"
+// on the same word ("OFF3") and then reads the counts from the wrong place (found by fuzz_mesh:
+// 48 GB asked for by a 36-byte file), so only the keyword itself is accepted.
+bool isOffKeyword(std::string_view w) {
+  if (w.starts_with("ST")) w.remove_prefix(2);
+  for (const char c : {'C', 'N', '4', 'n'})
+    if (!w.empty() && w[0] == c) w.remove_prefix(1);
+  return w == "OFF";
+}
+
 // An OFF file's faces, checked before assimp: its OFF reader passes a face naming a vertex
 // beyond the list on to the post-processing, which writes out of bounds (found by fuzz_mesh:
-// "30 1000" as a face line is a SEGV). Line by line: the counts, the vertex lines, then each
-// face's corner count and indices.
+// "30 1000" as a face line is a SEGV). Line by line: the keyword (optional, as in the format),
+// the counts, the vertex lines, then each face's corner count and indices.
 void checkOffFaces(std::string_view text, const fs::path& name) {
   std::istringstream in{std::string(text)};
   std::string line;
@@ -245,13 +255,25 @@ void checkOffFaces(std::string_view text, const fs::path& name) {
     return false;
   };
   std::vector<std::string> w;
-  if (!next(w) || !w[0].ends_with("OFF")) return;  // not OFF: assimp decides
-  if (w.size() == 1 && !next(w)) throw FormatError(name, "OFF file has no counts line");
-  const std::size_t first = w[0].ends_with("OFF") ? 1 : 0;
-  if (w.size() < first + 2) throw FormatError(name, "OFF counts line needs a vertex and a face count");
-  const std::uint64_t vertices = headerNumber(w[first]), faces = headerNumber(w[first + 1]);
+  std::size_t at = 0;
+  auto take = [&](const char* what) {
+    while (at >= w.size()) {
+      if (!next(w)) throw FormatError(name, std::string("OFF header ends before its ") + what);
+      at = 0;
+    }
+    return w[at++];
+  };
+  std::string token = take("vertex count");
+  if (isOffKeyword(token)) {
+    // "nOFF": the dimension comes before the counts.
+    if (token.find("nOFF") != std::string::npos && headerNumber(take("dimension")) > 16)
+      throw FormatError(name, "nOFF dimension is not a number from 0 to 16");
+    token = take("vertex count");
+  }
+  const std::uint64_t vertices = headerNumber(token), faces = headerNumber(take("face count"));
   if (vertices == std::numeric_limits<std::uint64_t>::max() || faces == std::numeric_limits<std::uint64_t>::max())
-    throw FormatError(name, "OFF counts line is not two numbers");
+    throw FormatError(name, "OFF file does not begin with an OFF keyword and then the vertex and face counts (a word such as '" +
+                                token.substr(0, 16) + "' is neither)");
   for (std::uint64_t v = 0; v < vertices; ++v)
     if (!next(w)) throw FormatError(name, "OFF file ends after " + std::to_string(v) + " of its " + std::to_string(vertices) + " vertices");
   for (std::uint64_t f = 0; f < faces; ++f) {

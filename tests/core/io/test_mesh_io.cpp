@@ -247,6 +247,8 @@ void TestMeshIo::fuzzedPlyHeaders_data() {
   QTest::newRow("PLY face beyond the vertices") << "ply_face_index_beyond_vertices_abort.bin";
   // A .ply beginning "pLy" with 4e9 vertices: assimp's reader took it and allocated 48 GB.
   QTest::newRow("PLY magic in mixed case") << "ply_magic_mixed_case_oom.bin";
+  // "OFF3" then 2e9 vertices and faces in 36 bytes: assimp's OFF reader asked for 48 GB.
+  QTest::newRow("OFF keyword with a suffix") << "off_keyword_with_suffix_oom.bin";
 }
 
 void TestMeshIo::fuzzedPlyHeaders() {

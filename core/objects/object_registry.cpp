@@ -1,5 +1,8 @@
 #include "objects/object_registry.h"
 
+#include <chrono>
+#include <thread>
+
 #include <sqlite3.h>
 
 #include <cstdio>
@@ -126,7 +129,18 @@ void ObjectRegistry::open(std::chrono::milliseconds busyTimeout) {
 void ObjectRegistry::migrate() {
   // WAL: readers (the GUI's chooser) never wait for a writer, and a crash mid-write leaves the
   // file whole. The mode is stored in the file, so this is a no-op after the first open.
-  exec(db_, file_, "PRAGMA journal_mode=WAL");
+  // Switching a new file to WAL needs its lock for a moment, and SQLite answers BUSY at once
+  // there rather than through the busy handler (two processes opening a new registry together):
+  // tried again for as long as any other statement would wait.
+  for (const auto until = std::chrono::steady_clock::now() + kDefaultBusyTimeout;;) {
+    try {
+      exec(db_, file_, "PRAGMA journal_mode=WAL");
+      break;
+    } catch (const RegistryBusy&) {
+      if (std::chrono::steady_clock::now() > until) throw;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  }
   if (const int v = userVersion(db_, file_); v == kSchemaVersion) return;
   WriteTransaction tx(db_, file_);
   // Read again under the lock: another process may have created the schema meanwhile.

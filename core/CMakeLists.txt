@@ -22,6 +22,8 @@ add_library(hocap_core STATIC
   io/tar_gz.cpp
   io/utc_time.cpp
   io/yaml_fields.cpp
+  concurrency/parallel_for.cpp
+  concurrency/job_queue.cpp
 )
 target_include_directories(hocap_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(hocap_core

@@ -13,9 +13,15 @@ target_include_directories(hocap_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 target_compile_definitions(hocap_test_support PRIVATE
   HOCAP_TEST_PYTHON="${HOCAP_TEST_PYTHON}" HOCAP_TEST_DATA="${HOCAP_TEST_DATA}" HOCAP_CLI="$<TARGET_FILE:hocap>")
 
-# hocap_add_qtest(NAME SOURCES... [LIBS libs...] [FIXTURES fixtures...] [LABELS labels...])
+# hocap_add_qtest(NAME [PERF] SOURCES... [LIBS libs...] [FIXTURES fixtures...] [LABELS labels...])
+# PERF: the suite bounds a time (a repaint, a guard against a reader's pathological loop): it
+# runs alone (RUN_SERIAL), never beside the parallel suites that would make the bound noise, and
+# carries the `perf` label (ctest -LE perf leaves it out on a loaded machine).
 function(hocap_add_qtest name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS;FIXTURES;LABELS" ${ARGN})
+  cmake_parse_arguments(T "PERF" "" "SOURCES;LIBS;FIXTURES;LABELS" ${ARGN})
+  if(T_PERF)
+    list(APPEND T_LABELS perf)
+  endif()
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE hocap_core hocap_test_support hocap_warnings Qt6::Test ${T_LIBS})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -31,6 +37,9 @@ function(hocap_add_qtest name)
   set_tests_properties(${name} PROPERTIES TIMEOUT 600 LABELS "${T_LABELS}" ENVIRONMENT_MODIFICATION "${HOCAP_TEST_REGISTRY_ENV}")
   if(T_FIXTURES)
     set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED "${T_FIXTURES}")
+  endif()
+  if(T_PERF)
+    set_tests_properties(${name} PROPERTIES RUN_SERIAL TRUE)
   endif()
   # GUI suites share one X server under ctest -j: one at a time, so keyboard focus stays with
   # the window a suite types into.
@@ -54,7 +63,7 @@ hocap_add_qtest(test_annotation_files SOURCES core/io/test_annotation_files.cpp 
 hocap_add_qtest(test_sequence_meta SOURCES core/io/test_sequence_meta.cpp)
 hocap_add_qtest(test_sequence SOURCES core/io/test_sequence.cpp FIXTURES hocap_trees)
 hocap_add_qtest(test_image_io SOURCES core/io/test_image_io.cpp LIBS opencv_imgcodecs)
-hocap_add_qtest(test_mesh_io SOURCES core/io/test_mesh_io.cpp)
+hocap_add_qtest(test_mesh_io PERF SOURCES core/io/test_mesh_io.cpp)
 hocap_add_qtest(test_object_list SOURCES core/io/test_object_list.cpp)
 hocap_add_qtest(test_info_command SOURCES app/test_info_command.cpp FIXTURES hocap_trees)
 # Each hostile file of issue 25 given to info --deep, run and export: an exit code, never a signal.
@@ -67,6 +76,7 @@ hocap_add_qtest(test_run_segment SOURCES app/test_run_segment.cpp FIXTURES synth
 hocap_add_qtest(test_run_hand_detect SOURCES app/test_run_hand_detect.cpp FIXTURES synth)
 hocap_add_qtest(test_run_workers SOURCES app/test_run_workers.cpp FIXTURES synth)
 hocap_add_qtest(test_run_constraints SOURCES app/test_run_constraints.cpp FIXTURES synth)
+hocap_add_qtest(test_fix_command SOURCES app/test_fix_command.cpp FIXTURES synth)
 # A real local Slurm (tests/fixtures/local_slurm.sh) runs hocap submit's job arrays.
 hocap_add_qtest(test_submit SOURCES app/test_submit.cpp FIXTURES synth LABELS slurm)
 hocap_add_qtest(test_import_bag SOURCES app/test_import_bag.cpp)
@@ -100,8 +110,8 @@ hocap_add_qtest(test_object_track_hard_cases SOURCES app/test_object_track_hard_
 hocap_add_qtest(test_eval_command SOURCES app/test_eval_command.cpp FIXTURES annotated bad_stretch LIBS opencv_imgcodecs)
 hocap_add_qtest(test_export_command SOURCES app/test_export_command.cpp FIXTURES annotated LIBS opencv_imgcodecs opencv_imgproc opencv_videoio)
 hocap_add_qtest(test_problem_table_model SOURCES views/test_problem_table_model.cpp LIBS hocap_views)
-hocap_add_qtest(test_scene_view SOURCES views/test_scene_view.cpp LIBS hocap_views LABELS gui)
-hocap_add_qtest(test_timeline SOURCES views/test_timeline.cpp LIBS hocap_views LABELS gui)
+hocap_add_qtest(test_scene_view PERF SOURCES views/test_scene_view.cpp LIBS hocap_views LABELS gui)
+hocap_add_qtest(test_timeline PERF SOURCES views/test_timeline.cpp LIBS hocap_views LABELS gui)
 hocap_add_qtest(test_pipeline_panel SOURCES views/test_pipeline_panel.cpp LIBS hocap_views FIXTURES synth LABELS gui)
 hocap_add_qtest(test_object_picker SOURCES views/test_object_picker.cpp LIBS hocap_views LABELS gui)
 hocap_add_qtest(test_frame_prefetcher SOURCES views/test_frame_prefetcher.cpp LIBS hocap_views FIXTURES annotated)
@@ -123,11 +133,17 @@ add_dependencies(test_studio_window hocap-studio)
 hocap_add_qtest(test_studio_hostile SOURCES app/test_studio_hostile.cpp LIBS hocap_studio_window FIXTURES annotated LABELS gui)
 target_compile_definitions(test_studio_hostile PRIVATE HOCAP_STUDIO="$<TARGET_FILE:hocap-studio>")
 add_dependencies(test_studio_hostile hocap-studio)
+# One run request through every door (pipeline panel, hocap-studio --run, hocap run, hocap submit on
+# a local Slurm): byte-identical results.
+hocap_add_qtest(test_same_run_everywhere SOURCES app/test_same_run_everywhere.cpp LIBS hocap_views FIXTURES synth LABELS gui slurm)
+target_compile_definitions(test_same_run_everywhere PRIVATE HOCAP_STUDIO="$<TARGET_FILE:hocap-studio>")
+add_dependencies(test_same_run_everywhere hocap-studio)
 # The validation labelling story: simulated clicks in the labelling window on the annotated fixture.
 hocap_add_qtest(test_labelling_window SOURCES app/test_labelling_window.cpp LIBS hocap_studio_window FIXTURES annotated LABELS gui)
 target_compile_definitions(test_labelling_window PRIVATE HOCAP_STUDIO="$<TARGET_FILE:hocap-studio>")
 add_dependencies(test_labelling_window hocap-studio)
 
+add_subdirectory(core/concurrency)
 add_subdirectory(core/geometry)
 add_subdirectory(core/hands)
 add_subdirectory(core/synth)
@@ -160,6 +176,12 @@ add_test(NAME acceptance_pipeline_300
 set_tests_properties(acceptance_pipeline_300 PROPERTIES LABELS acceptance TIMEOUT 3600 RESOURCE_LOCK acc300)
 
 # No Qt5 library may be linked into any of our binaries (VTK and PCL pull Qt5 onto the disk).
+# Every layout name in core/io/layout_paths.h only: a second spelling of a file's name is refused.
+add_test(NAME test_layout_paths_in_one_place COMMAND ${HOCAP_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_layout_paths.py ${CMAKE_SOURCE_DIR})
+add_test(NAME test_layout_paths_check_finds_one COMMAND ${HOCAP_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_layout_paths.py ${CMAKE_SOURCE_DIR} --self)
+# Poses in core headers are named by their frames (world_from_object), never a bare `pose`.
+add_test(NAME test_pose_names COMMAND ${HOCAP_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_pose_names.py ${CMAKE_SOURCE_DIR})
+add_test(NAME test_pose_names_check_finds_one COMMAND ${HOCAP_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_pose_names.py ${CMAKE_SOURCE_DIR} --self)
 add_test(NAME test_no_qt5_linked
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_no_qt5.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(test_no_qt5_linked PROPERTIES TIMEOUT 120)

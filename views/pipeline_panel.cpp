@@ -1,5 +1,7 @@
 #include "pipeline_panel.h"
+#include "pipeline/stage_names.h"
 
+#include <QCheckBox>
 #include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QFontDatabase>
@@ -96,7 +98,7 @@ bool isDefault(const pipeline::ParamSpec& spec, const nlohmann::json& v) {
 
 }  // namespace
 
-PipelinePanel::PipelinePanel(QWidget* parent) : QWidget(parent), cacheDir_(pipeline::defaultCacheDir()) {
+PipelinePanel::PipelinePanel(QWidget* parent) : QWidget(parent) {
   title_ = new QLabel(tr("No sequence"), this);
   QFont bold = title_->font();
   bold.setBold(true);
@@ -162,6 +164,8 @@ PipelinePanel::PipelinePanel(QWidget* parent) : QWidget(parent), cacheDir_(pipel
   resetRow->addWidget(reset_);
   paramsLayout->addLayout(resetRow);
 
+  auto* settingsBox = buildSettingsBox();
+
   log_ = new QPlainTextEdit(this);
   log_->setObjectName(QStringLiteral("log"));
   log_->setReadOnly(true);
@@ -176,6 +180,7 @@ PipelinePanel::PipelinePanel(QWidget* parent) : QWidget(parent), cacheDir_(pipel
   topLayout->addWidget(stages_, 1);
   topLayout->addWidget(range_);
   topLayout->addLayout(buttons);
+  topLayout->addWidget(settingsBox);
 
   auto* split = new QSplitter(Qt::Vertical, this);
   split->addWidget(top);
@@ -285,7 +290,7 @@ void PipelinePanel::setSequence(const io::Sequence* sequence, const std::filesys
   if (sequence_) {
     title_->setText(tr("%1 \u00b7 %2 frames").arg(QString::fromStdString(sequence_->folder.filename().string())).arg(sequence_->numFrames()));
     // A recording without a HoloLens has nothing for its stage to refine (as `hocap run all`).
-    if (!sequence_->hololens) setStageChecked("hololens", false);
+    if (!sequence_->hololens) setStageChecked(pipeline::stage::kHololens, false);
   } else {
     title_->setText(tr("No sequence"));
   }
@@ -293,8 +298,71 @@ void PipelinePanel::setSequence(const io::Sequence* sequence, const std::filesys
   updateButtons();
 }
 
-void PipelinePanel::setManoDir(const std::filesystem::path& dir) { manoDir_ = dir; }
-void PipelinePanel::setCacheDir(const std::filesystem::path& dir) { cacheDir_ = dir; }
+void PipelinePanel::setManoDir(const std::filesystem::path& dir) { settings_.mano_dir = dir; }
+void PipelinePanel::setCacheDir(const std::filesystem::path& dir) { settings_.cache_dir = dir; }
+
+QWidget* PipelinePanel::buildSettingsBox() {
+  auto* box = new QGroupBox(tr("Run settings"), this);
+  auto* form = new QFormLayout(box);
+  form->setFieldGrowthPolicy(QFormLayout::AllNonFixedFieldsGrow);
+  masks_ = new QComboBox(box);
+  masks_->setObjectName(QStringLiteral("masks"));
+  masks_->addItems({QStringLiteral("auto"), QStringLiteral("sam2"), QStringLiteral("studio")});
+  masks_->setToolTip(tr("Masks the stages after segment read: auto (sam2/ if it exists, else studio/), sam2 or studio (as --masks)"));
+  redetect_ = new QCheckBox(tr("Detect again where imported results exist"), box);
+  redetect_->setObjectName(QStringLiteral("redetect"));
+  overwrite_ = new QCheckBox(tr("Labels may replace existing annotations (old ones backed up)"), box);
+  overwrite_->setObjectName(QStringLiteral("overwrite"));
+  handWindow_ = new QSpinBox(box);
+  handWindow_->setObjectName(QStringLiteral("handWindow"));
+  handWindow_->setRange(0, 30);
+  handWindow_->setSpecialValueText(tr("off"));
+  handWindow_->setSuffix(tr(" frames"));
+  handWindow_->setToolTip(tr("hand-fit: fit each frame again tied to the mean pose of \u00b1N frames (as --hand-window)"));
+  workers_ = new QLabel(box);
+  workers_->setObjectName(QStringLiteral("workers"));
+  workers_->setWordWrap(true);
+  workers_->setTextInteractionFlags(Qt::TextSelectableByMouse);
+  form->addRow(tr("Masks"), masks_);
+  form->addRow(redetect_);
+  form->addRow(overwrite_);
+  form->addRow(tr("Hand window"), handWindow_);
+  form->addRow(tr("Models"), workers_);
+  showSettings();
+  return box;
+}
+
+// The settings that have no field of their own (workers, registry, MANO) as one line each:
+// which models do a stage's job decides its results, so it is shown where the run starts.
+void PipelinePanel::showSettings() {
+  masks_->setCurrentText(QString::fromStdString(settings_.masks));
+  redetect_->setChecked(settings_.redetect);
+  overwrite_->setChecked(settings_.overwrite);
+  handWindow_->setValue(settings_.hand_window);
+  QStringList lines;
+  for (const auto& w : settings_.workers) lines << tr("worker %1").arg(QString::fromStdString(w));
+  if (lines.isEmpty()) lines << tr("built-in methods (no worker)");
+  lines << tr("registry: %1").arg(settings_.registry.empty() ? tr("the default") : QString::fromStdString(settings_.registry.string()));
+  if (!settings_.mano_dir.empty()) lines << tr("MANO: %1").arg(QString::fromStdString(settings_.mano_dir.string()));
+  workers_->setText(lines.join(QLatin1Char('\n')));
+}
+
+void PipelinePanel::setRunSettings(const pipeline::RunRequest& request) {
+  settings_ = request;
+  for (const auto& [stage, keys] : request.params.items())
+    for (const auto& [key, value] : keys.items()) setParam(stage, key, value);
+  showSettings();
+}
+
+pipeline::RunRequest PipelinePanel::runSettings() const {
+  pipeline::RunRequest r = settings_;
+  r.masks = masks_->currentText().toStdString();
+  r.redetect = redetect_->isChecked();
+  r.overwrite = overwrite_->isChecked();
+  r.hand_window = handWindow_->value();
+  r.params = params();
+  return r;
+}
 
 std::vector<std::string> PipelinePanel::checkedStages() const {
   std::vector<std::string> out;
@@ -392,17 +460,16 @@ void PipelinePanel::start(const std::vector<std::string>& stages, pipeline::Fram
     appendLog(tr("Nothing to run: check at least one stage."));
     return;
   }
+  // The request `hocap run` would get for the same run: one makeContext for both.
+  pipeline::RunRequest request = runSettings();
+  request.stages.clear();
+  for (const auto& st : stages) request.stages += (request.stages.empty() ? "" : ",") + st;
+  request.frames = std::to_string(frames.begin) + ":" + std::to_string(frames.end);
+  if (root_ != sequence_->folder) request.workspace = root_;
   pipeline::StageContext ctx;
-  ctx.sequence = sequence_;
-  ctx.root = root_;
-  ctx.frames = frames;
-  ctx.threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  ctx.mano_dir = manoDir_;
-  ctx.cache_dir = cacheDir_;
-  ctx.params = params();
   try {
-    pipeline::validateParams(ctx.params);
-  } catch (const std::invalid_argument& e) {
+    ctx = pipeline::makeContext(*sequence_, request);
+  } catch (const std::exception& e) {
     appendLog(tr("Not started: %1").arg(QString::fromStdString(e.what())));
     return;
   }

@@ -12,8 +12,12 @@
 #include <vector>
 
 #include "pipeline/pipeline_job.h"
+#include "pipeline/run_request.h"
 
+class QCheckBox;
+class QComboBox;
 class QLabel;
+class QSpinBox;
 class QPlainTextEdit;
 class QPushButton;
 class QTimer;
@@ -37,6 +41,12 @@ class PipelinePanel : public QWidget {
   void setSequence(const io::Sequence* sequence, const std::filesystem::path& root);
   void setManoDir(const std::filesystem::path& dir);
   void setCacheDir(const std::filesystem::path& dir);  // default pipeline::defaultCacheDir()
+  // What every run of the panel is asked besides its stages and frames: workers, registry,
+  // masks, detection and overwrite flags, threads, parameters (`hocap-studio --worker ...` fills
+  // it as `hocap run` takes the same options). The form's fields show and edit it.
+  void setRunSettings(const pipeline::RunRequest& request);
+  // The settings as they stand, the form's parameters and flags included.
+  pipeline::RunRequest runSettings() const;
 
   // The checked stages, in pipeline order; the selected (current) row's stage, "" if none.
   std::vector<std::string> checkedStages() const;
@@ -71,6 +81,8 @@ class PipelinePanel : public QWidget {
  private:
   void buildStageRows();
   void buildParamFields(QFormLayout* form);
+  QWidget* buildSettingsBox();
+  void showSettings();
   void start(const std::vector<std::string>& stages, pipeline::FrameRange frames);
   void poll();
   void updateButtons();
@@ -78,7 +90,8 @@ class PipelinePanel : public QWidget {
   void appendLog(const QString& line);
 
   const io::Sequence* sequence_ = nullptr;
-  std::filesystem::path root_, manoDir_, cacheDir_;
+  std::filesystem::path root_;
+  pipeline::RunRequest settings_;  // stages, frames and params of it unused: the panel's own
   int rangeBegin_ = 0, rangeEnd_ = 0;
   std::unique_ptr<pipeline::PipelineJob> job_;
   std::vector<pipeline::StageState> lastStates_;  // of the job's stages, at the last poll
@@ -88,6 +101,11 @@ class PipelinePanel : public QWidget {
   QLabel* title_ = nullptr;
   QTreeWidget* stages_ = nullptr;
   QWidget* paramsBox_ = nullptr;
+  QComboBox* masks_ = nullptr;
+  QCheckBox* redetect_ = nullptr;
+  QCheckBox* overwrite_ = nullptr;
+  QSpinBox* handWindow_ = nullptr;
+  QLabel* workers_ = nullptr;
   QLabel* range_ = nullptr;
   QPushButton* runAll_ = nullptr;
   QPushButton* runFrom_ = nullptr;

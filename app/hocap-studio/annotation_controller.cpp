@@ -16,6 +16,8 @@
 #include "io/sequence.h"
 #include "pipeline/segmentation_source.h"
 #include "problem_guard.h"
+#include "review/fixes.h"
+#include "io/layout_paths.h"
 
 namespace hocap::studio {
 namespace fs = std::filesystem;
@@ -71,8 +73,8 @@ io::Problem sessionProblem(const std::string& text, const fs::path& studioDir) {
 bool touchesResults(const std::vector<fs::path>& files) {
   for (const auto& f : files) {
     const std::string s = f.generic_string();
-    const bool mask = s.rfind("processed/segmentation/", 0) == 0 && f.extension() == ".png";
-    if (s.rfind("processed/studio/", 0) != 0 && !mask) return true;
+    const bool mask = s.rfind(std::string(io::paths::kProcessed) + "/" + io::paths::kSegmentationFolder + "/", 0) == 0 && f.extension() == ".png";
+    if (s.rfind(std::string(io::paths::kStudioFolder) + "/", 0) != 0 && !mask) return true;
   }
   return false;
 }
@@ -287,18 +289,8 @@ void AnnotationController::onPressed(int view, QPointF at, Qt::MouseButton butto
     return;
   }
   if (mode_ == Mode::Joints && button == Qt::LeftButton) {
-    const auto joints = handJoints(hand_, frame_);
     const auto& cam = data_->sequence().realsense[static_cast<std::size_t>(view)];
-    const auto pin = pipeline::pinhole(cam);
-    double best = kPickRadiusPx;
-    dragJoint_ = -1;
-    for (int j = 0; j < 21; ++j) {
-      if (!joints[static_cast<std::size_t>(j)]) continue;
-      const auto p = pin.projectWorld(*joints[static_cast<std::size_t>(j)]);
-      if (!p) continue;
-      const double d = (p->head<2>() - px).norm();
-      if (d < best) best = d, dragJoint_ = j;
-    }
+    dragJoint_ = cam.world_from_cam ? review::nearestJoint(pipeline::pinhole(cam), handJoints(hand_, frame_), px, kPickRadiusPx) : -1;
     dragView_ = view;
     jointAt_ = at;
     if (dragJoint_ < 0) emit message(QStringLiteral("No %1 hand joint under the mouse").arg(hand_ == 0 ? "right" : "left"));
@@ -355,17 +347,11 @@ void AnnotationController::onReleased(int view, QPointF at, Qt::MouseButton butt
     const auto joints = handJoints(hand_, frame_);
     const auto& cam = data_->sequence().realsense[static_cast<std::size_t>(view)];
     if (!joints[static_cast<std::size_t>(j)] || !cam.world_from_cam) return;
-    // The joint keeps its depth in this camera and moves across the image: a 2D drag is a 3D fix.
-    const auto pin = pipeline::pinhole(cam);
-    const Eigen::Vector3d inCam = cam.world_from_cam->inverse() * *joints[static_cast<std::size_t>(j)];
-    const Eigen::Vector2d px = toPixels(view, at);
-    const Eigen::Vector3d world = pin.unprojectWorld(px.x(), px.y(), inCam.z());
-    const std::string side = hand_ == 0 ? "right" : "left";
-    editConstraints("hold " + side + " joint " + std::to_string(j) + " at frame " + std::to_string(frame_), [&](pipeline::Constraints& c) {
-      auto& list = c.hands[side];
-      std::erase_if(list, [&](const pipeline::HeldHandJoint& h) { return h.frame == frame_ && h.joint == j; });
-      list.push_back({frame_, j, world});
-    });
+    const auto world = review::dragTarget(pipeline::pinhole(cam), *joints[static_cast<std::size_t>(j)], toPixels(view, at));
+    if (!world) return;
+    const std::string side = review::sideName(hand_);
+    editConstraints("hold " + side + " joint " + std::to_string(j) + " at frame " + std::to_string(frame_),
+                    [&](pipeline::Constraints& c) { review::holdJoint(c, hand_, frame_, j, *world); });
     emit historyChanged();
     emit message(QStringLiteral("%1 joint %2 held at frame %3: re-run hand-fit around it to fit the hand to it").arg(QString::fromStdString(side)).arg(j).arg(frame_));
     refreshOverlays();
@@ -404,7 +390,7 @@ void AnnotationController::paintAt(int view, QPointF at) {
 
 fs::path AnnotationController::maskFile(int view, int frame) const {
   fs::path dir = data_->maskDir();
-  if (dir.empty() || !fs::exists(dir)) dir = data_->sequence().folder / "processed/segmentation/studio";
+  if (dir.empty() || !fs::exists(dir)) dir = data_->sequence().folder / io::paths::kStudioMasks;
   return dir / serial(view) / "mask" / ("mask_" + io::frameId(frame) + ".png");
 }
 
@@ -458,22 +444,18 @@ void AnnotationController::markAbsent(int begin, int end, bool remove) {
 
 void AnnotationController::swapHands(int begin, int end) {
   if (!session_ || end <= begin) return;
-  editConstraints("swap hands " + pipeline::FrameRange{begin, end}.text(), [&](pipeline::Constraints& c) { c.swap_hands.push_back({begin, end}); });
+  editConstraints("swap hands " + pipeline::FrameRange{begin, end}.text(), [&](pipeline::Constraints& c) { review::swapHands(c, {begin, end}); });
   emit historyChanged();
   emit message(QStringLiteral("Left and right swapped in %1:%2: re-run from hand-triangulate on that range").arg(begin).arg(end));
 }
 
 std::optional<Eigen::Isometry3d> AnnotationController::shownObjectPose(int k, int frame) const {
-  if (session_) {
-    const auto& objects = session_->constraints().objects;
-    if (const auto it = objects.find(data_->sequence().objects[static_cast<std::size_t>(k)].id); it != objects.end())
-      for (const auto& h : it->second)
-        if (h.frame == frame) return h.world_from_object;
-  }
+  std::optional<Eigen::Isometry3d> computed;
   const auto& poses = data_->poses().objects;
   if (k < static_cast<int>(poses.size()) && frame < static_cast<int>(poses[static_cast<std::size_t>(k)].size()))
-    return poses[static_cast<std::size_t>(k)][static_cast<std::size_t>(frame)];
-  return std::nullopt;
+    computed = poses[static_cast<std::size_t>(k)][static_cast<std::size_t>(frame)];
+  if (!session_) return computed;
+  return review::shownObjectPose(session_->constraints(), data_->sequence().objects[static_cast<std::size_t>(k)].id, frame, computed);
 }
 
 void AnnotationController::nudgeObject(double dx, double dy, double dz, double degrees) {
@@ -483,17 +465,10 @@ void AnnotationController::nudgeObject(double dx, double dy, double dz, double d
     emit message(QStringLiteral("No pose of this object at this frame to start from: run object-track first"));
     return;
   }
-  // About the object's own origin, in world axes: what the keys say on screen stays the same
-  // whichever way the object is turned.
-  Eigen::Isometry3d next = *start;
-  next.linear() = Eigen::AngleAxisd(degrees * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix() * start->linear();
-  next.translation() += Eigen::Vector3d(dx, dy, dz);
+  const Eigen::Isometry3d next = review::nudged(*start, Eigen::Vector3d(dx, dy, dz), degrees);
   const std::string id = data_->sequence().objects[static_cast<std::size_t>(object_)].id;
-  editConstraints("hold " + id + " pose at frame " + std::to_string(frame_), [&](pipeline::Constraints& c) {
-    auto& list = c.objects[id];
-    std::erase_if(list, [&](const pipeline::HeldObjectPose& h) { return h.frame == frame_; });
-    list.push_back({frame_, next});
-  });
+  editConstraints("hold " + id + " pose at frame " + std::to_string(frame_),
+                  [&](pipeline::Constraints& c) { review::holdObjectPose(c, id, frame_, next); });
   emit historyChanged();
   refreshOverlays();
 }
@@ -501,34 +476,21 @@ void AnnotationController::nudgeObject(double dx, double dy, double dz, double d
 void AnnotationController::releaseHeld() {
   if (!session_ || data_->sequence().objects.empty()) return;
   const std::string id = data_->sequence().objects[static_cast<std::size_t>(object_)].id;
-  const std::string side = hand_ == 0 ? "right" : "left";
-  editConstraints("release fixes at frame " + std::to_string(frame_), [&](pipeline::Constraints& c) {
-    if (auto it = c.objects.find(id); it != c.objects.end()) {
-      std::erase_if(it->second, [&](const pipeline::HeldObjectPose& h) { return h.frame == frame_; });
-      if (it->second.empty()) c.objects.erase(it);
-    }
-    if (auto it = c.hands.find(side); it != c.hands.end()) {
-      std::erase_if(it->second, [&](const pipeline::HeldHandJoint& h) { return h.frame == frame_; });
-      if (it->second.empty()) c.hands.erase(it);
-    }
-  });
+  editConstraints("release fixes at frame " + std::to_string(frame_),
+                  [&](pipeline::Constraints& c) { review::releaseFixes(c, frame_, id, hand_); });
   emit historyChanged();
   refreshOverlays();
 }
 
 std::array<std::optional<Eigen::Vector3d>, 21> AnnotationController::handJoints(int side, int frame) const {
-  std::array<std::optional<Eigen::Vector3d>, 21> out;
+  review::HandJoints out;
   const auto& hands = data_->poses().hands[static_cast<std::size_t>(side)];
   const auto* meshes = data_->meshes();
   if (meshes && meshes->mano(side) && frame < static_cast<int>(hands.size()) && hands[static_cast<std::size_t>(frame)]) {
     const auto o = hands::forward(*meshes->mano(side), *hands[static_cast<std::size_t>(frame)], data_->poses().betas);
     for (int j = 0; j < 21; ++j) out[static_cast<std::size_t>(j)] = o.joints21.row(j).transpose();
   }
-  if (session_)
-    if (const auto it = session_->constraints().hands.find(side == 0 ? "right" : "left"); it != session_->constraints().hands.end())
-      for (const auto& h : it->second)
-        if (h.frame == frame && h.joint >= 0 && h.joint < 21) out[static_cast<std::size_t>(h.joint)] = h.world;
-  return out;
+  return session_ ? review::shownHandJoints(session_->constraints(), side, frame, out) : out;
 }
 
 // --- undo, autosave ----------------------------------------------------------------------------

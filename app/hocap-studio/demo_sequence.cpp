@@ -6,8 +6,10 @@
 
 #include "io/atomic_write.h"
 #include "io/sequence.h"
-#include "pipeline/runner.h"
+#include "pipeline/pipeline_job.h"
+#include "pipeline/run_request.h"
 #include "synth/synth_world.h"
+#include "io/layout_paths.h"
 
 namespace fs = std::filesystem;
 
@@ -23,10 +25,10 @@ fs::path firstSequence(const fs::path& root) {
   return {};
 }
 
-bool hasTruth(const fs::path& seq) { return !seq.empty() && fs::exists(seq / "ground_truth" / "synth.json"); }
+bool hasTruth(const fs::path& seq) { return !seq.empty() && fs::exists(seq / io::paths::kTruthFile); }
 // The labels stage runs last and writes its run.json only when it succeeded: every stage has run.
 bool hasResults(const fs::path& seq) {
-  return fs::exists(seq / "processed" / "labels" / "run.json") && fs::exists(seq / "processed" / "joint_pose_solver");
+  return fs::exists(seq / io::paths::kProcessed / io::paths::kLabelsFolder / io::paths::kRunRecord) && fs::exists(seq / io::paths::kProcessed / io::paths::kJointPoseSolverFolder);
 }
 
 // The file that marks a folder as the demo's own, the only kind it ever deletes.
@@ -75,21 +77,23 @@ fs::path makeDemoSequence(const std::function<void(int, int, const std::string&)
   if (hasResults(seq)) return seq;
   auto load = io::loadSequence(seq);
   if (!load.sequence) throw std::runtime_error("the demo sequence in " + root.string() + " cannot be read");
-  pipeline::StageContext ctx;
-  ctx.sequence = &*load.sequence;
-  ctx.root = seq;
-  ctx.frames = {0, load.sequence->numFrames()};
-  ctx.threads = threads;
-  ctx.cache_dir = pipeline::defaultCacheDir();
-  ctx.cancel = &cancel;
-  for (const auto& name : pipeline::stageOrder()) {
-    auto stage = pipeline::makeStage(name);
-    if (!stage) continue;
-    ctx.progress = [&](int d, int t, const std::string& what) { progress(d, t, name + ": " + what); };
-    const auto r = pipeline::runStage(*stage, ctx);
-    if (cancel) throw std::runtime_error("cancelled");
-    if (!r.ok) throw std::runtime_error(name + " failed on the demo sequence: " + r.error);
-  }
+  // The demo is `hocap run SEQ` (stages `all`), on the same job a GUI run uses.
+  pipeline::RunRequest request;
+  request.threads = threads;
+  auto prepared = pipeline::prepareRun(*load.sequence, request);
+  pipeline::PipelineJob::Callbacks callbacks;
+  callbacks.progress = [&](const std::string& name, int d, int t, const std::string& what) { progress(d, t, name + ": " + what); };
+  std::string failure;
+  callbacks.stageChanged = [&](const pipeline::StageStatus& st) {
+    if (st.state == pipeline::StageState::Failed && failure.empty()) failure = st.stage + " failed on the demo sequence: " + st.result.error;
+  };
+  pipeline::PipelineJob job(prepared.stages, std::move(prepared.context), callbacks);
+  job.start();
+  // The caller's cancel flag reaches the job's own: a cancelled demo stops at the next frame.
+  while (!job.wait(std::chrono::milliseconds(100)))
+    if (cancel) job.cancel();
+  if (cancel) throw std::runtime_error("cancelled");
+  if (!failure.empty()) throw std::runtime_error(failure);
   return seq;
 }
 

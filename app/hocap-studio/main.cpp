@@ -1,6 +1,6 @@
 // hocap-studio: the review window. hocap-studio [SEQ] [--demo] [--screenshot FILE]
 // [--benchmark-playback [--benchmark-frames N] [--json]] [--run STAGES [--frames A:B]]
-// [--label SET [--annotator NAME]]
+// [--label SET [--annotator NAME]] [--worker KIND=COMMAND]... [--masks S] [--registry F] [--param STAGE.KEY=VALUE]...
 #include <QApplication>
 #include <QCommandLineParser>
 #include <QDir>
@@ -45,6 +45,7 @@ int main(int argc, char** argv) {
   const QCommandLineOption annotator(QStringLiteral("annotator"), QStringLiteral("with --label: whose labels these are (default $USER)"),
                                      QStringLiteral("NAME"), qEnvironmentVariable("USER", QStringLiteral("annotator")));
   cli.addOptions({demo, shot, bench, benchFrames, json, run, frames, autosave, label, annotator});
+  cli.addOptions(hocap::studio::runSettingOptions());
   cli.process(app);
 
   if (cli.isSet(label)) return hocap::studio::runLabelling(cli.value(label), cli.value(annotator), cli.value(shot));
@@ -72,6 +73,7 @@ int main(int argc, char** argv) {
     o.json = cli.isSet(json);
     hocap::studio::runPlaybackBenchmarkWhenOpen(window, o);
   }
+  if (!hocap::studio::applyRunSettings(cli, window)) return 2;
   window.annotation()->setAutosaveInterval(static_cast<int>(std::max(0.1, cli.value(autosave).toDouble()) * 1000));
   if (cli.isSet(run)) {
     if (args.isEmpty()) {

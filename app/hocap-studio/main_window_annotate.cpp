@@ -13,6 +13,7 @@
 #include <QToolBar>
 
 #include "annotation_controller.h"
+#include "pipeline/stage_names.h"
 #include "camera_grid.h"
 #include "frame_prefetcher.h"
 #include "main_window.h"
@@ -20,6 +21,7 @@
 #include "objects/object_attach.h"
 #include "objects/object_registry.h"
 #include "pipeline_panel.h"
+#include "review/fixes.h"
 #include "timeline.h"
 
 namespace hocap::studio {
@@ -230,21 +232,13 @@ void MainWindow::reloadSequence() {
 // joint re-fits the hands, both run both; then the joint refinement and the labels follow.
 void MainWindow::reoptimiseAround(int frame, int n) {
   if (!data_ || !annotation_->session() || frame < 0) return;
-  const auto& c = annotation_->session()->constraints();
-  bool object = false, hand = false;
-  for (const auto& [id, list] : c.objects)
-    for (const auto& h : list) object |= h.frame == frame;
-  for (const auto& [side, list] : c.hands)
-    for (const auto& h : list) hand |= h.frame == frame;
-  if (!object && !hand) {
+  const auto stages = review::stagesForFixesAt(annotation_->session()->constraints(), frame);
+  if (stages.empty()) {
     statusBar()->showMessage(QStringLiteral("No fix on frame %1: nudge the object (Alt+arrows) or drag a joint (J) first").arg(frame), 8000);
     return;
   }
-  std::vector<std::string> stages;
-  if (object) stages.push_back("object-track");
-  if (hand) stages.push_back("hand-fit");
-  stages.push_back("joint");  // the window shows the joint refinement's poses: it follows the fix
-  const int b = std::max(0, frame - n), e = std::min(numFrames(), frame + n + 1);
+  const auto window = review::fixWindow(frame, n, numFrames());
+  const int b = window.begin, e = window.end;
   pipelineDock_->show();
   pipelinePanel_->runStages(stages, b, e);
 }

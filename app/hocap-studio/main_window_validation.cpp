@@ -32,6 +32,7 @@
 #include "main_window.h"
 #include "objects/object_registry.h"
 #include "quality_report_view.h"
+#include "io/layout_paths.h"
 
 namespace hocap::studio {
 namespace fs = std::filesystem;
@@ -123,10 +124,12 @@ void MainWindow::showPicked() {
   for (int v : picked_)
     if (v >= 0 && v < static_cast<int>(pickMesh_.vertices.size())) points.push_back(pickMesh_.vertices[static_cast<std::size_t>(v)].cast<double>());
   scene_->setObjectMarkers(pickObject_, points);
-  statusBar()->showMessage(QStringLiteral("%1: %2 of 4 to 8 keypoints. Click a corner or logo point on it in the 3D view (drag turns the view); "
+  statusBar()->showMessage(QStringLiteral("%1: %2 of %3 to %4 keypoints. Click a corner or logo point on it in the 3D view (drag turns the view); "
                                           "Ctrl+Backspace removes the last; Ctrl+K again saves")
                                .arg(QString::fromStdString(data_->sequence().objects[static_cast<std::size_t>(pickObject_)].id))
-                               .arg(picked_.size()));
+                               .arg(picked_.size())
+                               .arg(eval::kMinObjectKeypoints)
+                               .arg(eval::kMaxObjectKeypoints));
 }
 
 void MainWindow::onKeypointPicked(int object, const Eigen::Vector3d& point) {
@@ -138,8 +141,8 @@ void MainWindow::onKeypointPicked(int object, const Eigen::Vector3d& point) {
                              6000);
     return;
   }
-  if (picked_.size() >= 8) {
-    statusBar()->showMessage(QStringLiteral("8 keypoints is the most; Ctrl+Backspace removes the last"), 6000);
+  if (picked_.size() >= static_cast<std::size_t>(eval::kMaxObjectKeypoints)) {
+    statusBar()->showMessage(QStringLiteral("%1 keypoints is the most; Ctrl+Backspace removes the last").arg(eval::kMaxObjectKeypoints), 6000);
     return;
   }
   const int v = eval::nearestVertex(pickMesh_, point);
@@ -155,9 +158,8 @@ void MainWindow::stopPicking() {
   const std::string id = data_->sequence().objects[static_cast<std::size_t>(pickObject_)].id;
   pickObject_ = -1;
   if (picked_ == pickedBefore_) return;
-  if (picked_.size() < 4) {
-    QMessageBox::warning(this, QStringLiteral("Pick keypoints"),
-                         QStringLiteral("%1 keypoints picked: an object needs 4 to 8. Nothing was saved.").arg(picked_.size()));
+  if (const auto problem = eval::keypointCountProblem(picked_.size()); !problem.empty()) {
+    QMessageBox::warning(this, QStringLiteral("Pick keypoints"), QString::fromStdString(problem) + QStringLiteral(". Nothing was saved."));
     return;
   }
   try {
@@ -253,7 +255,7 @@ void MainWindow::chooseQualityReport() {
   // What to measure against: the ground truth where there is one, each annotator of each set.
   QStringList items;
   std::vector<std::pair<QString, QString>> refs;
-  if (fs::exists(data_->sequence().folder / "ground_truth")) items << QStringLiteral("Ground truth"), refs.emplace_back();
+  if (fs::exists(data_->sequence().folder / io::paths::kGroundTruth)) items << QStringLiteral("Ground truth"), refs.emplace_back();
   try {
     objects::ObjectRegistry reg(objects::ObjectRegistry::defaultPath());
     eval::LabelStore store(reg);

@@ -4,6 +4,8 @@ add_executable(hocap
   info_command.cpp
   synth_command.cpp
   run_command.cpp
+  run_options.cpp
+  fix_command.cpp
   eval_command.cpp
   bench_command.cpp
   bench_hands_fit.cpp

@@ -20,8 +20,10 @@
 #include "io/annotation_files.h"
 #include "io/image_io.h"
 #include "io/sequence.h"
+#include "pipeline/run_request.h"
 #include "pipeline/annotation_scene.h"
 #include "synth/synth_world.h"
+#include "io/layout_paths.h"
 
 namespace hocap::cli {
 namespace {
@@ -102,26 +104,24 @@ std::vector<nlohmann::json> benchPvRefine() {
   const int N = seq.numFrames();
 
   // The scene at its true poses, put where object-track and hand-fit write theirs.
-  for (const auto& [file, folder] : {std::pair{"poses_o.npy", "object_pose_solver"}, std::pair{"poses_m.npy", "hand_pose_solver"}}) {
-    std::filesystem::create_directories(seq.folder / "processed" / folder);
-    std::filesystem::copy_file(seq.folder / "ground_truth" / file, seq.folder / "processed" / folder / file,
+  for (const auto& [file, folder] : {std::pair{io::paths::kPosesO, io::paths::kObjectPoseSolverFolder}, std::pair{io::paths::kPosesM, io::paths::kHandPoseSolverFolder}}) {
+    std::filesystem::create_directories(seq.folder / io::paths::kProcessed / folder);
+    std::filesystem::copy_file(seq.folder / io::paths::kGroundTruth / file, seq.folder / io::paths::kProcessed / folder / file,
                                std::filesystem::copy_options::overwrite_existing);
   }
-  pipeline::StageContext ctx;
-  ctx.sequence = &seq;
-  ctx.root = seq.folder;
+  const auto ctx = pipeline::makeContext(seq, pipeline::RunRequest{});
   const auto scene = pipeline::readAnnotationPoses(ctx, pipeline::PoseSource::Separate);
   const pipeline::SceneMeshes meshes(seq, {});
   const hololens::SceneDrawFn draw = [&](geometry::Rasterizer& r, int f) { meshes.draw(r, scene, f); };
 
   std::vector<hololens::PvEvidence> evidence(static_cast<std::size_t>(N));
-  const auto maskDir = seq.folder / "processed/segmentation/sam2" / pv.serial / "mask";
+  const auto maskDir = seq.folder / io::paths::kSam2Masks / pv.serial / "mask";
   for (int f = 0; f < N; ++f) {
     evidence[static_cast<std::size_t>(f)].color = io::readColorImage(seq.colorPath(pv.serial, f));
     evidence[static_cast<std::size_t>(f)].mask = io::readMaskImage(maskDir / ("mask_" + io::frameId(f) + ".png"));
   }
-  const auto raw = io::readPosesPv(seq.folder / "holo_pv_poses_raw.npy", N);
-  const auto truth = io::readPosesPv(seq.folder / "ground_truth/poses_pv.npy", N);
+  const auto raw = io::readPosesPv(seq.folder / io::paths::kPvRawPoses, N);
+  const auto truth = io::readPosesPv(seq.folder / io::paths::kTruthPosesPv, N);
 
   const hololens::PvRefineParams params;
   const hololens::PvPoseRefiner refiner(geometry::PinholeCamera{pv.K, Iso::Identity(), pv.width, pv.height}, params);

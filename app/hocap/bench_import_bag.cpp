@@ -9,6 +9,7 @@
 #include "bench_entry.h"
 #include "capture/bag_import.h"
 #include "capture/rig_bag.h"
+#include "io/layout_paths.h"
 
 namespace hocap::cli {
 namespace {
@@ -47,7 +48,7 @@ std::vector<nlohmann::json> benchImportBag() {
       // PV (JPEG, 1280x720) at 15 Hz and its head poses at 60 Hz, 2 s.
       capture::RigBagSpec spec;
       spec.bag = dir / (compressed ? "compressed.bag" : "raw.bag");
-      spec.calibration = dir / "calibration";
+      spec.calibration = dir / io::paths::kCalibration;
       spec.seconds = 2.0;
       spec.compressed_color = compressed;
       std::cerr << "bench import-bag: recording " << spec.bag.filename().string() << "\n";

@@ -1,3 +1,4 @@
+#include "concurrency/parallel_for.h"
 #include "bench_landmarks.h"
 
 #include <atomic>
@@ -31,14 +32,10 @@ std::vector<nlohmann::json> benchLandmarks() {
   const int threads = static_cast<int>(std::max(1u, std::min(static_cast<unsigned>(kViews), std::thread::hardware_concurrency())));
   std::vector<detect::HandLandmarker> landmarkers(static_cast<std::size_t>(threads));
   for (auto& l : landmarkers) l.detect(image);
-  std::atomic<int> next{0}, hands{0};
+  std::atomic<int> hands{0};
   start = Clock::now();
-  std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t)
-    pool.emplace_back([&, t] {
-      for (int i = next++; i < kViews * kFrames; i = next++) hands += static_cast<int>(landmarkers[static_cast<std::size_t>(t)].detect(image).size());
-    });
-  for (auto& p : pool) p.join();
+  concurrency::parallelFor(kViews * kFrames, threads,
+                           [&](int, int slot) { hands += static_cast<int>(landmarkers[static_cast<std::size_t>(slot)].detect(image).size()); });
   const double ours = kFrames / std::chrono::duration<double>(Clock::now() - start).count();
   return {benchEntry("hand-landmarks", "frames/s (8 views)", ours, "one detector, images one after another", baseline,
                      "MediaPipe Hands (palm + landmarks, full models) in OpenCV dnn on handSrc.jpg at 640x480, " + std::to_string(threads) +

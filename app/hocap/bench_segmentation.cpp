@@ -5,6 +5,7 @@
 // Each frame's images are decoded before its clock starts, so both figures are the algorithms
 // alone; grabCut starts from the built-in segmenter's first-frame masks, so the two differ only
 // in how they carry a mask from frame to frame.
+#include "concurrency/parallel_for.h"
 #include "bench_segmentation.h"
 
 #include <algorithm>
@@ -27,6 +28,7 @@
 #include "pipeline/runner.h"
 #include "pipeline/segmentation_source.h"
 #include "synth/synth_world.h"
+#include "io/layout_paths.h"
 
 namespace hocap::cli {
 namespace {
@@ -54,7 +56,7 @@ fs::path benchSequence(double& madeS, fs::path& root) {
   root = pipeline::defaultCacheDir() / "bench" / ("segmentation-" + std::to_string(kFrames) + "f-seed" + std::to_string(kSeed));
   const fs::path cached = root / "subject_1" / synth::sequenceNameForSeed(kSeed);
   madeS = 0;
-  if (fs::exists(cached / "ground_truth/synth.json")) return cached;  // the synthesiser's last file
+  if (fs::exists(cached / io::paths::kTruthFile)) return cached;  // the synthesiser's last file
   std::error_code ec;
   fs::remove_all(root, ec);
   fs::create_directories(root.parent_path());
@@ -85,29 +87,13 @@ FrameImages readFrame(const io::Sequence& seq, int f) {
   for (const auto& cam : seq.realsense) {
     in.bgr.push_back(io::readColorImage(seq.colorPath(cam.serial, f)));
     in.depth.push_back(io::readDepthImage(seq.depthPath(cam.serial, f)));
-    in.truth.push_back(io::readMaskImage(seq.folder / "ground_truth/masks" / cam.serial / ("mask_" + io::frameId(f) + ".png")));
+    in.truth.push_back(io::readMaskImage(seq.folder / io::paths::kTruthMasks / cam.serial / ("mask_" + io::frameId(f) + ".png")));
   }
   return in;
 }
 
 // fn(v) for every view, on kThreads threads; the first exception is rethrown here.
-void forViews(int V, const std::function<void(int)>& fn) {
-  std::atomic<int> next{0};
-  std::exception_ptr error;
-  std::mutex mutex;
-  std::vector<std::thread> pool;
-  for (int t = 0; t < std::min(kThreads, V); ++t)
-    pool.emplace_back([&] {
-      for (int v = next++; v < V; v = next++) try {
-          fn(v);
-        } catch (...) {
-          std::lock_guard lock(mutex);
-          if (!error) error = std::current_exception();
-        }
-    });
-  for (auto& p : pool) p.join();
-  if (error) std::rethrow_exception(error);
-}
+void forViews(int V, const std::function<void(int)>& fn) { concurrency::parallelFor(V, kThreads, fn); }
 
 // One view's next labels by grabCut from its last ones, object after object (where two claim
 // a pixel the first keeps it). An object lost (fewer pixels than the segmenter's own bar) stays
@@ -172,7 +158,7 @@ std::vector<nlohmann::json> benchSegmentation() {
   const int V = static_cast<int>(seq.realsense.size()), K = static_cast<int>(seq.objects.size());
   const int N = std::min(seq.numFrames(), kFrames);
   if (V == 0 || K == 0 || N < 2) throw std::runtime_error("segmentation bench: " + folder.string() + ": needs views, objects and 2 frames");
-  const auto prompts = pipeline::readPrompts(seq.folder / "processed/studio/prompts.json", seq);
+  const auto prompts = pipeline::readPrompts(seq.folder / io::paths::kPromptsFile, seq);
   std::vector<geometry::PinholeCamera> cameras;
   for (const auto& cam : seq.realsense) {
     if (!cam.world_from_cam) throw std::runtime_error("segmentation bench: " + cam.serial + " has no extrinsics");

@@ -20,5 +20,6 @@ CommandRunner addLabelsCommand(CLI::App& app);
 CommandRunner addSubmitCommand(CLI::App& app);
 CommandRunner addJobsCommand(CLI::App& app);
 CommandRunner addImportBagCommand(CLI::App& app);
+CommandRunner addFixCommand(CLI::App& app);
 
 }  // namespace hocap::cli

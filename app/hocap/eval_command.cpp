@@ -18,6 +18,7 @@
 #include "io/sequence.h"
 #include "objects/object_registry.h"
 #include "pipeline/runner.h"
+#include "io/layout_paths.h"
 
 namespace hocap::cli {
 namespace {
@@ -106,12 +107,12 @@ int runEval(const EvalArgs& a) {
     if (!final)
       if (auto s = eval::readRootSet(seq, seq.folder, scene); s.present) final = std::move(s);
     if (!final) {
-      std::cerr << "hocap eval: " << (root / "processed").string() << ": no object or hand poses (run `hocap run " << a.sequence << "` first)\n";
+      std::cerr << "hocap eval: " << (root / io::paths::kProcessed).string() << ": no object or hand poses (run `hocap run " << a.sequence << "` first)\n";
       return 2;
     }
     nlohmann::json out{{"sequence", seq.folder.string()}, {"judged", final->name}};
     std::optional<eval::SequenceEvaluation> evaluation;
-    if (!a.labels.empty() || fs::exists(seq.folder / "ground_truth")) {
+    if (!a.labels.empty() || fs::exists(seq.folder / io::paths::kGroundTruth)) {
       std::cerr << "hocap eval: measuring against " << (a.labels.empty() ? "the ground truth" : a.labels) << "\n";
       evaluation = eval::evaluateSequence(seq, {root, a.labels, a.manoDir, pipeline::defaultCacheDir(), 500, {}});
       out.update(evaluation->json);

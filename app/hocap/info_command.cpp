@@ -9,6 +9,7 @@
 #include "io/format_error.h"
 #include "io/sequence.h"
 #include "io/sequence_check.h"
+#include "io/layout_paths.h"
 
 namespace hocap::cli {
 namespace {
@@ -28,7 +29,7 @@ nlohmann::json matrixJson(const Eigen::Matrix3d& m) {
 
 // The HoloLens moves: its centre is taken from the first annotated PV pose, when there is one.
 nlohmann::json hololensCenter(const io::Sequence& seq) {
-  for (const char* rel : {"poses_pv.npy", "processed/holo_pose_solver/poses_pv.npy", "holo_pv_poses_raw.npy"}) {
+  for (const char* rel : {io::paths::kPosesPv, io::paths::kRefinedPvPoses, io::paths::kPvRawPoses}) {
     const auto path = seq.folder / rel;
     if (!std::filesystem::exists(path)) continue;
     try {

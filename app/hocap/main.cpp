@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   add(hocap::cli::addSubmitCommand(app));
   add(hocap::cli::addJobsCommand(app));
   add(hocap::cli::addImportBagCommand(app));
+  add(hocap::cli::addFixCommand(app));
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "commands.h"
+#include "eval/object_keypoints.h"
 #include "io/format_error.h"
 #include "io/sequence.h"
 #include "objects/object_attach.h"
@@ -50,6 +51,7 @@ std::vector<int> parseKeypoints(const std::string& text) {
     pos = comma + 1;
   }
   if (text.empty() || text.back() == ',') throw std::invalid_argument("keypoints: '" + text + "' is not a list of vertex ids");
+  if (const auto problem = eval::keypointCountProblem(out.size()); !problem.empty()) throw std::invalid_argument("keypoints: " + problem);
   return out;
 }
 

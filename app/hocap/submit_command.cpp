@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "commands.h"
+#include "run_options.h"
 #include "io/format_error.h"
 #include "io/utc_time.h"
 #include "pipeline/cluster_job.h"
@@ -23,8 +24,8 @@ struct SubmitArgs {
   std::vector<std::string> sequences;
   std::string stages;
   pipeline::SubmitOptions options;
-  std::vector<std::string> params;
-  std::string manoDir;
+  pipeline::RunRequest request;     // what each job's `hocap run` is asked
+  std::vector<std::string> params;  // STAGE.KEY=VALUE
   bool dryRun = false;
   bool json = false;
 };
@@ -42,23 +43,35 @@ fs::path selfExe() {
   return ec ? fs::path("hocap") : p;
 }
 
-int submit(const SubmitArgs& a) {
+int submit(SubmitArgs a) {
   auto o = a.options;
   o.hocap = selfExe();
-  for (const auto& p : a.params) o.run_args.insert(o.run_args.end(), {"--param", p});
-  if (!a.manoDir.empty()) o.run_args.insert(o.run_args.end(), {"--mano-dir", fs::absolute(a.manoDir).string()});
   try {
     o.stages = pipeline::parseStageList(a.stages);
   } catch (const std::exception& e) {
     std::cerr << "hocap submit: --stages " << a.stages << ": " << e.what() << "\n";
     return 2;
   }
+  try {
+    applyParams(a.params, a.request);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "hocap submit: " << e.what() << "\n";
+    return 2;
+  }
+  o.run_args = a.request.runOptions();
   // Every recording checked before anything is submitted.
   std::vector<io::Sequence> seqs;
   for (const auto& s : a.sequences) {
     auto load = io::loadSequence(s);
     if (!load.sequence) {
       std::cerr << "hocap submit: " << s << ": " << (load.problems.empty() ? "not a recording" : load.problems.front().message) << "\n";
+      return 2;
+    }
+    // The request checked as each job's `hocap run` will check it, before anything is submitted.
+    try {
+      (void)pipeline::makeContext(*load.sequence, a.request);
+    } catch (const std::exception& e) {
+      std::cerr << "hocap submit: " << s << ": " << e.what() << "\n";
       return 2;
     }
     seqs.push_back(std::move(*load.sequence));
@@ -177,8 +190,7 @@ CommandRunner addSubmitCommand(CLI::App& app) {
   cmd->add_option("--retries", a->options.retries, "times a failed chunk is resubmitted (default 2)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--threads", a->options.threads, "threads (and Slurm CPUs) per task (default 1)")->check(CLI::PositiveNumber);
   cmd->add_option("--partition", a->options.partition, "the Slurm partition (default: the cluster's)");
-  cmd->add_option("--param", a->params, "STAGE.KEY=VALUE, as hocap run --param");
-  cmd->add_option("--mano-dir", a->manoDir, "the MANO model folder, as hocap run --mano-dir");
+  addRunRequestOptions(cmd, a->request, a->params);  // as hocap run takes them
   cmd->add_flag("--dry-run", a->dryRun, "write the plan and the sbatch scripts and print them; submit nothing");
   cmd->add_flag("--json", a->json, "print one JSON document on stdout");
   return [a] { return submit(*a); };

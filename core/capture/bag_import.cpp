@@ -1,3 +1,4 @@
+#include "concurrency/job_queue.h"
 #include "capture/bag_import.h"
 
 #include <fcntl.h>
@@ -33,6 +34,7 @@
 #include "io/utc_time.h"
 #include "io/yaml_fields.h"
 #include "version.h"
+#include "io/layout_paths.h"
 
 namespace hocap::capture {
 namespace fs = std::filesystem;
@@ -150,12 +152,7 @@ StreamStamps readStamps(const BagReader& bag, const std::string& topic, double t
 }
 
 std::string utcName(std::int64_t ns) {
-  const std::time_t t = static_cast<std::time_t>(ns / 1'000'000'000);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y%m%d_%H%M%S", &tm);
-  return buf;
+  return io::utcText(std::chrono::system_clock::time_point(std::chrono::seconds(ns / 1'000'000'000)), io::kFolderStamp);
 }
 
 nlohmann::json summaryJson(const SyncPlan& plan, const std::vector<Stream>& streams) {
@@ -175,15 +172,14 @@ nlohmann::json summaryJson(const SyncPlan& plan, const std::vector<Stream>& stre
 // --- Parallel encoding and writing -----------------------------------------------------------
 
 // Encoders take (frame, file, how to make its bytes) jobs off a bounded queue: the bag is read
-// on one thread (rosbag is not thread-safe), JPEG/PNG encoding runs on the others.
+// on one thread (rosbag is not thread-safe), JPEG/PNG encoding runs on the others. This class
+// keeps the frames' accounting; the threads are concurrency::JobQueue's.
 class FrameWriterPool {
  public:
   using Encode = std::function<std::vector<unsigned char>()>;
 
   FrameWriterPool(int threads, int firstFrame, int numFrames)
-      : pending_(static_cast<std::size_t>(numFrames), 0), contiguous_(firstFrame) {
-    for (int i = 0; i < threads; ++i) workers_.emplace_back([this] { work(); });
-  }
+      : pending_(static_cast<std::size_t>(numFrames), 0), contiguous_(firstFrame), jobs_(threads, kQueue) {}
   ~FrameWriterPool() { finish(); }
 
   // A frame's file count goes first and announced() after its last job, so a frame counts as
@@ -198,11 +194,15 @@ class FrameWriterPool {
     advance();
   }
   void submit(int frame, fs::path path, Encode encode) {
-    std::unique_lock lock(mutex_);
-    space_.wait(lock, [&] { return queue_.size() < kQueue || error_; });
-    if (error_) return;
-    queue_.push_back({frame, std::move(path), std::move(encode)});
-    ready_.notify_one();
+    jobs_.submit([this, frame, path = std::move(path), encode = std::move(encode)] {
+      const auto bytes = encode();
+      io::writeFileAtomic(path, std::as_bytes(std::span<const unsigned char>(bytes)), io::FileSync::Later);
+      // A failed file never gets here: its frame keeps its pending count, so no checkpoint
+      // ever passes it.
+      std::lock_guard lock(mutex_);
+      --pending_[static_cast<std::size_t>(frame)];
+      advance();
+    });
   }
   // Frames [0, contiguousDone()) are written (up to the first still pending).
   int contiguousDone() {
@@ -210,27 +210,10 @@ class FrameWriterPool {
     return contiguous_;
   }
   // The first job's failure, kept with its type (BagError: bad data; FormatError: a write).
-  std::exception_ptr error() {
-    std::lock_guard lock(mutex_);
-    return error_;
-  }
-  void finish() {
-    {
-      std::lock_guard lock(mutex_);
-      if (stopping_) return;
-      stopping_ = true;
-    }
-    ready_.notify_all();
-    for (auto& w : workers_) w.join();
-    workers_.clear();
-  }
+  std::exception_ptr error() { return jobs_.error(); }
+  void finish() { jobs_.finish(); }
 
  private:
-  struct Job {
-    int frame;
-    fs::path path;
-    Encode encode;
-  };
   static constexpr std::size_t kQueue = 48;
 
   void advance() {
@@ -238,46 +221,12 @@ class FrameWriterPool {
            announced_ > contiguous_)
       ++contiguous_;
   }
-  void work() {
-    for (;;) {
-      Job job;
-      {
-        std::unique_lock lock(mutex_);
-        ready_.wait(lock, [&] { return !queue_.empty() || stopping_; });
-        if (queue_.empty()) return;
-        job = std::move(queue_.front());
-        queue_.pop_front();
-        space_.notify_one();
-      }
-      std::exception_ptr failure;
-      try {
-        const auto bytes = job.encode();
-        io::writeFileAtomic(job.path, std::as_bytes(std::span<const unsigned char>(bytes)), io::FileSync::Later);
-      } catch (...) {
-        failure = std::current_exception();
-      }
-      std::lock_guard lock(mutex_);
-      if (failure) {
-        // The frame keeps its pending count, so no checkpoint ever passes a file that failed.
-        if (!error_) error_ = failure;
-        queue_.clear();
-        space_.notify_all();
-        continue;
-      }
-      --pending_[static_cast<std::size_t>(job.frame)];
-      advance();
-    }
-  }
 
   std::mutex mutex_;
-  std::condition_variable ready_, space_;
-  std::deque<Job> queue_;
   std::vector<int> pending_;
   int contiguous_ = 0;
   int announced_ = 0;
-  bool stopping_ = false;
-  std::exception_ptr error_;
-  std::vector<std::thread> workers_;
+  concurrency::JobQueue jobs_;  // last: its threads stop before the counts they update go
 };
 
 // OpenCV's own exceptions (a step that does not fit the pixel type, a failed conversion) say
@@ -319,8 +268,8 @@ bool onlyImportRecords(const fs::path& seq) {
   for (auto it = fs::recursive_directory_iterator(seq, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
     const auto rel = it->path().lexically_relative(seq);
     auto part = rel.begin();
-    if (part == rel.end() || *part != "processed") return false;
-    if (++part != rel.end() && *part != "import") return false;
+    if (part == rel.end() || *part != io::paths::kProcessed) return false;
+    if (++part != rel.end() && *part != io::paths::kImportFolder) return false;
   }
   return !ec;
 }
@@ -487,7 +436,7 @@ BagImportResult importBag(const BagImportOptions& o) {
   const std::string name = o.sequence_name.empty() ? utcName(master.stamps_ns[plan.frames.front().master]) : o.sequence_name;
   const fs::path seq = o.out / o.subject / name;
   result.sequence = seq;
-  const fs::path importDir = seq / "processed" / "import";
+  const fs::path importDir = seq / io::paths::kProcessed / io::paths::kImportFolder;
   const fs::path stateFile = importDir / "state.json";
   if (fs::exists(seq / "meta.yaml"))
     throw io::FormatError(seq / "meta.yaml", "a finished recording is already here; remove " + seq.string() + " to import again");
@@ -518,7 +467,7 @@ BagImportResult importBag(const BagImportOptions& o) {
     result.notes.push_back("resuming an interrupted import at frame " + std::to_string(firstFrame) + " of " + std::to_string(N));
   }
 
-  copyCalibration(calib, o.out / "calibration", o.subject, map.hololens ? map.hololens->serial : "", result.notes);
+  copyCalibration(calib, o.out / io::paths::kCalibration, o.subject, map.hololens ? map.hololens->serial : "", result.notes);
   for (const auto& id : o.objects)
     if (!fs::exists(o.out / "models" / id))
       result.notes.push_back((o.out / "models" / id).string() + " is missing: copy the object's meshes there (hocap objects add)");
@@ -639,13 +588,13 @@ BagImportResult importBag(const BagImportOptions& o) {
       const Eigen::Vector3d t = world_from_pv.translation();
       for (double v : {q.x(), q.y(), q.z(), q.w(), t.x(), t.y(), t.z()}) rows.push_back(static_cast<float>(v));  // xyzw, as HO-Cap files
     }
-    io::writeNpy(seq / "holo_pv_poses_raw.npy", io::NpyArray::from<float>({static_cast<std::size_t>(N), 7}, rows));
+    io::writeNpy(seq / io::paths::kPvRawPoses, io::NpyArray::from<float>({static_cast<std::size_t>(N), 7}, rows));
   }
   nlohmann::json run = {{"tool", "hocap-studio"}, {"version", kVersion}, {"stage", "import-bag"},
                         {"parameters", identity}, {"calibration", fs::absolute(o.calibration).lexically_normal().string()},
                         {"started", io::utcStamp(startedWall)}, {"finished", io::utcStamp()},
                         {"seconds", result.seconds}, {"resumed", result.resumed}, {"num_frames", N}};
-  io::writeFileAtomic(importDir / "run.json", run.dump(2) + "\n");
+  io::writeFileAtomic(importDir / io::paths::kRunRecord, run.dump(2) + "\n");
   meta.num_frames = N;
   meta.object_ids = o.objects;
   meta.mano_sides = o.mano_sides;

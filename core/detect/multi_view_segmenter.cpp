@@ -1,3 +1,4 @@
+#include "concurrency/parallel_for.h"
 #include "detect/multi_view_segmenter.h"
 
 #include <algorithm>
@@ -14,21 +15,15 @@ MultiViewSegmenter::MultiViewSegmenter(const std::vector<geometry::PinholeCamera
 
 void MultiViewSegmenter::step(const Frame& frame, int threads) {
   const int V = static_cast<int>(views_.size());
-  std::atomic<int> next{0};
   errors_.assign(views_.size(), std::string());
-  const auto work = [&] {
-    for (int v = next++; v < V; v = next++) {
-      try {
-        run(v, frame);
-      } catch (const std::exception& e) {  // an OpenCV error on odd input costs this view's frame
-        ok_[static_cast<std::size_t>(v)] = 0;
-        errors_[static_cast<std::size_t>(v)] = e.what();
-      }
+  concurrency::parallelFor(V, threads, [&](int v) {
+    try {
+      run(v, frame);
+    } catch (const std::exception& e) {  // an OpenCV error on odd input costs this view's frame
+      ok_[static_cast<std::size_t>(v)] = 0;
+      errors_[static_cast<std::size_t>(v)] = e.what();
     }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 0; t < std::max(1, std::min(threads, V)); ++t) pool.emplace_back(work);
-  for (auto& t : pool) t.join();
+  });
   share(frame);
 }
 

@@ -4,6 +4,7 @@
 #include "io/annotation_files.h"
 #include "io/format_error.h"
 #include "io/npy.h"
+#include "io/layout_paths.h"
 
 namespace hocap::eval {
 namespace fs = std::filesystem;
@@ -55,17 +56,16 @@ const char* stageLabel(PipelineStage stage) {
 }
 
 AnnotationSet readStageSet(const io::Sequence& seq, const fs::path& root, PipelineStage stage, const pipeline::SceneMeshes& scene) {
-  const fs::path p = root / "processed";
   AnnotationSet out;
   switch (stage) {
     case PipelineStage::Initial:
-      out = fromFiles(seq, stageKey(stage), p / "fd_pose_solver/fd_poses_merged_raw.npy", p / "hand_pose_solver/poses_m_kpt.npy");
+      out = fromFiles(seq, stageKey(stage), root / io::paths::kFdMergedPoses, root / io::paths::kHandFitKeypointPoses);
       break;
     case PipelineStage::Sdf:
-      out = fromFiles(seq, stageKey(stage), p / "object_pose_solver/poses_o.npy", p / "hand_pose_solver/poses_m.npy");
+      out = fromFiles(seq, stageKey(stage), root / io::paths::kObjectTrackPoses, root / io::paths::kHandFitPoses);
       break;
     case PipelineStage::Joint:
-      out = fromFiles(seq, stageKey(stage), p / "joint_pose_solver/poses_o.npy", p / "joint_pose_solver/poses_m.npy");
+      out = fromFiles(seq, stageKey(stage), root / io::paths::kJointObjectPoses, root / io::paths::kJointHandPoses);
       break;
   }
   forwardJoints(out, scene);
@@ -73,14 +73,14 @@ AnnotationSet readStageSet(const io::Sequence& seq, const fs::path& root, Pipeli
 }
 
 AnnotationSet readRootSet(const io::Sequence& seq, const fs::path& folder, const pipeline::SceneMeshes& scene) {
-  auto out = fromFiles(seq, folder.filename().string(), folder / "poses_o.npy", folder / "poses_m.npy");
+  auto out = fromFiles(seq, folder.filename().string(), folder / io::paths::kPosesO, folder / io::paths::kPosesM);
   forwardJoints(out, scene);
   return out;
 }
 
 AnnotationSet readGroundTruthSet(const io::Sequence& seq) {
-  const fs::path gt = seq.folder / "ground_truth";
-  auto out = fromFiles(seq, "ground truth", gt / "poses_o.npy", gt / "poses_m.npy");
+  const fs::path gt = seq.folder / io::paths::kGroundTruth;
+  auto out = fromFiles(seq, "ground truth", gt / io::paths::kPosesO, gt / io::paths::kPosesM);
   const fs::path jointsFile = gt / "hand_joints_3d.npy";
   if (!fs::exists(jointsFile)) return out;
   const long N = seq.numFrames();

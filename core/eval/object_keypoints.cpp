@@ -81,4 +81,9 @@ std::vector<std::vector<Eigen::Vector3d>> sequenceKeypoints(const io::Sequence& 
   return out;
 }
 
+std::string keypointCountProblem(std::size_t count) {
+  if (count >= static_cast<std::size_t>(kMinObjectKeypoints) && count <= static_cast<std::size_t>(kMaxObjectKeypoints)) return {};
+  return std::to_string(count) + " keypoints: an object needs " + std::to_string(kMinObjectKeypoints) + " to " + std::to_string(kMaxObjectKeypoints);
+}
+
 }  // namespace hocap::eval

@@ -4,6 +4,7 @@
 // metres), else 8 vertices of the cleaned mesh spread by farthest-point sampling.
 #include <Eigen/Core>
 #include <filesystem>
+#include <string>
 #include <vector>
 
 #include "io/mesh_io.h"
@@ -12,6 +13,12 @@
 namespace hocap::eval {
 
 inline constexpr int kDefaultObjectKeypoints = 8;
+// An object's own keypoints (the registry's, picked by hand): enough for a 2D error to mean
+// something, few enough to label on 800 images.
+inline constexpr int kMinObjectKeypoints = 4, kMaxObjectKeypoints = 8;
+// Empty when `count` hand-picked keypoints may be stored, else why not (the window and
+// `hocap objects set --keypoints` say the same).
+std::string keypointCountProblem(std::size_t count);
 
 // Deterministic: starts from the vertex farthest from the centroid.
 std::vector<Eigen::Vector3d> farthestPointSample(const std::vector<Eigen::Vector3f>& vertices, int count);

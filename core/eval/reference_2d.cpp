@@ -7,6 +7,7 @@
 #include "io/format_error.h"
 #include "io/image_io.h"
 #include "io/yaml_fields.h"
+#include "io/layout_paths.h"
 
 namespace hocap::eval {
 namespace fs = std::filesystem;
@@ -112,7 +113,7 @@ Reference2D referenceFromGroundTruth(const io::Sequence& seq, const AnnotationSe
     if (!c.world_from_cam) continue;
     const geometry::PinholeCamera cam{c.K, *c.world_from_cam, c.width, c.height};
     for (int f = 0; f < seq.numFrames(); ++f) {
-      const fs::path maskFile = seq.folder / "ground_truth" / "masks" / c.serial / ("mask_" + io::frameId(f) + ".png");
+      const fs::path maskFile = seq.folder / io::paths::kTruthMasks / c.serial / ("mask_" + io::frameId(f) + ".png");
       std::array<int, 7> visible{};
       const bool haveMask = fs::exists(maskFile);
       if (haveMask) {

@@ -13,6 +13,7 @@
 #include "pipeline/hand_landmarks.h"
 #include "eval/errors_2d.h"
 #include "pipeline/quality.h"
+#include "io/layout_paths.h"
 
 namespace hocap::eval {
 namespace fs = std::filesystem;
@@ -81,8 +82,8 @@ SelfConsistency selfConsistency(const io::Sequence& seq, const fs::path& root, c
   };
 
   // SDF residuals of the objects, as the last object stage measured them.
-  for (const char* folder : {"joint_pose_solver", "object_pose_solver"}) {
-    const auto q = readQuality(root / "processed" / folder / "quality.json", N);
+  for (const char* folder : {io::paths::kJointPoseSolverFolder, io::paths::kObjectPoseSolverFolder}) {
+    const auto q = readQuality(root / io::paths::kProcessed / folder / io::paths::kQualityRecord, N);
     if (!q) continue;
     for (const auto& obj : seq.objects) {
       FrameSeries s(static_cast<std::size_t>(N));

@@ -7,6 +7,7 @@
 #include "eval/pose_metrics.h"
 #include "io/format_error.h"
 #include "objects/object_registry.h"
+#include "io/layout_paths.h"
 
 namespace hocap::eval {
 namespace fs = std::filesystem;
@@ -116,7 +117,7 @@ SequenceEvaluation evaluateSequence(const io::Sequence& seq, const EvalOptions& 
   if (!options.labels.empty()) reference = readValidationLabels(options.labels, seq, keypoints);
   else if (truth.present) reference = referenceFromGroundTruth(seq, truth, keypoints, options.min_visible_px);
   else
-    throw io::FormatError(seq.folder / "ground_truth", "no ground truth and no --labels: nothing to measure against (without either, "
+    throw io::FormatError(seq.folder / io::paths::kGroundTruth, "no ground truth and no --labels: nothing to measure against (without either, "
                                                        "`hocap eval` reports self-consistency)");
   out.reference = reference.source;
 

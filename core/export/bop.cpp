@@ -1,3 +1,4 @@
+#include "concurrency/parallel_for.h"
 #include "export/bop.h"
 
 #include <algorithm>
@@ -200,14 +201,10 @@ ExportSummary exportBop(const ExportInput& in, const fs::path& out, const Export
     int files = 0, instances = 0;
     fs::path missingColor;
   };
-  std::vector<ImageResult> results(in.images.size());
-  SharedProgress shared(progress, static_cast<int>(in.images.size()));
-  parallelFor(in.images.size(), threads, [&](std::size_t i) {
-    const LabelledImage& im = in.images[i];
-    const auto& cam = in.camera(im);
+  auto results = forEachImage<ImageResult>(in, threads, progress, [&](const LabelledImage& im, const io::Camera& cam, ImageResult& r,
+                                                                             SharedProgress& shared) {
     const fs::path dir = bopSceneDir(out, im.camera + 1);
     const Eigen::Isometry3d camFromWorld = cam.world_from_cam->inverse();
-    ImageResult& r = results[i];
     const auto label = io::readLabelFrame(im.label, cam.height, cam.width);
     if (label.obj_poses.size() != K) throw io::FormatError(im.label, "obj_poses holds " + std::to_string(label.obj_poses.size()) + " objects, meta lists " + std::to_string(K));
     r.camera = Json{{"cam_K", rowMajor(cam.K)}, {"depth_scale", 1.0}, {"cam_R_w2c", rowMajor(camFromWorld.linear())}, {"cam_t_w2c", millimetres(camFromWorld.translation())}};

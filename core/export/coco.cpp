@@ -1,3 +1,4 @@
+#include "concurrency/parallel_for.h"
 #include "export/coco.h"
 
 #include "export/coco_rle.h"
@@ -59,12 +60,8 @@ ExportSummary exportCoco(const ExportInput& in, const fs::path& out, const Expor
     std::vector<Json> annotations;
     fs::path missingColor;
   };
-  std::vector<ImageResult> results(in.images.size());
-  SharedProgress shared(progress, static_cast<int>(in.images.size()));
-  parallelFor(in.images.size(), threads, [&](std::size_t i) {
-    const LabelledImage& im = in.images[i];
-    const auto& cam = in.camera(im);
-    ImageResult& r = results[i];
+  auto results = forEachImage<ImageResult>(in, threads, progress, [&](const LabelledImage& im, const io::Camera& cam, ImageResult& r,
+                                                                             SharedProgress& shared) {
     shared.step("coco");
     if (!fs::exists(im.color)) {
       r.missingColor = im.color;

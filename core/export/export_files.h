@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "concurrency/parallel_for.h"
 #include "export/export_input.h"
 
 namespace hocap::exporting {
@@ -20,11 +21,6 @@ void writeJsonAtomic(const std::filesystem::path& path, const nlohmann::ordered_
 
 // One warning for many files of one kind: "<n> <what> (first: <file>)"; empty for none.
 std::string countedWarning(const std::vector<std::filesystem::path>& files, const std::string& what);
-
-// fn(i) for every i in [0, n) on `threads` threads (the caller's among them), so that the
-// flushes of many small files overlap; the first exception is rethrown once all have stopped.
-// Callers keep results per index, so what is written does not depend on the thread count.
-void parallelFor(std::size_t n, int threads, const std::function<void(std::size_t)>& fn);
 
 // An ExportProgress that may be called from several threads; counts the calls itself.
 class SharedProgress {
@@ -38,5 +34,19 @@ class SharedProgress {
   int done_ = 0;
   std::mutex mutex_;
 };
+
+// fn(image, its camera, its result, progress) for every labelled image on `threads` threads.
+// Results are kept by index, so what a format writes from them never depends on the thread
+// count, and the flushes of many small files overlap.
+template <typename Result, typename Fn>
+std::vector<Result> forEachImage(const ExportInput& in, int threads, const ExportProgress& progress, Fn&& fn) {
+  std::vector<Result> results(in.images.size());
+  SharedProgress shared(progress, static_cast<int>(in.images.size()));
+  concurrency::parallelFor(static_cast<int>(in.images.size()), threads, [&](std::size_t i) {
+    const LabelledImage& im = in.images[i];
+    fn(im, in.camera(im), results[i], shared);
+  });
+  return results;
+}
 
 }  // namespace hocap::exporting

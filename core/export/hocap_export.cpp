@@ -1,3 +1,4 @@
+#include "concurrency/parallel_for.h"
 #include "export/hocap_export.h"
 
 #include <stdexcept>
@@ -7,6 +8,7 @@
 #include "io/calibration.h"
 #include "io/format_error.h"
 #include "io/sequence_meta.h"
+#include "io/layout_paths.h"
 
 namespace hocap::exporting {
 namespace {
@@ -35,27 +37,27 @@ ExportSummary exportHocap(const ExportInput& in, const fs::path& out, const Expo
 
   // Root poses: checked as the toolkit reads them, then copied byte for byte.
   const std::string runLabels = "run `hocap run " + seq.folder.string() + " --stages labels` first";
-  for (const char* name : {"poses_o.npy", "poses_m.npy"}) {
+  for (const char* name : {io::paths::kPosesO, io::paths::kPosesM}) {
     const auto p = seq.folder / name;
     if (!fs::exists(p)) throw io::FormatError(p, "file is missing: " + runLabels);
   }
-  (void)io::readPosesO(seq.folder / "poses_o.npy", K, N);
-  (void)io::readPosesM(seq.folder / "poses_m.npy", N);
-  copyFileAtomic(seq.folder / "poses_o.npy", dst / "poses_o.npy");
-  copyFileAtomic(seq.folder / "poses_m.npy", dst / "poses_m.npy");
+  (void)io::readPosesO(seq.folder / io::paths::kPosesO, K, N);
+  (void)io::readPosesM(seq.folder / io::paths::kPosesM, N);
+  copyFileAtomic(seq.folder / io::paths::kPosesO, dst / io::paths::kPosesO);
+  copyFileAtomic(seq.folder / io::paths::kPosesM, dst / io::paths::kPosesM);
   sum.files += 2;
-  if (fs::exists(seq.folder / "poses_pv.npy")) {
-    (void)io::readPosesPv(seq.folder / "poses_pv.npy", N);
-    copyFileAtomic(seq.folder / "poses_pv.npy", dst / "poses_pv.npy");
+  if (fs::exists(seq.folder / io::paths::kPosesPv)) {
+    (void)io::readPosesPv(seq.folder / io::paths::kPosesPv, N);
+    copyFileAtomic(seq.folder / io::paths::kPosesPv, dst / io::paths::kPosesPv);
     ++sum.files;
   } else if (seq.hololens) {
-    sum.warnings.push_back((seq.folder / "poses_pv.npy").string() + ": missing (run the hololens and labels stages); not exported");
+    sum.warnings.push_back((seq.folder / io::paths::kPosesPv).string() + ": missing (run the hololens and labels stages); not exported");
   }
 
   // Meta and calibration in v2.
   io::SequenceMeta meta = seq.meta;
   const auto calib = seq.calibrationDir();
-  const auto outCalib = out / "calibration";
+  const auto outCalib = out / io::paths::kCalibration;
   if (seq.layout == io::Layout::V2) {
     copyFileAtomic(seq.folder / "meta.yaml", dst / "meta.yaml");
     copyFileAtomic(calib / "extrinsics" / meta.extrinsics, outCalib / "extrinsics" / meta.extrinsics);
@@ -99,7 +101,7 @@ ExportSummary exportHocap(const ExportInput& in, const fs::path& out, const Expo
 
   // The label files, each read as the toolkit would before it is copied.
   SharedProgress labels(progress, static_cast<int>(in.images.size()));
-  parallelFor(in.images.size(), options.threads, [&](std::size_t i) {
+  concurrency::parallelFor(static_cast<int>(in.images.size()), options.threads, [&](std::size_t i) {
     const auto& im = in.images[i];
     const auto& cam = in.camera(im);
     (void)io::readLabelFrame(im.label, cam.height, cam.width);
@@ -119,7 +121,7 @@ ExportSummary exportHocap(const ExportInput& in, const fs::path& out, const Expo
         for (const auto& p : {seq.colorPath(c->serial, f), seq.depthPath(c->serial, f)})
           if (fs::exists(p)) copies.emplace_back(p, dst / c->serial / p.filename());
     SharedProgress images(progress, static_cast<int>(copies.size()));
-    parallelFor(copies.size(), options.threads, [&](std::size_t i) {
+    concurrency::parallelFor(static_cast<int>(copies.size()), options.threads, [&](std::size_t i) {
       copyFileAtomic(copies[i].first, copies[i].second);
       images.step("hocap images");
     });

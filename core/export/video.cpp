@@ -16,6 +16,7 @@
 #include "io/image_io.h"
 #include "io/mesh_io.h"
 #include "io/npy.h"
+#include "io/layout_paths.h"
 
 namespace hocap::exporting {
 namespace {
@@ -87,8 +88,8 @@ ExportSummary exportVideo(const ExportInput& in, const fs::path& out, const Expo
   std::vector<FramePoses> objects;
   std::vector<io::TriangleMesh> meshes;
   if (seq.hololens) {
-    const auto pvPath = seq.folder / "poses_pv.npy";
-    const auto oPath = seq.folder / "poses_o.npy";
+    const auto pvPath = seq.folder / io::paths::kPosesPv;
+    const auto oPath = seq.folder / io::paths::kPosesO;
     try {
       if (!fs::exists(pvPath)) throw io::FormatError(pvPath, "file is missing");
       pv = readPv(pvPath, N);

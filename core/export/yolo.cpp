@@ -1,3 +1,4 @@
+#include "concurrency/parallel_for.h"
 #include "export/yolo.h"
 
 #include <yaml-cpp/yaml.h>
@@ -37,14 +38,11 @@ ExportSummary exportYolo(const ExportInput& in, const fs::path& out, const Expor
     int instances = -1;  // -1: left out
     fs::path missingColor;
   };
-  std::vector<ImageResult> results(in.images.size());
-  SharedProgress shared(progress, static_cast<int>(in.images.size()));
-  parallelFor(in.images.size(), threads, [&](std::size_t i) {
-    const LabelledImage& im = in.images[i];
-    const auto& cam = in.camera(im);
+  auto results = forEachImage<ImageResult>(in, threads, progress, [&](const LabelledImage& im, const io::Camera& cam, ImageResult& r,
+                                                                             SharedProgress& shared) {
     shared.step("yolo");
     if (!fs::exists(im.color)) {
-      results[i].missingColor = im.color;
+      r.missingColor = im.color;
       return;
     }
     const auto label = io::readLabelFrame(im.label, cam.height, cam.width);
@@ -65,7 +63,7 @@ ExportSummary exportYolo(const ExportInput& in, const fs::path& out, const Expor
       ++n;
     }
     io::writeFileAtomic(out / "labels" / (stem + ".txt"), text);
-    results[i].instances = n;
+    r.instances = n;
   });
   std::vector<fs::path> missingColor;
   for (const auto& r : results) {

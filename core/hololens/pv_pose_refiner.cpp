@@ -1,3 +1,4 @@
+#include "concurrency/parallel_for.h"
 #include "hololens/pv_pose_refiner.h"
 
 #include <algorithm>
@@ -390,7 +391,7 @@ std::vector<PvFrameResult> PvPoseRefiner::refine(const std::vector<Iso>& raw, in
   const auto prior = smooth(rawOpt, ones, p.smooth_radius, p.smooth_sigma, p.outlier_rot_deg * M_PI / 180, p.outlier_trans_m);
 
   std::vector<PvFrameResult> results(static_cast<std::size_t>(F));
-  std::atomic<int> next{0}, done{0};
+  std::atomic<int> done{0};
   std::mutex progressMutex;
   // Both passes, refining and measuring, count towards one total.
   const auto reportDone = [&] {
@@ -399,9 +400,8 @@ std::vector<PvFrameResult> PvPoseRefiner::refine(const std::vector<Iso>& raw, in
     std::lock_guard lock(progressMutex);
     progress(d, 2 * F);
   };
-  auto work = [&] {
-    for (int i; (i = next++) < F;) {
-      if (cancel && cancel->load()) return;
+  auto work = [&](int i) {
+    {
       const int f = begin + i;
       auto& r = results[static_cast<std::size_t>(i)];
       const auto& pr = prior[static_cast<std::size_t>(f)];
@@ -421,10 +421,7 @@ std::vector<PvFrameResult> PvPoseRefiner::refine(const std::vector<Iso>& raw, in
       reportDone();
     }
   };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < std::max(1, threads); ++t) pool.emplace_back(work);
-  work();
-  for (auto& t : pool) t.join();
+  concurrency::parallelFor(F, threads, work, cancel);
   if (cancel && cancel->load()) return results;
 
   // The second smoothing (see PvRefineParams); a frame that kept its prior counts for little,
@@ -442,12 +439,10 @@ std::vector<PvFrameResult> PvPoseRefiner::refine(const std::vector<Iso>& raw, in
       if (smoothed[static_cast<std::size_t>(i)]) results[static_cast<std::size_t>(i)].world_from_cam = *smoothed[static_cast<std::size_t>(i)];
   }
   // The quality of the poses that are written: measured again after the smoothing.
-  next = 0;
-  auto measure = [&] {
-    for (int i; (i = next++) < F;) {
-      if (cancel && cancel->load()) return;
+  auto measure = [&](int i) {
+    {
       auto& r = results[static_cast<std::size_t>(i)];
-      if (!validPose(r.world_from_cam)) continue;
+      if (!validPose(r.world_from_cam)) return;
       try {
         const int f = begin + i;
         const auto cam = geometry::scaledCamera(pv_, p.scale, r.world_from_cam);
@@ -457,10 +452,7 @@ std::vector<PvFrameResult> PvPoseRefiner::refine(const std::vector<Iso>& raw, in
       reportDone();
     }
   };
-  pool.clear();
-  for (int t = 1; t < std::max(1, threads); ++t) pool.emplace_back(measure);
-  measure();
-  for (auto& t : pool) t.join();
+  concurrency::parallelFor(F, threads, measure, cancel);
   return results;
 }
 

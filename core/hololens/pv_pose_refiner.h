@@ -77,9 +77,9 @@ class PvPoseRefiner {
   // `pv`: the PV camera's K and image size (its pose is ignored).
   explicit PvPoseRefiner(geometry::PinholeCamera pv, PvRefineParams params = {});
 
-  // One frame, solved from `prior` and tied to it (both world_from_cam); `raw` is only
+  // One frame, solved from the smoothed prior and tied to it; the raw head-tracker pose is only
   // measured (iou_before, edge_px_before).
-  PvFrameResult refineFrame(const Eigen::Isometry3d& raw, const Eigen::Isometry3d& prior, const PvEvidence& evidence,
+  PvFrameResult refineFrame(const Eigen::Isometry3d& worldFromCamRaw, const Eigen::Isometry3d& worldFromCamPrior, const PvEvidence& evidence,
                             const SceneDrawFn& draw, int frame) const;
 
   // Frames [begin, end) of a trajectory whose raw poses are `raw` (all frames, any of them
@@ -106,6 +106,6 @@ class PvPoseRefiner {
 };
 
 // A usable pose: finite, with an orthonormal right-handed rotation.
-bool validPose(const Eigen::Isometry3d& pose);
+bool validPose(const Eigen::Isometry3d& worldFromCam);
 
 }  // namespace hocap::hololens

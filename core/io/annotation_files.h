@@ -28,7 +28,8 @@ std::string shapeText(const std::vector<long>& shape);
 Eigen::Isometry3d poseFromXyzwT(const float* v);
 // HO-Cap fills a pose that does not exist with -1; no unit quaternion has x = w = -1.
 inline bool isUnsetPose(const float* v) { return v[0] == -1.f && v[3] == -1.f; }
-void poseToXyzwT(const Eigen::Isometry3d& pose, float* out);
+// Any targetFromSource (world_from_object in poses files, cam_from_object in labels).
+void poseToXyzwT(const Eigen::Isometry3d& targetFromSource, float* out);
 
 // Each validates dtype and shape (numFrames/numObjects -1: any) and throws FormatError.
 NpyArray readPosesO(const std::filesystem::path& path, long numObjects = -1, long numFrames = -1);

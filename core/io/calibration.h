@@ -44,7 +44,7 @@ struct Extrinsics {
 // Checks R is a rotation (orthonormal, det +1) within `tolerance`; returns why not, if not.
 std::optional<std::string> rigidTransformProblem(const Rigid34& m, double tolerance = 1e-3);
 Eigen::Isometry3d toIsometry(const Rigid34& m);
-Rigid34 toRigid34(const Eigen::Isometry3d& m);
+Rigid34 toRigid34(const Eigen::Isometry3d& targetFromSource);
 
 CameraIntrinsics readIntrinsicsYaml(const std::filesystem::path& path);
 CameraIntrinsics readIntrinsicsJson(const std::filesystem::path& path);  // v1

@@ -11,6 +11,7 @@
 
 #include "io/problem.h"
 #include "io/sequence_meta.h"
+#include "io/layout_paths.h"
 
 namespace hocap::io {
 
@@ -46,9 +47,9 @@ struct Sequence {
   std::vector<double> betas;           // 10 MANO shape values of the subject; empty if unreadable
 
   int numFrames() const { return meta.num_frames; }
-  std::filesystem::path calibrationDir() const { return dataset_root / "calibration"; }
+  std::filesystem::path calibrationDir() const { return dataset_root / io::paths::kCalibration; }
   std::filesystem::path modelsDir() const { return dataset_root / "models"; }
-  std::filesystem::path processedDir() const { return folder / "processed"; }
+  std::filesystem::path processedDir() const { return folder / io::paths::kProcessed; }
   std::filesystem::path cameraDir(const std::string& serial) const { return folder / serial; }
   std::filesystem::path colorPath(const std::string& serial, int frame) const;
   std::filesystem::path depthPath(const std::string& serial, int frame) const;

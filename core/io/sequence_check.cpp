@@ -8,6 +8,7 @@
 #include "io/image_io.h"
 #include "io/npy.h"
 #include "io/npz.h"
+#include "io/layout_paths.h"
 
 namespace hocap::io {
 namespace {
@@ -90,25 +91,25 @@ std::vector<KnownArray> knownArrays(const Sequence& seq) {
   const long objects = static_cast<long>(seq.meta.object_ids.size());
   const std::vector<DType> f32{DType::Float32};
   return {
-      {"poses_o.npy", f32, {objects, n, 7}},
-      {"poses_m.npy", f32, {2, n, kManoPoseDim}},
-      {"poses_pv.npy", {DType::Float32, DType::Float64}, {n, 7}, true},
-      {"holo_pv_poses_raw.npy", {DType::Float32, DType::Float64}, {n, 7}, true},
-      {"processed/hand_detection/mp_joints_3d_raw.npy", f32, {2, n, kNumHandJoints, 3}},
-      {"processed/hand_detection/mp_joints_3d_interpolated.npy", f32, {2, n, kNumHandJoints, 3}},
-      {"processed/hand_pose_solver/poses_m.npy", f32, {2, n, kManoPoseDim}},
-      {"processed/hand_pose_solver/poses_m_kpt.npy", f32, {2, n, kManoPoseDim}},
-      {"processed/hand_pose_solver/joints_3d.npy", f32, {2, n, kNumHandJoints, 3}},
-      {"processed/hand_pose_solver/joints_3d_kpt.npy", f32, {2, n, kNumHandJoints, 3}},
-      {"processed/fd_pose_solver/fd_poses_merged_raw.npy", f32, {objects, n, 7}},
-      {"processed/object_pose_solver/poses_o.npy", f32, {objects, n, 7}},
-      {"processed/joint_pose_solver/poses_m.npy", f32, {2, n, kManoPoseDim}},
-      {"processed/joint_pose_solver/poses_o.npy", f32, {objects, n, 7}},
-      {"processed/holo_pose_solver/poses_pv.npy", {DType::Float32, DType::Float64}, {n, 7}, true},
-      {"ground_truth/poses_o.npy", f32, {objects, n, 7}},
-      {"ground_truth/poses_m.npy", f32, {2, n, kManoPoseDim}},
-      {"ground_truth/hand_joints_3d.npy", f32, {2, n, kNumHandJoints, 3}},
-      {"ground_truth/poses_pv.npy", {DType::Float32, DType::Float64}, {n, 7}, true},
+      {io::paths::kPosesO, f32, {objects, n, 7}},
+      {io::paths::kPosesM, f32, {2, n, kManoPoseDim}},
+      {io::paths::kPosesPv, {DType::Float32, DType::Float64}, {n, 7}, true},
+      {io::paths::kPvRawPoses, {DType::Float32, DType::Float64}, {n, 7}, true},
+      {io::paths::kRawJointsFile, f32, {2, n, kNumHandJoints, 3}},
+      {io::paths::kTriangulatedJointsFile, f32, {2, n, kNumHandJoints, 3}},
+      {io::paths::kHandFitPoses, f32, {2, n, kManoPoseDim}},
+      {io::paths::kHandFitKeypointPoses, f32, {2, n, kManoPoseDim}},
+      {io::paths::kHandFitJoints, f32, {2, n, kNumHandJoints, 3}},
+      {io::paths::kHandFitKeypointJoints, f32, {2, n, kNumHandJoints, 3}},
+      {io::paths::kFdMergedPoses, f32, {objects, n, 7}},
+      {io::paths::kObjectTrackPoses, f32, {objects, n, 7}},
+      {io::paths::kJointHandPoses, f32, {2, n, kManoPoseDim}},
+      {io::paths::kJointObjectPoses, f32, {objects, n, 7}},
+      {io::paths::kRefinedPvPoses, {DType::Float32, DType::Float64}, {n, 7}, true},
+      {io::paths::kTruthPosesO, f32, {objects, n, 7}},
+      {io::paths::kTruthPosesM, f32, {2, n, kManoPoseDim}},
+      {io::paths::kTruthJoints, f32, {2, n, kNumHandJoints, 3}},
+      {io::paths::kTruthPosesPv, {DType::Float32, DType::Float64}, {n, 7}, true},
   };
 }
 
@@ -138,7 +139,7 @@ void surveyLabels(const Sequence& seq, CheckDepth how, AnnotationSurvey& out) {
 }
 
 void surveyHandmarks(const Sequence& seq, AnnotationSurvey& out) {
-  const std::string rel = "processed/hand_detection/mp_handmarks_results.npz";
+  const std::string rel = io::paths::kHandmarksFile;
   const auto path = seq.folder / rel;
   if (!std::filesystem::exists(path)) return;
   try {

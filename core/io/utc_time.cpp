@@ -17,4 +17,26 @@ std::string utcStamp(std::chrono::system_clock::time_point t, StampStyle style) 
   return out;
 }
 
+namespace {
+std::string formatted(const std::tm& tm, const char* format) {
+  char buf[64];
+  const std::size_t n = std::strftime(buf, sizeof buf, format, &tm);
+  return std::string(buf, n);
+}
+}  // namespace
+
+std::string utcText(std::chrono::system_clock::time_point t, const char* format) {
+  const std::time_t tt = std::chrono::system_clock::to_time_t(t);
+  std::tm tm{};
+  gmtime_r(&tt, &tm);
+  return formatted(tm, format);
+}
+
+std::string localText(std::chrono::system_clock::time_point t, const char* format) {
+  const std::time_t tt = std::chrono::system_clock::to_time_t(t);
+  std::tm tm{};
+  localtime_r(&tt, &tm);
+  return formatted(tm, format);
+}
+
 }  // namespace hocap::io

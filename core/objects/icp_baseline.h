@@ -15,8 +15,8 @@ struct IcpResult {
   double fitness = 0;  // PCL's mean squared correspondence distance
 };
 
-// `model` in the object frame with per-vertex normals; `init` the starting world_from_object.
+// `model` in the object frame with per-vertex normals; the ICP starts from worldFromObjectStart.
 IcpResult pointToPlaneIcp(const std::vector<Eigen::Vector3f>& worldPoints, const io::TriangleMesh& model,
-                          const Eigen::Isometry3d& init, int maxIterations = 50, double maxCorrespondence = 0.02);
+                          const Eigen::Isometry3d& worldFromObjectStart, int maxIterations = 50, double maxCorrespondence = 0.02);
 
 }  // namespace hocap::objects

@@ -61,12 +61,13 @@ struct TrackResult {
 class SdfTracker {
  public:
   SdfTracker(const sdf::SdfGrid& grid, TrackerParams params = {});
-  // `start`: where the solver starts; `reference`: the pose the smoothness term pulls toward
-  // (the previous frame's result or a prediction from it); `prior`: the initial estimate, the
-  // gate and the hold of undetermined directions (see above).
-  TrackResult track(const std::vector<Eigen::Vector3f>& worldPoints, const Eigen::Isometry3d& start,
-                    const std::optional<Eigen::Isometry3d>& reference,
-                    const std::optional<Eigen::Isometry3d>& prior = std::nullopt) const;
+  // All three are world_from_object. The solver starts from worldFromObjectStart; the
+  // smoothness term pulls toward worldFromObjectReference (the previous frame's result or a
+  // prediction from it); worldFromObjectInitial (object-init's estimate) is the gate and the
+  // hold of undetermined directions (see above).
+  TrackResult track(const std::vector<Eigen::Vector3f>& worldPoints, const Eigen::Isometry3d& worldFromObjectStart,
+                    const std::optional<Eigen::Isometry3d>& worldFromObjectReference,
+                    const std::optional<Eigen::Isometry3d>& worldFromObjectInitial = std::nullopt) const;
   const TrackerParams& params() const { return params_; }
 
  private:

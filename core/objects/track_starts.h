@@ -21,9 +21,9 @@ namespace hocap::objects {
 enum class TrackStart : int { Predicted = 0, Previous = 1, Initial = 2, Neighbours = 3, Search = 4 };
 const char* trackStartName(TrackStart s);
 
-// Where the object is at the next frame if it keeps the motion from `beforePrevious` to
-// `previous` (world frame, one frame apart).
-Eigen::Isometry3d predictConstantVelocity(const Eigen::Isometry3d& beforePrevious, const Eigen::Isometry3d& previous);
+// world_from_object at the next frame if the object keeps the motion between the two frames
+// before it (one frame apart).
+Eigen::Isometry3d predictConstantVelocity(const Eigen::Isometry3d& worldFromObjectBefore, const Eigen::Isometry3d& worldFromObjectPrevious);
 
 struct TrackedFrame {
   TrackResult result;  // result.ok false: no start converged (result.reason says why)
@@ -63,6 +63,7 @@ struct PoseGap {
   double deg = 0, m = 0;
   bool beyond(double maxDeg, double maxM) const { return deg > maxDeg || m > maxM; }
 };
-PoseGap poseGap(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, const Symmetry& symmetry);
+// Between two world_from_object poses of one object, its symmetry taken into account.
+PoseGap poseGap(const Eigen::Isometry3d& worldFromObjectA, const Eigen::Isometry3d& worldFromObjectB, const Symmetry& symmetry);
 
 }  // namespace hocap::objects

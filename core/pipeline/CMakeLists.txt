@@ -22,6 +22,8 @@ target_sources(hocap_core PRIVATE
   quality.cpp
   result_arrays.cpp
   runner.cpp
+  stage_table.cpp
+  run_request.cpp
   chunk_plan.cpp
   chunk_merge.cpp
   cluster_job.cpp

@@ -6,6 +6,7 @@
 #include "io/annotation_files.h"
 #include "io/sequence.h"
 #include "pipeline/hand_joints.h"
+#include "io/layout_paths.h"
 
 namespace hocap::pipeline {
 namespace {
@@ -58,8 +59,8 @@ AnnotationPoses readAnnotationPoses(const StageContext& ctx, PoseSource source) 
       if (const auto p = ctx.input(joint); std::filesystem::exists(p)) return p;
     return ctx.input(separate);
   };
-  return readPosesFiles(*ctx.sequence, pick("processed/joint_pose_solver/poses_o.npy", "processed/object_pose_solver/poses_o.npy"),
-                        pick("processed/joint_pose_solver/poses_m.npy", "processed/hand_pose_solver/poses_m.npy"));
+  return readPosesFiles(*ctx.sequence, pick(io::paths::kJointObjectPoses, io::paths::kObjectTrackPoses),
+                        pick(io::paths::kJointHandPoses, io::paths::kHandFitPoses));
 }
 
 SceneMeshes::SceneMeshes(const io::Sequence& seq, const std::filesystem::path& manoDir, std::vector<std::string>* skipped) {

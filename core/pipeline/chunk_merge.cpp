@@ -12,6 +12,8 @@
 #include "io/yaml_fields.h"
 #include "pipeline/quality.h"
 #include "pipeline/stage_outputs.h"
+#include "io/layout_paths.h"
+#include "io/safe_path.h"
 
 namespace hocap::pipeline {
 namespace fs = std::filesystem;
@@ -88,7 +90,7 @@ MergeReport mergeChunks(const io::Sequence& seq, const std::vector<Chunk>& all, 
                         const std::string& jobName) {
   MergeReport report;
   const int N = seq.numFrames();
-  const fs::path processed = seq.folder / "processed";
+  const fs::path processed = seq.folder / io::paths::kProcessed;
   std::set<int> done;
   for (const auto& r : finished) done.insert(r.chunk.index);
   for (const auto& c : all)
@@ -97,7 +99,7 @@ MergeReport mergeChunks(const io::Sequence& seq, const std::vector<Chunk>& all, 
   // Every result file any finished chunk wrote, relative to processed/.
   std::set<fs::path> files;
   for (const auto& r : finished) {
-    const fs::path root = r.workspace / "processed";
+    const fs::path root = r.workspace / io::paths::kProcessed;
     if (!fs::exists(root)) continue;
     for (const auto& e : fs::recursive_directory_iterator(root)) {
       if (!e.is_regular_file()) continue;
@@ -112,10 +114,10 @@ MergeReport mergeChunks(const io::Sequence& seq, const std::vector<Chunk>& all, 
   for (const auto& rel : files) {
     const fs::path target = processed / rel;
     const std::string name = rel.filename().string();
-    if (name == "run.json") {
+    if (name == io::paths::kRunRecord) {
       auto& merged = runs[rel];
       for (const auto& r : finished) {
-        const fs::path p = r.workspace / "processed" / rel;
+        const fs::path p = r.workspace / io::paths::kProcessed / rel;
         if (!fs::exists(p)) continue;
         const auto j = readJson(p);
         // A chunk's run.json of another shape (a list, a string for a number): said, naming it.
@@ -126,6 +128,16 @@ MergeReport mergeChunks(const io::Sequence& seq, const std::vector<Chunk>& all, 
             merged["failures"] = nlohmann::json::array();
             merged["chunks"] = nlohmann::json::array();
             merged["job"] = jobName;
+            merged["outputs"] = nlohmann::json::array();
+          }
+          // Where the merge puts them, not the chunk's scratch workspace: run.json says where a
+          // stage's results are, and a clustered run's are where a local run's would be.
+          for (const auto& o : j.value("outputs", nlohmann::json::array())) {
+            if (!o.is_string()) continue;
+            const fs::path out(o.get<std::string>());
+            const fs::path placed = io::isInside(r.workspace, out) ? seq.folder / fs::relative(out, r.workspace) : out;
+            if (std::find(merged["outputs"].begin(), merged["outputs"].end(), placed.string()) == merged["outputs"].end())
+              merged["outputs"].push_back(placed.string());
           }
           merged["chunks"].push_back({{"chunk", r.chunk.index}, {"frames", {r.chunk.frames.begin, r.chunk.frames.end}},
                                       {"core", {r.chunk.core.begin, r.chunk.core.end}}, {"seconds", j.value("seconds", 0.0)}});
@@ -135,7 +147,7 @@ MergeReport mergeChunks(const io::Sequence& seq, const std::vector<Chunk>& all, 
       }
       continue;
     }
-    if (name == "quality.json") {
+    if (name == io::paths::kQualityRecord) {
       std::optional<QualityTable> q;
       if (fs::exists(target)) {
         try {
@@ -145,7 +157,7 @@ MergeReport mergeChunks(const io::Sequence& seq, const std::vector<Chunk>& all, 
         }
       }
       for (const auto& r : finished) {
-        const fs::path p = r.workspace / "processed" / rel;
+        const fs::path p = r.workspace / io::paths::kProcessed / rel;
         if (!fs::exists(p)) continue;
         const auto part = QualityTable::fromJson(readJson(p), p, N);
         q = q ? part.mergedOver(*q, r.chunk.core) : part.mergedOver(QualityTable(part.stage(), part.numFrames()), r.chunk.core);
@@ -159,7 +171,7 @@ MergeReport mergeChunks(const io::Sequence& seq, const std::vector<Chunk>& all, 
       const int f = std::stoi(m[1].str());
       bool taken = false;
       for (const auto& r : finished) {
-        const fs::path p = r.workspace / "processed" / rel;
+        const fs::path p = r.workspace / io::paths::kProcessed / rel;
         if (r.chunk.core.contains(f) && fs::exists(p)) {
           outputs.add(target, readBytes(p));
           taken = true;
@@ -180,7 +192,7 @@ MergeReport mergeChunks(const io::Sequence& seq, const std::vector<Chunk>& all, 
       }
       bool perFrame = true, spliced = false;
       for (const auto& r : finished) {
-        const fs::path p = r.workspace / "processed" / rel;
+        const fs::path p = r.workspace / io::paths::kProcessed / rel;
         if (!fs::exists(p)) continue;
         const auto part = io::readNpy(p);
         const int axis = frameAxis(part.shape, N);

@@ -3,10 +3,13 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "pipeline/stage_table.h"
+
 namespace hocap::pipeline {
 
 bool runsInChunks(const std::string& stage) {
-  return stage == "object-init" || stage == "object-track";
+  const auto* info = stageInfo(stage);
+  return info && info->in_chunks;
 }
 
 std::vector<Chunk> planChunks(int numFrames, int chunkFrames, int overlap) {

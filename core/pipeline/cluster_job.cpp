@@ -22,6 +22,7 @@
 #include "io/utc_time.h"
 #include "io/yaml_fields.h"
 #include "pipeline/chunk_merge.h"
+#include "io/layout_paths.h"
 
 namespace hocap::pipeline {
 namespace fs = std::filesystem;
@@ -159,7 +160,7 @@ CommandResult runCommand(const std::vector<std::string>& argv) {
 }
 
 ClusterJob ClusterJob::create(const io::Sequence& seq, const SubmitOptions& o, const std::string& name) {
-  const fs::path folder = seq.folder / "processed" / "jobs" / name;
+  const fs::path folder = seq.folder / io::paths::kProcessed / io::paths::kJobsFolder / name;
   // Written into shell scripts: a newline would end a line there.
   if (fs::absolute(seq.folder).string().find('\n') != std::string::npos || o.hocap.string().find('\n') != std::string::npos)
     throw io::FormatError(seq.folder, "a path with a newline cannot go into a job script");
@@ -236,7 +237,7 @@ ClusterJob ClusterJob::create(const io::Sequence& seq, const SubmitOptions& o, c
 }
 
 ClusterJob ClusterJob::open(const fs::path& sequenceFolder, const std::string& name) {
-  const fs::path jobs = sequenceFolder / "processed" / "jobs";
+  const fs::path jobs = sequenceFolder / io::paths::kProcessed / io::paths::kJobsFolder;
   fs::path folder;
   if (!name.empty()) folder = jobs / name;
   else if (fs::exists(jobs))

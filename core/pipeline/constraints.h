@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "pipeline/frame_range.h"
+#include "io/layout_paths.h"
 
 namespace hocap::pipeline {
 
@@ -44,7 +45,7 @@ struct Constraints {
 };
 
 // Where the file is, relative to the sequence folder (StageContext::input resolves it).
-inline const char* kConstraintsFile = "processed/studio/constraints.json";
+inline const char* kConstraintsFile = io::paths::kConstraintsFile;
 
 // A missing file is no constraints; a malformed one throws io::FormatError naming the file.
 // With the recording's `numFrames` (>= 0), a fix on a frame it does not have is malformed too.

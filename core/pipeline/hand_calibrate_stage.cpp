@@ -23,9 +23,7 @@ constexpr int kMinJoints = 18;  // a frame whose hand is mostly triangulated
 
 class HandCalibrateStage : public Stage {
  public:
-  std::string name() const override { return "hand-calibrate"; }
-  std::string folder() const override { return "hand_pose_solver"; }
-  std::string recordFolder() const override { return "hand_pose_solver/calibration"; }
+  std::string name() const override { return stage::kHandCalibrate; }
 
   StageReport run(const StageContext& ctx) override {
     const auto& seq = *ctx.sequence;

@@ -12,8 +12,7 @@ namespace {
 
 class HandDetectImportStage : public Stage {
  public:
-  std::string name() const override { return "hand-detect"; }
-  std::string folder() const override { return "hand_detection"; }
+  std::string name() const override { return stage::kHandDetect; }
 
   StageReport run(const StageContext& ctx) override {
     const auto& seq = *ctx.sequence;

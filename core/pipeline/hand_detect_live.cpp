@@ -13,6 +13,8 @@
 #include <thread>
 
 #include "detect/hand_landmarker.h"
+#include "concurrency/parallel_for.h"
+#include "pipeline/stage_names.h"
 #include "io/format_error.h"
 #include "io/image_io.h"
 #include "io/npz.h"
@@ -57,12 +59,12 @@ StageReport runLiveHandDetection(const StageContext& ctx) {
       report.failures.push_back({-1, "", std::string("earlier detections unreadable, replaced: ") + e.what()});
     }
   }
-  QualityTable q("hand-detect", N);
+  QualityTable q(stage::kHandDetect, N);
   q.setUnit("views", "count");
   q.setUnit("presence", "ratio");
   std::vector<std::array<std::vector<int>, 2>> seen(static_cast<std::size_t>(N));
   std::mutex mutex;
-  std::atomic<int> nextView{0}, done{0};
+  std::atomic<int> done{0};
   const int total = V * ctx.frames.size();
   // The hands of one image, most certain first, from MediaPipe here or from the worker.
   struct Found {
@@ -70,11 +72,17 @@ StageReport runLiveHandDetection(const StageContext& ctx) {
     float score = 0;
     std::array<cv::Point2f, 21> landmarks;
   };
-  auto work = [&] {
+  // One landmarker (or worker process) per thread, made on its first view and kept for the rest.
+  struct Detector {
     std::optional<detect::HandLandmarker> landmarker;
     std::optional<detect::ExternalWorker> worker;
-    if (workerConfig) worker.emplace(*workerConfig);
-    else landmarker.emplace(options);
+  };
+  std::vector<Detector> detectors(static_cast<std::size_t>(concurrency::slotsFor(V, ctx.threads)));
+  auto work = [&](int v, int slot) {
+    auto& landmarker = detectors[static_cast<std::size_t>(slot)].landmarker;
+    auto& worker = detectors[static_cast<std::size_t>(slot)].worker;
+    if (workerConfig && !worker) worker.emplace(*workerConfig);
+    else if (!workerConfig && !landmarker) landmarker.emplace(options);
     const auto findHands = [&](const fs::path& image, std::string& error) {
       std::vector<Found> found;
       if (landmarker) {
@@ -100,7 +108,7 @@ StageReport runLiveHandDetection(const StageContext& ctx) {
       std::stable_sort(found.begin(), found.end(), [](const Found& a, const Found& b) { return a.score > b.score; });
       return found;
     };
-    for (int v = nextView++; v < V; v = nextView++) {
+    {
       const auto& cam = seq.realsense[static_cast<std::size_t>(v)];
       for (int f = ctx.frames.begin; f < ctx.frames.end; ++f) {
         if (ctx.cancelled()) return;
@@ -145,9 +153,7 @@ StageReport runLiveHandDetection(const StageContext& ctx) {
       }
     }
   };
-  std::vector<std::thread> pool;
-  for (int t = 0; t < std::max(1, std::min(ctx.threads, V)); ++t) pool.emplace_back(work);
-  for (auto& t : pool) t.join();
+  concurrency::parallelFor(V, ctx.threads, work);
   for (int f = ctx.frames.begin; f < ctx.frames.end; ++f)
     for (int s = 0; s < 2; ++s) q.set(kHandSides[s], "views", f, static_cast<double>(seen[static_cast<std::size_t>(f)][static_cast<std::size_t>(s)].size()));
   io::NpzArchive archive;

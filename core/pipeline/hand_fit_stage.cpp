@@ -19,9 +19,11 @@
 #include "pipeline/hand_landmarks.h"
 #include "pipeline/object_cloud.h"
 #include "pipeline/result_arrays.h"
+#include "pipeline/param_fields.h"
 #include "pipeline/stages.h"
 #include "pipeline/segmentation_source.h"
 #include "pipeline/stage_params.h"
+#include "io/layout_paths.h"
 
 namespace hocap::pipeline {
 namespace {
@@ -36,12 +38,10 @@ constexpr double kWindowTie = 0.01;
 // A held joint (constraints.json) against weight 1 of each triangulated one: in the weighted
 // mean of 21 joints it then carries about half the joint term, enough to move the finger there
 // while the other joints keep the hand where it is.
-constexpr double kHeldJointWeight = 20.0;
 
 class HandFitStage : public Stage {
  public:
-  std::string name() const override { return "hand-fit"; }
-  std::string folder() const override { return "hand_pose_solver"; }
+  std::string name() const override { return stage::kHandFit; }
 
   StageReport run(const StageContext& ctx) override {
     const auto& seq = *ctx.sequence;
@@ -64,25 +64,23 @@ class HandFitStage : public Stage {
 
     const auto outDir = ctx.processed() / folder();
     std::vector<float> kpt(static_cast<std::size_t>(2 * N * 51), -1.0f), full = kpt, fitted(static_cast<std::size_t>(2 * N * 21 * 3), -1.0f), fittedKpt = fitted;
-    keepEarlier(outDir / "poses_m_kpt.npy", {2, static_cast<std::size_t>(N), 51}, kpt, report);
-    keepEarlier(outDir / "poses_m.npy", {2, static_cast<std::size_t>(N), 51}, full, report);
+    keepEarlier(outDir / io::paths::kPosesMKeypoints, {2, static_cast<std::size_t>(N), 51}, kpt, report);
+    keepEarlier(outDir / io::paths::kPosesM, {2, static_cast<std::size_t>(N), 51}, full, report);
     keepEarlier(outDir / "joints_3d.npy", {2, static_cast<std::size_t>(N), 21, 3}, fitted, report);
     keepEarlier(outDir / "joints_3d_kpt.npy", {2, static_cast<std::size_t>(N), 21, 3}, fittedKpt, report);
 
     hands::FitParams params;
-    params.smoothness = paramOr(ctx, name(), "smoothness", params.smoothness);
-    params.pose_prior = paramOr(ctx, name(), "pose_prior", params.pose_prior);
-    params.max_iterations = paramOr(ctx, name(), "max_iterations", params.max_iterations);
-    params.surface_huber = paramOr(ctx, name(), "surface_huber", params.surface_huber);
-    // --hand-window is the same setting; an explicit hand-fit.window override wins.
-    const int windowRadius = paramOr(ctx, name(), "window", ctx.hand_window);
-    const hands::PoseWindow window{windowRadius, std::max(1.0, windowRadius / 2.0)};
-    const double heldWeight = paramOr(ctx, name(), "held_joint_weight", kHeldJointWeight);
-    report.parameters = {{"pose_prior", params.pose_prior}, {"smoothness", params.smoothness}, {"reprojection", params.reprojection},
-                         {"surface", params.surface}, {"max_iterations", params.max_iterations}, {"surface_huber", params.surface_huber},
+    HandFitStageParams stageParams;
+    stageParams.window = ctx.hand_window;  // --hand-window is the same setting; an explicit hand-fit.window override wins
+    nlohmann::json userParams = nlohmann::json::object();
+    applyParams(ctx, name(), handFitFields(), params, userParams);
+    applyParams(ctx, name(), handFitStageFields(), stageParams, userParams);
+    const hands::PoseWindow window{stageParams.window, std::max(1.0, stageParams.window / 2.0)};
+    const double heldWeight = stageParams.held_joint_weight;
+    report.parameters = {{"reprojection", params.reprojection}, {"surface", params.surface},
                          {"hand_point_radius_m", kHandPointRadius}, {"hand_cloud_voxel_m", kHandCloudVoxel},
-                         {"window_radius", window.radius}, {"window_sigma", window.sigma}, {"window_tie", kWindowTie},
-                         {"held_joint_weight", heldWeight}, {"betas", betas}};
+                         {"window_radius", window.radius}, {"window_sigma", window.sigma}, {"window_tie", kWindowTie}, {"betas", betas}};
+    report.parameters.update(userParams);
     const auto constraintsPath = ctx.input(kConstraintsFile);
     const Constraints constraints = readConstraints(constraintsPath, N);
     if (std::filesystem::exists(constraintsPath)) report.inputs.push_back(constraintsPath);
@@ -202,8 +200,8 @@ class HandFitStage : public Stage {
       }
       if (ctx.progress) ctx.progress(2 * F + 2 * (f - ctx.frames.begin + 1), 4 * F, "fitting MANO to the hand points");
     }
-    report.outputs.add(outDir / "poses_m_kpt.npy", io::serializeNpy(io::NpyArray::from<float>({2, static_cast<std::size_t>(N), 51}, kpt)));
-    report.outputs.add(outDir / "poses_m.npy", io::serializeNpy(io::NpyArray::from<float>({2, static_cast<std::size_t>(N), 51}, full)));
+    report.outputs.add(outDir / io::paths::kPosesMKeypoints, io::serializeNpy(io::NpyArray::from<float>({2, static_cast<std::size_t>(N), 51}, kpt)));
+    report.outputs.add(outDir / io::paths::kPosesM, io::serializeNpy(io::NpyArray::from<float>({2, static_cast<std::size_t>(N), 51}, full)));
     report.outputs.add(outDir / "joints_3d.npy", io::serializeNpy(io::NpyArray::from<float>({2, static_cast<std::size_t>(N), 21, 3}, fitted)));
     report.outputs.add(outDir / "joints_3d_kpt.npy", io::serializeNpy(io::NpyArray::from<float>({2, static_cast<std::size_t>(N), 21, 3}, fittedKpt)));
     report.quality = std::move(q);

@@ -7,11 +7,12 @@
 #include <vector>
 
 #include "io/sequence.h"
+#include "io/layout_paths.h"
 
 namespace hocap::pipeline {
 
 inline constexpr const char* kHandSides[2] = {"right", "left"};  // row 0, row 1 everywhere
-inline constexpr const char* kTriangulatedJointsFile = "processed/hand_detection/mp_joints_3d_interpolated.npy";
+inline constexpr const char* kTriangulatedJointsFile = io::paths::kTriangulatedJointsFile;
 
 // The sides in meta's mano_sides (both when it names none).
 bool sideInSequence(const io::Sequence& seq, int side);

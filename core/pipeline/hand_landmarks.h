@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "io/sequence.h"
+#include "io/layout_paths.h"
 
 namespace hocap::pipeline {
 
@@ -26,7 +27,7 @@ struct HandLandmarks {
   bool hasView(int view) const { return !views[static_cast<std::size_t>(view)].empty(); }
 };
 
-inline const char* kHandmarksFile = "processed/hand_detection/mp_handmarks_results.npz";
+inline const char* kHandmarksFile = io::paths::kHandmarksFile;
 
 // Throws io::FormatError naming the file when it cannot be read at all; a key of the wrong
 // shape leaves that view out and is listed in `problems`.

@@ -14,6 +14,7 @@
 #include "pipeline/hand_landmarks.h"
 #include "pipeline/result_arrays.h"
 #include "pipeline/stage_params.h"
+#include "pipeline/param_fields.h"
 #include "pipeline/stages.h"
 
 namespace hocap::pipeline {
@@ -21,9 +22,7 @@ namespace {
 
 class HandTriangulateStage : public Stage {
  public:
-  std::string name() const override { return "hand-triangulate"; }
-  std::string folder() const override { return "hand_detection"; }
-  std::string recordFolder() const override { return "hand_detection/triangulation"; }
+  std::string name() const override { return stage::kHandTriangulate; }
 
   StageReport run(const StageContext& ctx) override {
     const auto& seq = *ctx.sequence;
@@ -44,8 +43,8 @@ class HandTriangulateStage : public Stage {
     }
     const hands::KeypointTriangulator triangulator(cameras);
     hands::TrajectoryParams trajectory;
-    trajectory.smoothing = paramOr(ctx, name(), "smoothing", trajectory.smoothing);
-    trajectory.noise_m = paramOr(ctx, name(), "noise_m", trajectory.noise_m);
+    nlohmann::json userParams = nlohmann::json::object();
+    applyParams(ctx, name(), handTriangulateFields(), trajectory, userParams);
     const auto constraintsPath = ctx.input(kConstraintsFile);
     const Constraints constraints = readConstraints(constraintsPath, N);
     if (std::filesystem::exists(constraintsPath)) report.inputs.push_back(constraintsPath);
@@ -53,7 +52,8 @@ class HandTriangulateStage : public Stage {
     if (!constraints.swap_hands.empty() && !bothSides)
       report.failures.push_back({-1, "", "swap_hands in " + constraintsPath.string() + " left out: the sequence has one hand"});
     report.parameters = {{"inlier_px", triangulator.params().inlier_px}, {"min_views", triangulator.params().min_views},
-                         {"max_gap", trajectory.max_gap}, {"smoothing", trajectory.smoothing}, {"noise_m", trajectory.noise_m}, {"bone_lengths", trajectory.bone_lengths}};
+                         {"max_gap", trajectory.max_gap}, {"bone_lengths", trajectory.bone_lengths}};
+    report.parameters.update(userParams);
 
     QualityTable q(name(), N);
     for (const auto& [metric, unit] : std::vector<std::pair<std::string, std::string>>{

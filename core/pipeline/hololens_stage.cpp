@@ -14,16 +14,15 @@
 #include "pipeline/annotation_scene.h"
 #include "pipeline/stages.h"
 #include "pipeline/segmentation_source.h"
+#include "io/layout_paths.h"
 
 namespace hocap::pipeline {
 namespace {
 
-constexpr const char* kRawPosesFile = "holo_pv_poses_raw.npy";
 
 class HololensStage : public Stage {
  public:
-  std::string name() const override { return "hololens"; }
-  std::string folder() const override { return "holo_pose_solver"; }
+  std::string name() const override { return stage::kHololens; }
 
   StageReport run(const StageContext& ctx) override {
     const auto& seq = *ctx.sequence;
@@ -33,13 +32,13 @@ class HololensStage : public Stage {
       throw io::FormatError(meta, "the sequence has no HoloLens camera (or its calibration failed): no PV poses to refine");
     }
     const auto& pv = *seq.hololens;
-    const auto rawPath = ctx.input(kRawPosesFile);
+    const auto rawPath = ctx.input(io::paths::kPvRawPoses);
     if (!std::filesystem::exists(rawPath)) throw io::FormatError(rawPath, "no raw HoloLens PV poses: the recording's head-tracker poses are needed");
     const auto raw = io::readPosesPv(rawPath, N);
 
     StageReport report;
     report.inputs = {rawPath};
-    const auto outPath = ctx.processed() / folder() / "poses_pv.npy";
+    const auto outPath = ctx.processed() / folder() / io::paths::kPosesPv;
     // A range run keeps the other frames of an earlier result; a first run starts them from raw.
     std::vector<Eigen::Isometry3d> poses = raw;
     if (std::filesystem::exists(outPath)) {
@@ -60,7 +59,7 @@ class HololensStage : public Stage {
     const auto colorDir = seq.cameraDir(pv.serial);
     auto maskRoot = segmentationDir(ctx);
     if (!std::filesystem::is_directory(maskRoot / pv.serial)) {
-      const auto studio = ctx.input("processed/segmentation/studio");
+      const auto studio = ctx.input(io::paths::kStudioMasks);
       if (std::filesystem::is_directory(studio / pv.serial)) maskRoot = studio;
     }
     const auto maskDir = maskRoot / pv.serial / "mask";

@@ -21,8 +21,10 @@
 #include "pipeline/result_arrays.h"
 #include "pipeline/stages.h"
 #include "pipeline/segmentation_source.h"
+#include "pipeline/param_fields.h"
 #include "pipeline/stage_params.h"
 #include "sdf/sdf_bake.h"
+#include "io/layout_paths.h"
 
 namespace hocap::pipeline {
 namespace {
@@ -31,15 +33,14 @@ constexpr double kHandPointRadius = 0.01;  // as hand-fit: the reference's 1 cm
 
 class JointStage : public Stage {
  public:
-  std::string name() const override { return "joint"; }
-  std::string folder() const override { return "joint_pose_solver"; }
+  std::string name() const override { return stage::kJoint; }
 
   StageReport run(const StageContext& ctx) override {
     const auto& seq = *ctx.sequence;
     const int N = seq.numFrames();
     const auto K = static_cast<int>(seq.objects.size());
-    const auto objectsIn = ctx.input("processed/object_pose_solver/poses_o.npy");
-    const auto handsIn = ctx.input("processed/hand_pose_solver/poses_m.npy");
+    const auto objectsIn = ctx.input(io::paths::kObjectTrackPoses);
+    const auto handsIn = ctx.input(io::paths::kHandFitPoses);
     if (!std::filesystem::exists(objectsIn) && !std::filesystem::exists(handsIn))
       throw io::FormatError(objectsIn, "missing, and so is " + handsIn.string() + ": run object-track and hand-fit first");
     const AnnotationPoses input = readAnnotationPoses(ctx, PoseSource::Separate);
@@ -51,12 +52,8 @@ class JointStage : public Stage {
     report.inputs.push_back(masks);
 
     joint::JointParams params;
-    params.smooth_rotation = paramOr(ctx, name(), "smooth_rotation", params.smooth_rotation);
-    params.smooth_translation = paramOr(ctx, name(), "smooth_translation", params.smooth_translation);
-    params.huber_m = paramOr(ctx, name(), "huber_m", params.huber_m);
-    params.rounds = paramOr(ctx, name(), "rounds", params.rounds);
-    params.iterations = paramOr(ctx, name(), "iterations", params.iterations);
-    params.held_joint = paramOr(ctx, name(), "held_joint_weight", params.held_joint);
+    nlohmann::json userParams = nlohmann::json::object();
+    applyParams(ctx, name(), jointFields(), params, userParams);
     const joint::JointRefiner refiner(params);
     const auto constraintsPath = ctx.input(kConstraintsFile);
     const Constraints constraints = readConstraints(constraintsPath, N);
@@ -64,12 +61,10 @@ class JointStage : public Stage {
     report.parameters = {{"object_sdf", params.object_sdf},         {"hand_surface", params.hand_surface},
                          {"pose_prior", params.pose_prior},         {"tie_rotation", params.tie_rotation},
                          {"tie_translation", params.tie_translation}, {"tie_pca", params.tie_pca},
-                         {"smooth_rotation", params.smooth_rotation}, {"smooth_translation", params.smooth_translation},
                          {"penetration", params.penetration},       {"penetration_band_m", params.penetration_band_m},
-                         {"huber_m", params.huber_m},               {"rounds", params.rounds},                 {"iterations", params.iterations},
-                         {"held_joint_weight", params.held_joint},
                          {"max_hand_shift_m", params.max_hand_shift_m}, {"max_object_points", params.max_object_points}, {"max_object_sdf_increase_m", params.max_object_sdf_increase_m},
                          {"hand_point_radius_m", kHandPointRadius}, {"betas", input.betas}};
+    report.parameters.update(userParams);  // the user-visible ones, as param_fields.h declares them
 
     std::vector<std::optional<sdf::SdfGrid>> grids(static_cast<std::size_t>(K));
     for (int k = 0; k < K; ++k) grids[static_cast<std::size_t>(k)] = sdf::loadOrBakeSdf(scene.object(k), sdf::BakeOptions{}, ctx.cache_dir / "sdf");
@@ -85,8 +80,8 @@ class JointStage : public Stage {
     for (int s = 0; s < 2; ++s)
       for (int f = 0; f < N; ++f)
         if (const auto& p = input.hands[static_cast<std::size_t>(s)][static_cast<std::size_t>(f)]) storeHand(posesM, joints, scene, input.betas, s, N, f, *p);
-    keepEarlier(outDir / "poses_o.npy", {static_cast<std::size_t>(K), n, 7}, posesO, report);
-    keepEarlier(outDir / "poses_m.npy", {2, n, 51}, posesM, report);
+    keepEarlier(outDir / io::paths::kPosesO, {static_cast<std::size_t>(K), n, 7}, posesO, report);
+    keepEarlier(outDir / io::paths::kPosesM, {2, n, 51}, posesM, report);
     keepEarlier(outDir / "joints_3d.npy", {2, n, 21, 3}, joints, report);
 
     QualityTable q(name(), N);
@@ -186,8 +181,8 @@ class JointStage : public Stage {
       }
       if (ctx.progress) ctx.progress(f - ctx.frames.begin + 1, ctx.frames.size(), "refining hands and objects together");
     }
-    report.outputs.add(outDir / "poses_o.npy", io::serializeNpy(io::NpyArray::from<float>({static_cast<std::size_t>(K), n, 7}, posesO)));
-    report.outputs.add(outDir / "poses_m.npy", io::serializeNpy(io::NpyArray::from<float>({2, n, 51}, posesM)));
+    report.outputs.add(outDir / io::paths::kPosesO, io::serializeNpy(io::NpyArray::from<float>({static_cast<std::size_t>(K), n, 7}, posesO)));
+    report.outputs.add(outDir / io::paths::kPosesM, io::serializeNpy(io::NpyArray::from<float>({2, n, 51}, posesM)));
     report.outputs.add(outDir / "joints_3d.npy", io::serializeNpy(io::NpyArray::from<float>({2, n, 21, 3}, joints)));
     report.quality = std::move(q);
     return report;

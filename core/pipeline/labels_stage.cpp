@@ -21,17 +21,17 @@
 #include "io/format_error.h"
 #include "io/npy.h"
 #include "io/object_list.h"
+#include "concurrency/parallel_for.h"
 #include "pipeline/annotation_scene.h"
 #include "pipeline/hand_joints.h"
 #include "pipeline/stages.h"
+#include "io/layout_paths.h"
 
 namespace hocap::pipeline {
 namespace {
 
 namespace fs = std::filesystem;
 
-constexpr const char* kPvRefined = "processed/holo_pose_solver/poses_pv.npy";
-constexpr const char* kPvRaw = "holo_pv_poses_raw.npy";
 
 // obj_class_inds index the rows of hocap-objects.tsv; objects not in it follow it, in the
 // sequence's object order (architecture.md, "Hands and labels").
@@ -88,8 +88,7 @@ struct RootFile {
 
 class LabelsStage : public Stage {
  public:
-  std::string name() const override { return "labels"; }
-  std::string folder() const override { return "labels"; }
+  std::string name() const override { return stage::kLabels; }
 
   StageReport run(const StageContext& ctx) override {
     const auto& seq = *ctx.sequence;
@@ -142,14 +141,14 @@ class LabelsStage : public Stage {
     // The root poses, in the release's layouts.
     std::vector<RootFile> roots;
     {
-      RootFile o{ctx.root / "poses_o.npy", {static_cast<std::size_t>(K), static_cast<std::size_t>(N), 7}, {}, static_cast<std::size_t>(K)};
+      RootFile o{ctx.root / io::paths::kPosesO, {static_cast<std::size_t>(K), static_cast<std::size_t>(N), 7}, {}, static_cast<std::size_t>(K)};
       o.values.assign(static_cast<std::size_t>(K) * N * 7, -1.0f);
       for (int k = 0; k < K; ++k)
         for (int f = 0; f < N; ++f)
           if (const auto& p = poses.objects[static_cast<std::size_t>(k)][static_cast<std::size_t>(f)])
             io::poseToXyzwT(*p, o.values.data() + (static_cast<std::size_t>(k) * N + f) * 7);
       roots.push_back(std::move(o));
-      RootFile m{ctx.root / "poses_m.npy", {2, static_cast<std::size_t>(N), 51}, {}, 2};
+      RootFile m{ctx.root / io::paths::kPosesM, {2, static_cast<std::size_t>(N), 51}, {}, 2};
       m.values.assign(static_cast<std::size_t>(2) * N * 51, -1.0f);
       for (int s = 0; s < 2; ++s)
         for (int f = 0; f < N; ++f)
@@ -158,16 +157,16 @@ class LabelsStage : public Stage {
       roots.push_back(std::move(m));
     }
     std::string pvSource;
-    if (const auto refined = ctx.input(kPvRefined); fs::exists(refined)) pvSource = refined.string();
-    else if (const auto raw = ctx.input(kPvRaw); fs::exists(raw)) {
+    if (const auto refined = ctx.input(io::paths::kRefinedPvPoses); fs::exists(refined)) pvSource = refined.string();
+    else if (const auto raw = ctx.input(io::paths::kPvRawPoses); fs::exists(raw)) {
       pvSource = raw.string();
-      report.failures.push_back({-1, "hololens", "no refined HoloLens poses (" + std::string(kPvRefined) + "; run the hololens stage): poses_pv.npy holds the raw ones of " + kPvRaw});
+      report.failures.push_back({-1, "hololens", "no refined HoloLens poses (" + std::string(io::paths::kRefinedPvPoses) + "; run the hololens stage): poses_pv.npy holds the raw ones of " + io::paths::kPvRawPoses});
     } else if (seq.hololens) {
-      report.failures.push_back({-1, "hololens", std::string("no HoloLens poses (") + kPvRefined + " or " + kPvRaw + "): poses_pv.npy not written"});
+      report.failures.push_back({-1, "hololens", std::string("no HoloLens poses (") + io::paths::kRefinedPvPoses + " or " + io::paths::kPvRawPoses + "): poses_pv.npy not written"});
     }
     if (!pvSource.empty()) {
       report.inputs.push_back(pvSource);
-      roots.push_back({ctx.root / "poses_pv.npy", {static_cast<std::size_t>(N), 7}, pvRows(pvSource, N), 0});
+      roots.push_back({ctx.root / io::paths::kPosesPv, {static_cast<std::size_t>(N), 7}, pvRows(pvSource, N), 0});
     }
     std::vector<std::string> keptRoots, writtenRoots;
     for (auto& r : roots) {
@@ -208,16 +207,16 @@ class LabelsStage : public Stage {
   static void requirePoses(const StageContext& ctx, const AnnotationPoses& poses, int K) {
     bool objects = K == 0, hands = false;
     for (const auto& s : poses.sources) {
-      objects |= s.filename() == "poses_o.npy";
-      hands |= s.filename() == "poses_m.npy";
+      objects |= s.filename() == io::paths::kPosesO;
+      hands |= s.filename() == io::paths::kPosesM;
     }
     std::string missing;
     if (!objects)
-      missing += ctx.input("processed/object_pose_solver/poses_o.npy").string() + " (run object-track) or " +
-                 ctx.input("processed/joint_pose_solver/poses_o.npy").string() + " (run joint)";
+      missing += ctx.input(io::paths::kObjectTrackPoses).string() + " (run object-track) or " +
+                 ctx.input(io::paths::kJointObjectPoses).string() + " (run joint)";
     if (!hands)
-      missing += (missing.empty() ? "" : "; and ") + ctx.input("processed/hand_pose_solver/poses_m.npy").string() + " (run hand-fit) or " +
-                 ctx.input("processed/joint_pose_solver/poses_m.npy").string() + " (run joint)";
+      missing += (missing.empty() ? "" : "; and ") + ctx.input(io::paths::kHandFitPoses).string() + " (run hand-fit) or " +
+                 ctx.input(io::paths::kJointHandPoses).string() + " (run joint)";
     if (!missing.empty()) throw std::runtime_error("no pose results to draw: " + missing + " is missing");
   }
 
@@ -274,21 +273,17 @@ class LabelsStage : public Stage {
     for (std::size_t v = 0; v < views.size(); ++v)
       for (int f : views[v].frames) wanted[static_cast<std::size_t>(f - ctx.frames.begin)][v] = 1;
 
-    std::atomic<int> nextFrame{0};
     std::atomic<std::size_t> done{0};
-    std::exception_ptr error;
-    std::mutex errorMutex;
-    const auto worker = [&] {
-      std::vector<geometry::Rasterizer> rasters;
-      for (const auto& v : views)
-        rasters.emplace_back(geometry::PinholeCamera{v.camera->K, *v.camera->world_from_cam, v.camera->width, v.camera->height});
-      try {
-        while (!ctx.cancelled()) {
-          const int i = nextFrame++;
-          if (i >= F) break;
+    // One set of rasterizers per thread, made on its first frame.
+    std::vector<std::vector<geometry::Rasterizer>> rasterSets(static_cast<std::size_t>(concurrency::slotsFor(F, ctx.threads)));
+    const auto drawFrame = [&](int i, int slot) {
+          auto& rasters = rasterSets[static_cast<std::size_t>(slot)];
+          if (rasters.empty())
+            for (const auto& v : views)
+              rasters.emplace_back(geometry::PinholeCamera{v.camera->K, *v.camera->world_from_cam, v.camera->width, v.camera->height});
           const int f = ctx.frames.begin + i;
           const auto& want = wanted[static_cast<std::size_t>(i)];
-          if (std::none_of(want.begin(), want.end(), [](char c) { return c != 0; })) continue;
+          if (std::none_of(want.begin(), want.end(), [](char c) { return c != 0; })) return;
           // World joints once per frame, shared by the views.
           std::array<std::optional<hands::ManoOutput>, 2> posed;
           for (int s = 0; s < 2; ++s)
@@ -333,19 +328,8 @@ class LabelsStage : public Stage {
             const std::size_t n = ++done;
             if (ctx.progress) ctx.progress(static_cast<int>(n), static_cast<int>(total), "drawing labels");
           }
-        }
-      } catch (...) {
-        std::lock_guard lock(errorMutex);
-        if (!error) error = std::current_exception();
-        nextFrame = F;
-      }
     };
-    const int threads = std::clamp(ctx.threads, 1, std::max(1, F));
-    std::vector<std::thread> pool;
-    for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
-    worker();
-    for (auto& t : pool) t.join();
-    if (error) std::rethrow_exception(error);
+    concurrency::parallelFor(F, ctx.threads, drawFrame, ctx.cancel);
     if (ctx.cancelled()) return;
 
     // Outputs and quality in (frame, view) order, whatever the threads did first.

@@ -19,6 +19,7 @@
 #include "pipeline/stages.h"
 #include "pipeline/segmentation_source.h"
 #include "sdf/sdf_bake.h"
+#include "io/layout_paths.h"
 
 namespace hocap::pipeline {
 namespace {
@@ -77,14 +78,13 @@ void builtinInitialisation(const StageContext& ctx, int k, std::vector<float>& m
 
 class ObjectInitStage : public Stage {
  public:
-  std::string name() const override { return "object-init"; }
-  std::string folder() const override { return "fd_pose_solver"; }
+  std::string name() const override { return stage::kObjectInit; }
 
   StageReport run(const StageContext& ctx) override {
     const auto& seq = *ctx.sequence;
     const int N = seq.numFrames(), K = static_cast<int>(seq.objects.size());
     const auto solver = ctx.processed() / folder();
-    const auto mergedPath = solver / "fd_poses_merged_raw.npy";
+    const auto mergedPath = solver / io::paths::kFdPosesMerged;
     objects::FusionParams params;
     // The reference's 2 degrees suit FoundationPose's refined poses; per-view estimates with
     // 3 degree noise (the simulated detector) need 5 degrees, or a fifth of frames fall back.
@@ -129,7 +129,7 @@ class ObjectInitStage : public Stage {
       // The per-view estimates: a pose worker's (with --worker pose_estimator=...; its answers
       // replace earlier files), else FoundationPose's files, else the built-in search on the
       // fused cloud.
-      const auto inCam = ctx.input("processed/fd_pose_solver/" + obj.id + "/ob_in_cam");
+      const auto inCam = ctx.input(std::filesystem::path(io::paths::kFdPoseSolver) / obj.id / "ob_in_cam");
       const bool haveFiles = std::filesystem::is_directory(inCam);
       const auto* workerConfig = ctx.worker(detect::WorkerKind::PoseEstimator);
       std::unique_ptr<detect::PoseEstimator> estimator;

@@ -21,9 +21,11 @@
 #include "pipeline/object_cloud.h"
 #include "pipeline/stages.h"
 #include "pipeline/segmentation_source.h"
+#include "pipeline/param_fields.h"
 #include "pipeline/stage_params.h"
 #include "pipeline/visible_surface.h"
 #include "sdf/sdf_bake.h"
+#include "io/layout_paths.h"
 
 namespace hocap::pipeline {
 namespace {
@@ -41,16 +43,15 @@ constexpr double kMaxSeenThrough = 0.1;
 
 class ObjectTrackStage : public Stage {
  public:
-  std::string name() const override { return "object-track"; }
-  std::string folder() const override { return "object_pose_solver"; }
+  std::string name() const override { return stage::kObjectTrack; }
 
   StageReport run(const StageContext& ctx) override {
     const auto& seq = *ctx.sequence;
     const int N = seq.numFrames(), K = static_cast<int>(seq.objects.size());
-    const auto initPath = ctx.input("processed/fd_pose_solver/fd_poses_merged_raw.npy");
+    const auto initPath = ctx.input(io::paths::kFdMergedPoses);
     if (!std::filesystem::exists(initPath)) throw io::FormatError(initPath, "no initial poses: run the object-init stage first");
     const auto init = io::readPosesO(initPath, K, N).values<float>();
-    const auto outPath = ctx.processed() / folder() / "poses_o.npy";
+    const auto outPath = ctx.processed() / folder() / io::paths::kPosesO;
     StageReport report;
     std::vector<float> poses = init;
     if (std::filesystem::exists(outPath)) {
@@ -65,17 +66,12 @@ class ObjectTrackStage : public Stage {
     const auto masks = segmentationDir(ctx);
     report.inputs = {initPath, masks};
     objects::TrackerParams params;
-    params.smoothness = paramOr(ctx, name(), "smoothness", params.smoothness);
-    params.huber_m = paramOr(ctx, name(), "huber_m", params.huber_m);
-    params.iterations_per_band = paramOr(ctx, name(), "iterations_per_band", params.iterations_per_band);
-    params.prior_weight = paramOr(ctx, name(), "prior_weight", params.prior_weight);
-    params.prior_gate_deg = paramOr(ctx, name(), "prior_gate_deg", params.prior_gate_deg);
-    report.parameters = {{"bands_m", params.bands_m}, {"iterations_per_band", params.iterations_per_band},
-                         {"smoothness", params.smoothness}, {"huber_m", params.huber_m}, {"prior_weight", params.prior_weight},
-                         {"prior_gate_deg", params.prior_gate_deg}, {"prior_gate_m", params.prior_gate_m}, {"ambiguity", params.ambiguity},
+    report.parameters = nlohmann::json::object();
+    applyParams(ctx, name(), objectTrackFields(), params, report.parameters);
+    report.parameters.update({{"bands_m", params.bands_m}, {"prior_gate_m", params.prior_gate_m}, {"ambiguity", params.ambiguity},
                          {"voxel_m", kObjectTrackVoxel}, {"sdf_voxel_m", 0.002},
                          {"flip_deg", kFlipDeg}, {"flip_m", kFlipM},
-                         {"start_codes", {"predicted", "previous", "object-init", "neighbours", "search"}}};
+                         {"start_codes", {"predicted", "previous", "object-init", "neighbours", "search"}}});
     const auto constraintsPath = ctx.input(kConstraintsFile);
     const Constraints constraints = readConstraints(constraintsPath, N);
     if (std::filesystem::exists(constraintsPath)) report.inputs.push_back(constraintsPath);

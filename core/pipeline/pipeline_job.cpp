@@ -6,19 +6,14 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "io/utc_time.h"
 #include "io/yaml_fields.h"
+#include "pipeline/stage_table.h"
 
 namespace hocap::pipeline {
 namespace {
 
-std::string wallClock() {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  localtime_r(&now, &tm);
-  char buf[16];
-  std::strftime(buf, sizeof buf, "%H:%M:%S", &tm);
-  return buf;
-}
+std::string wallClock() { return io::localText(std::chrono::system_clock::now(), "%H:%M:%S"); }
 
 std::string seconds(double s) {
   char buf[32];
@@ -222,6 +217,7 @@ void PipelineJob::onProgress(std::size_t i, int done, int total, const std::stri
     st.what = what;
   }
   if (newWhat) log(slots_[i].name + ": " + what);
+  if (callbacks_.progress) callbacks_.progress(slots_[i].name, done, total, what);
 }
 
 StageStatus PipelineJob::statusAt(std::size_t i, Clock::time_point now) const {
@@ -257,11 +253,11 @@ JobSnapshot PipelineJob::snapshot() const {
 std::vector<std::string> stagesFrom(const std::string& name) {
   std::vector<std::string> out;
   bool on = false;
-  for (const auto& s : stageOrder()) {
-    on |= s == name;
+  for (const auto& s : stageTable()) {
+    on |= s.name == name;
     if (!on) continue;
-    if (s == "hand-calibrate" && s != name) continue;  // calibrated on request only, as with "all"
-    if (makeStage(s)) out.push_back(s);
+    if (!s.in_all && s.name != name) continue;  // calibrated on request only, as with "all"
+    if (s.make) out.emplace_back(s.name);
   }
   return out;
 }

@@ -52,6 +52,8 @@ class PipelineJob {
     std::function<void(const StageStatus&)> stageChanged;  // state changes, not every progress step
     std::function<void(const JobLogLine&)> logged;
     std::function<void(bool ok, bool cancelled)> finished;  // before wait() returns
+    // Every progress report of a stage (from the stage's threads): a terminal's progress line.
+    std::function<void(const std::string& stage, int done, int total, const std::string& what)> progress;
   };
 
   // Stages by name (makeStage); an unknown name fails when its turn comes. The context's

@@ -9,21 +9,16 @@
 
 #include "io/atomic_write.h"
 #include "io/format_error.h"
+#include "io/utc_time.h"
 #include "io/yaml_fields.h"
-#include "pipeline/stages.h"
+#include "pipeline/stage_table.h"
 #include "version.h"
+#include "io/layout_paths.h"
 
 namespace hocap::pipeline {
 namespace {
 
-std::string isoTime(std::chrono::system_clock::time_point t) {
-  const std::time_t tt = std::chrono::system_clock::to_time_t(t);
-  std::tm tm{};
-  gmtime_r(&tt, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
+std::string isoTime(std::chrono::system_clock::time_point t) { return io::utcText(t, io::kIsoSeconds); }
 
 nlohmann::json fileFacts(const std::filesystem::path& p) {
   nlohmann::json j{{"path", p.string()}};
@@ -55,8 +50,11 @@ std::optional<QualityTable> readQuality(const std::filesystem::path& path, int n
 }  // namespace
 
 const std::vector<std::string>& stageOrder() {
-  static const std::vector<std::string> order{"segment", "hand-detect", "hand-triangulate", "object-init", "object-track",
-                                              "hand-calibrate", "hand-fit", "joint", "hololens", "labels"};
+  static const std::vector<std::string> order = [] {
+    std::vector<std::string> names;
+    for (const auto& s : stageTable()) names.emplace_back(s.name);
+    return names;
+  }();
   return order;
 }
 
@@ -64,17 +62,15 @@ std::vector<std::string> parseStageList(const std::string& list) {
   std::vector<std::string> wanted;
   if (list == "all") {
     // A subject's shape is calibrated once, on request: `all` leaves hand-calibrate out.
-    for (const auto& s : stageOrder())
-      if (s != "hand-calibrate" && makeStage(s)) wanted.push_back(s);
+    for (const auto& s : stageTable())
+      if (s.in_all && s.make) wanted.emplace_back(s.name);
     return wanted;
   }
   std::stringstream ss(list);
   std::string item;
   while (std::getline(ss, item, ',')) {
     if (item.empty()) continue;
-    bool known = false;
-    for (const auto& s : stageOrder()) known |= s == item;
-    if (!known) throw std::invalid_argument("unknown stage '" + item + "' (stages: segment, hand-detect, hand-triangulate, object-init, object-track, hand-calibrate, hand-fit, joint, hololens, labels)");
+    if (!stageInfo(item)) throw std::invalid_argument("unknown stage '" + item + "' (stages: " + stageNamesText() + ")");
     if (!makeStage(item)) throw std::invalid_argument("stage '" + item + "' is not available in this version");
     wanted.push_back(item);
   }
@@ -89,7 +85,7 @@ std::vector<std::string> parseStageList(const std::string& list) {
 
 std::vector<std::string> stagesFor(const io::Sequence& seq, const std::string& list, std::string* note) {
   auto stages = parseStageList(list);
-  if (list == "all" && !seq.hololens && std::erase(stages, "hololens") > 0 && note)
+  if (list == "all" && !seq.hololens && std::erase(stages, stage::kHololens) > 0 && note)
     *note = "no HoloLens camera in " + (seq.folder / "meta.yaml").string() + ": stage hololens left out";
   return stages;
 }
@@ -104,7 +100,7 @@ StageRun runStage(Stage& stage, const StageContext& ctx) {
     if (ctx.cancelled()) throw std::runtime_error("cancelled");
     const auto end = std::chrono::system_clock::now();
     if (report.quality) {
-      const auto path = folder / "quality.json";
+      const auto path = folder / io::paths::kQualityRecord;
       const bool fullRun = ctx.frames.begin == 0 && ctx.frames.end == ctx.sequence->numFrames();
       const auto previous = fullRun ? std::nullopt : readQuality(path, ctx.sequence->numFrames());
       const QualityTable q = previous ? report.quality->mergedOver(*previous, ctx.frames) : *report.quality;
@@ -126,7 +122,7 @@ StageRun runStage(Stage& stage, const StageContext& ctx) {
     for (const auto& p : report.inputs) run["inputs"].push_back(fileFacts(p));
     for (const auto& p : report.outputs.paths()) run["outputs"].push_back(p.string());
     for (const auto& f : report.failures) run["failures"].push_back({{"frame", f.frame}, {"track", f.track}, {"reason", f.reason}});
-    result.run_json = folder / "run.json";
+    result.run_json = folder / io::paths::kRunRecord;
     report.outputs.add(result.run_json, run.dump(1) + "\n");
     result.backup = report.outputs.commit(ctx.processed(), stage.name());
     result.ok = true;
@@ -142,7 +138,7 @@ StageRun runStage(Stage& stage, const StageContext& ctx) {
     }
     nlohmann::json failure{{"stage", stage.name()}, {"error", e.what()}, {"start", isoTime(start)}, {"frames", {ctx.frames.begin, ctx.frames.end}}};
     try {
-      io::writeFileAtomic(folder / "last_failure.json", failure.dump(1) + "\n");
+      io::writeFileAtomic(folder / io::paths::kLastFailureRecord, failure.dump(1) + "\n");
     } catch (const std::exception&) {
     }
   }
@@ -161,17 +157,18 @@ std::filesystem::path StageContext::input(const std::filesystem::path& rel) cons
 namespace hocap::pipeline {
 
 std::unique_ptr<Stage> makeStage(const std::string& name) {
-  if (name == "segment") return makeSegmentImportStage();
-  if (name == "hand-detect") return makeHandDetectImportStage();
-  if (name == "hand-triangulate") return makeHandTriangulateStage();
-  if (name == "object-init") return makeObjectInitStage();
-  if (name == "object-track") return makeObjectTrackStage();
-  if (name == "hand-fit") return makeHandFitStage();
-  if (name == "hand-calibrate") return makeHandCalibrateStage();
-  if (name == "joint") return makeJointStage();
-  if (name == "hololens") return makeHololensStage();
-  if (name == "labels") return makeLabelsStage();
-  return nullptr;
+  const auto* info = stageInfo(name);
+  return info && info->make ? info->make() : nullptr;
+}
+
+std::string Stage::folder() const {
+  const auto* info = stageInfo(name());
+  return info ? std::string(info->folder) : name();
+}
+
+std::string Stage::recordFolder() const {
+  const auto* info = stageInfo(name());
+  return info && info->folder == folder() ? std::string(info->record_folder) : folder();
 }
 
 std::filesystem::path defaultCacheDir() {

@@ -9,25 +9,31 @@
 #include <thread>
 
 #include "detect/multi_view_segmenter.h"
+#include "concurrency/parallel_for.h"
+#include "pipeline/stage_names.h"
 #include "io/format_error.h"
 #include "io/image_io.h"
 #include "io/mesh_io.h"
 #include "pipeline/prompt_set.h"
 #include "pipeline/segmentation_source.h"
+#include "io/layout_paths.h"
 
 namespace hocap::pipeline {
 namespace fs = std::filesystem;
 
 fs::path segmentationDir(const StageContext& ctx) {
-  const auto sam2 = ctx.input("processed/segmentation/sam2");
+  const auto sam2 = ctx.input(io::paths::kSam2Masks);
   if (ctx.mask_source == "sam2") return sam2;
-  const auto studio = ctx.root / "processed/segmentation/studio";
+  const auto studio = ctx.root / io::paths::kStudioMasks;
   if (ctx.mask_source != "studio" && fs::is_directory(sam2)) return sam2;
   if (fs::is_directory(studio)) return studio;
-  return ctx.input("processed/segmentation/studio");
+  return ctx.input(io::paths::kStudioMasks);
 }
 
-geometry::PinholeCamera pinhole(const io::Camera& c) { return {c.K, *c.world_from_cam, c.width, c.height}; }
+geometry::PinholeCamera pinhole(const io::Camera& c) {
+  if (!c.world_from_cam) throw std::invalid_argument("camera " + c.serial + " has no pose: its extrinsics are missing from the calibration");
+  return {c.K, *c.world_from_cam, c.width, c.height};
+}
 
 std::vector<ObjectPrompt> objectPrompts(const io::Sequence& seq, const PromptSet& prompts, std::vector<std::string>* unknownViews) {
   std::vector<ObjectPrompt> out;
@@ -110,7 +116,7 @@ void MaskCoverage::count(int view, int frame, const cv::Mat& labels) {
 }
 
 QualityTable MaskCoverage::table(FrameRange frames) const {
-  QualityTable q("segment", seq_.numFrames());
+  QualityTable q(stage::kSegment, seq_.numFrames());
   q.setUnit("views", "count");
   q.setUnit("pixels", "px");
   for (int f = frames.begin; f < frames.end; ++f)
@@ -142,11 +148,8 @@ detect::MultiViewSegmenter::Frame readSegmenterFrame(const io::Sequence& seq, co
       if (const auto it = std::find(used.begin(), used.end(), p.view); it != used.end())
         frame.clicked[static_cast<std::size_t>(p.object)].push_back(static_cast<int>(it - used.begin()));
   std::mutex mutex;
-  std::atomic<int> nextView{0};
-  std::vector<std::thread> pool;
-  for (int t = 0; t < std::max(1, std::min(threads, U)); ++t)
-    pool.emplace_back([&] {
-      for (int i = nextView++; i < U; i = nextView++) {
+  concurrency::parallelFor(U, threads, [&](int i) {
+      {
         const auto u = static_cast<std::size_t>(i);
         const auto& cam = seq.realsense[static_cast<std::size_t>(used[u])];
         try {
@@ -165,13 +168,12 @@ detect::MultiViewSegmenter::Frame readSegmenterFrame(const io::Sequence& seq, co
         }
       }
     });
-  for (auto& t : pool) t.join();
   return frame;
 }
 
 StageReport runBuiltinSegmentation(const StageContext& ctx) {
   const auto& seq = *ctx.sequence;
-  const fs::path promptsFile = ctx.input("processed/studio/prompts.json");
+  const fs::path promptsFile = ctx.input(io::paths::kPromptsFile);
   const auto prompts = readPrompts(promptsFile, seq);
   const auto absent = readAbsentRanges(promptsFile, seq);
   if (ctx.worker(detect::WorkerKind::Segmenter)) return runWorkerSegmentation(ctx, prompts);
@@ -193,7 +195,7 @@ StageReport runBuiltinSegmentation(const StageContext& ctx) {
   // before it show no object yet and get empty masks).
   int first = prompts.front().frame;
   for (const auto& p : prompts) first = std::min(first, p.frame);
-  const fs::path out = ctx.processed() / "segmentation/studio";
+  const fs::path out = ctx.root / io::paths::kStudioMasks;
   MaskCoverage coverage(seq);
   // Views without extrinsics cannot carry or take prompts: left out.
   std::vector<int> used;

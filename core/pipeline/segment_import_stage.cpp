@@ -8,18 +8,18 @@
 #include "io/image_io.h"
 #include "pipeline/segmentation_source.h"
 #include "pipeline/stages.h"
+#include "io/layout_paths.h"
 
 namespace hocap::pipeline {
 namespace {
 
 class SegmentImportStage : public Stage {
  public:
-  std::string name() const override { return "segment"; }
-  std::string folder() const override { return "segmentation"; }
+  std::string name() const override { return stage::kSegment; }
 
   StageReport run(const StageContext& ctx) override {
     const auto& seq = *ctx.sequence;
-    const auto sam2 = ctx.input("processed/segmentation/sam2");
+    const auto sam2 = ctx.input(io::paths::kSam2Masks);
     // A configured segmenter worker is asked for: it runs even where sam2/ masks exist (the
     // old ones go to backup).
     if (!std::filesystem::is_directory(sam2) || ctx.redetect || ctx.worker(detect::WorkerKind::Segmenter)) return runBuiltinSegmentation(ctx);

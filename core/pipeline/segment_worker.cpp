@@ -8,6 +8,7 @@
 // so no half mask looks complete; the other frames and views carry on.
 #include <atomic>
 #include <mutex>
+#include <optional>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
@@ -16,7 +17,9 @@
 #include "detect/external_worker.h"
 #include "io/format_error.h"
 #include "io/image_io.h"
+#include "concurrency/parallel_for.h"
 #include "pipeline/segmentation_source.h"
+#include "io/layout_paths.h"
 
 namespace hocap::pipeline {
 namespace fs = std::filesystem;
@@ -61,21 +64,24 @@ StageReport runWorkerSegmentation(const StageContext& ctx, const std::vector<Obj
   const int K = static_cast<int>(seq.objects.size());
   const int V = static_cast<int>(seq.realsense.size());
   StageReport report;
-  report.inputs.push_back(ctx.input("processed/studio/prompts.json"));
+  report.inputs.push_back(ctx.input(io::paths::kPromptsFile));
   report.parameters = {{"source", "sam2"}, {"mode", "worker"}, {"worker", detect::commandLine(config)},
                        {"request_timeout_s", static_cast<double>(config.request_timeout.count()) / 1000}};
   int first = ctx.frames.begin;
   for (const auto& p : prompts) first = std::min(first, p.frame);
-  const fs::path out = ctx.processed() / "segmentation/sam2";
-  const fs::path scratch = ctx.processed() / "segmentation/.worker-scratch";
+  const fs::path out = ctx.root / io::paths::kSam2Masks;
+  const fs::path scratch = ctx.processed() / io::paths::kSegmentationFolder / ".worker-scratch";
   MaskCoverage coverage(seq);
   std::mutex mutex;
-  std::atomic<int> nextView{0}, done{0};
+  std::atomic<int> done{0};
   const int total = V * (ctx.frames.end - first);
-  std::string workerName;
-  auto work = [&] {
-    detect::ExternalWorker worker(config);
-    for (int v = nextView++; v < V; v = nextView++) {
+  // One worker process per thread, started on its first view and kept for the rest.
+  std::vector<std::optional<detect::ExternalWorker>> workers(static_cast<std::size_t>(concurrency::slotsFor(V, ctx.threads)));
+  auto work = [&](int v, int slot) {
+    auto& mine = workers[static_cast<std::size_t>(slot)];
+    if (!mine) mine.emplace(config);
+    auto& worker = *mine;
+    {
       const auto& cam = seq.realsense[static_cast<std::size_t>(v)];
       // Each object's last mask here (0/255) and the image it was found in: after a failed
       // frame the points are followed from there.
@@ -149,12 +155,11 @@ StageReport runWorkerSegmentation(const StageContext& ctx, const std::vector<Obj
         }
       }
     }
-    std::lock_guard lock(mutex);
-    if (workerName.empty() && !worker.info().name.empty()) workerName = worker.info().name + " " + worker.info().version;
   };
-  std::vector<std::thread> pool;
-  for (int t = 0; t < std::max(1, std::min(ctx.threads, V)); ++t) pool.emplace_back(work);
-  for (auto& t : pool) t.join();
+  concurrency::parallelFor(V, ctx.threads, work);
+  std::string workerName;
+  for (const auto& w : workers)
+    if (w && workerName.empty() && !w->info().name.empty()) workerName = w->info().name + " " + w->info().version;
   std::error_code ec;
   fs::remove_all(scratch, ec);
   report.parameters["worker_name"] = workerName;

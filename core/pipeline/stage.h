@@ -15,6 +15,7 @@
 #include "pipeline/frame_range.h"
 #include "pipeline/quality.h"
 #include "pipeline/stage_outputs.h"
+#include "io/layout_paths.h"
 
 namespace hocap::pipeline {
 
@@ -51,7 +52,7 @@ struct StageContext {
   ProgressFn progress;
   const std::atomic<bool>* cancel = nullptr;
 
-  std::filesystem::path processed() const { return root / "processed"; }
+  std::filesystem::path processed() const { return root / io::paths::kProcessed; }
   bool cancelled() const { return cancel && cancel->load(); }
   // A file under processed/ of the workspace, falling back to the sequence's own (read-only
   // datasets keep their inputs where they are).
@@ -75,11 +76,12 @@ struct StageReport {
 class Stage {
  public:
   virtual ~Stage() = default;
-  virtual std::string name() const = 0;    // as on the command line: "object-track"
-  virtual std::string folder() const = 0;  // under processed/: "object_pose_solver"
+  virtual std::string name() const = 0;  // as on the command line: stage::kObjectTrack
+  // Under processed/: "object_pose_solver"; a stage of the table (stage_table.h) has its row's.
+  virtual std::string folder() const;
   // Where run.json and quality.json go, under processed/: the output folder, unless two
   // stages share one (hand-detect and hand-triangulate both write to hand_detection/).
-  virtual std::string recordFolder() const { return folder(); }
+  virtual std::string recordFolder() const;
   // Throws on failures that stop the whole stage; per-frame problems go into the report.
   virtual StageReport run(const StageContext& context) = 0;
 };

@@ -1,21 +1,19 @@
 #include "pipeline/stage_params.h"
+#include "pipeline/stage_names.h"
 
 #include <cmath>
 #include <cstdlib>
 #include <stdexcept>
 
+#include "hands/mano_fitter.h"
+#include "hands/trajectory.h"
+#include "joint/joint_refiner.h"
+#include "objects/sdf_tracker.h"
+#include "pipeline/param_fields.h"
 #include "pipeline/stage.h"
 
 namespace hocap::pipeline {
 namespace {
-
-ParamSpec number(std::string stage, std::string key, std::string label, std::string unit, double value, double min, double max,
-                 std::string help) {
-  return {std::move(stage), std::move(key), std::move(label), std::move(unit), value, min, max, {}, std::move(help)};
-}
-ParamSpec integer(std::string stage, std::string key, std::string label, int value, int min, int max, std::string help) {
-  return {std::move(stage), std::move(key), std::move(label), "", value, double(min), double(max), {}, std::move(help)};
-}
 
 const ParamSpec* findSpec(const std::string& stage, const std::string& key) {
   for (const auto& s : stageParamSpecs())
@@ -81,40 +79,92 @@ const nlohmann::json* overrideOf(const StageContext& ctx, const std::string& sta
 
 }  // namespace
 
-const std::vector<ParamSpec>& stageParamSpecs() {
-  // The defaults are the ones the stages' structs carry (test_stage_params checks they agree),
-  // so a run without overrides is the reference run.
-  static const std::vector<ParamSpec> specs{
-      number("hand-triangulate", "smoothing", "Trajectory smoothing (spline lambda)", "frames^3", 20.0, 0, 1e4,
-             "the most the joints' smoothing spline may smooth; higher removes more jitter and lags fast motion"),
-      number("hand-triangulate", "noise_m", "Smoothing tolerance", "m", 0.002, 0, 0.05,
-             "how far (RMS) the smoothed joints may depart from the triangulated ones"),
-      number("object-track", "smoothness", "Smoothness weight (lambda1)", "", 1e-4, 0, 100,
-             "pull of each frame's pose towards where the last two frames say it goes; higher rides over bad frames, lags changes of speed"),
-      number("object-track", "huber_m", "Robust loss scale (Huber)", "m", 0.004, 0, 0.05,
-             "SDF residuals beyond it count linearly; 0 is plain least squares"),
-      integer("object-track", "iterations_per_band", "Iterations per band", 10, 1, 200, "Levenberg-Marquardt iterations in each of the narrowing bands"),
-      number("object-track", "prior_weight", "Tie to the initial pose", "", 1e-2, 0, 100,
-             "pull towards object-init's pose beyond the gate and along what the points cannot say; none within the gate"),
-      number("object-track", "prior_gate_deg", "Gate around the initial pose", "deg", 5.0, 0, 180,
-             "within it the depth alone decides; beyond it the tie stops flips into wrong minima"),
-      number("hand-fit", "smoothness", "Smoothness weight", "", 1e-3, 0, 100, "pull of each frame's MANO pose towards the previous frame's"),
-      number("hand-fit", "pose_prior", "Pose prior (lambda2)", "", 1e-3, 0, 100, "pull of the PCA pose towards the mean hand"),
-      integer("hand-fit", "max_iterations", "Keypoint-pass iterations", 10, 1, 500, "Levenberg-Marquardt iterations of pass (a) from a warm start"),
-      number("hand-fit", "surface_huber", "Robust loss scale (surface)", "m", 0.005, 1e-4, 0.05,
-             "hand points farther from the surface than this weigh less"),
-      integer("hand-fit", "window", "Window pass radius", 0, 0, 30, "frames each side of the window pass of (a); 0 = off (as --hand-window)"),
-      number("hand-fit", "held_joint_weight", "Weight of a held joint", "", 20.0, 0, 1e4,
-             "a joint dragged in 3D (constraints.json) against weight 1 of each triangulated joint"),
-      number("joint", "smooth_rotation", "Smoothness of rotations", "", 10.0, 0, 1e4, "pull of each frame's correction towards the previous frame's (rotation)"),
-      number("joint", "smooth_translation", "Smoothness of translations", "", 0.01, 0, 100,
-             "pull of each frame's correction towards the previous frame's (translation)"),
-      number("joint", "huber_m", "Robust loss scale", "m", 0.004, 0, 0.05, "residuals beyond it weigh less (both data terms)"),
-      integer("joint", "rounds", "Rounds", 3, 1, 20, "re-matchings of points and interpenetration candidates"),
-      integer("joint", "iterations", "Iterations per round", 5, 1, 200, "Levenberg-Marquardt iterations in each round"),
-      number("joint", "held_joint_weight", "Weight of a held joint", "", 100.0, 0, 1e5,
-             "a joint dragged in 3D (constraints.json), per mm^2, next to the hand surface term's 10"),
+const std::vector<ParamField<hands::TrajectoryParams>>& handTriangulateFields() {
+  using P = hands::TrajectoryParams;
+  static const std::vector<ParamField<P>> f{
+      {"smoothing", "Trajectory smoothing (spline lambda)", "frames^3", 0, 1e4,
+       "the most the joints' smoothing spline may smooth; higher removes more jitter and lags fast motion", &P::smoothing},
+      {"noise_m", "Smoothing tolerance", "m", 0, 0.05, "how far (RMS) the smoothed joints may depart from the triangulated ones", &P::noise_m},
   };
+  return f;
+}
+
+const std::vector<ParamField<objects::TrackerParams>>& objectTrackFields() {
+  using P = objects::TrackerParams;
+  static const std::vector<ParamField<P>> f{
+      {"smoothness", "Smoothness weight (lambda1)", "", 0, 100,
+       "pull of each frame's pose towards where the last two frames say it goes; higher rides over bad frames, lags changes of speed", &P::smoothness},
+      {"huber_m", "Robust loss scale (Huber)", "m", 0, 0.05, "SDF residuals beyond it count linearly; 0 is plain least squares", &P::huber_m},
+      {"iterations_per_band", "Iterations per band", "", 1, 200, "Levenberg-Marquardt iterations in each of the narrowing bands", &P::iterations_per_band},
+      {"prior_weight", "Tie to the initial pose", "", 0, 100,
+       "pull towards object-init's pose beyond the gate and along what the points cannot say; none within the gate", &P::prior_weight},
+      {"prior_gate_deg", "Gate around the initial pose", "deg", 0, 180, "within it the depth alone decides; beyond it the tie stops flips into wrong minima",
+       &P::prior_gate_deg},
+  };
+  return f;
+}
+
+const std::vector<ParamField<hands::FitParams>>& handFitFields() {
+  using P = hands::FitParams;
+  static const std::vector<ParamField<P>> f{
+      {"smoothness", "Smoothness weight", "", 0, 100, "pull of each frame's MANO pose towards the previous frame's", &P::smoothness},
+      {"pose_prior", "Pose prior (lambda2)", "", 0, 100, "pull of the PCA pose towards the mean hand", &P::pose_prior},
+      {"max_iterations", "Keypoint-pass iterations", "", 1, 500, "Levenberg-Marquardt iterations of pass (a) from a warm start", &P::max_iterations},
+      {"surface_huber", "Robust loss scale (surface)", "m", 1e-4, 0.05, "hand points farther from the surface than this weigh less", &P::surface_huber},
+  };
+  return f;
+}
+
+const std::vector<ParamField<HandFitStageParams>>& handFitStageFields() {
+  using P = HandFitStageParams;
+  static const std::vector<ParamField<P>> f{
+      {"window", "Window pass radius", "", 0, 30, "frames each side of the window pass of (a); 0 = off (as --hand-window)", &P::window},
+      {"held_joint_weight", "Weight of a held joint", "", 0, 1e4, "a joint dragged in 3D (constraints.json) against weight 1 of each triangulated joint",
+       &P::held_joint_weight},
+  };
+  return f;
+}
+
+const std::vector<ParamField<joint::JointParams>>& jointFields() {
+  using P = joint::JointParams;
+  static const std::vector<ParamField<P>> f{
+      {"smooth_rotation", "Smoothness of rotations", "", 0, 1e4, "pull of each frame's correction towards the previous frame's (rotation)", &P::smooth_rotation},
+      {"smooth_translation", "Smoothness of translations", "", 0, 100, "pull of each frame's correction towards the previous frame's (translation)",
+       &P::smooth_translation},
+      {"huber_m", "Robust loss scale", "m", 0, 0.05, "residuals beyond it weigh less (both data terms)", &P::huber_m},
+      {"rounds", "Rounds", "", 1, 20, "re-matchings of points and interpenetration candidates", &P::rounds},
+      {"iterations", "Iterations per round", "", 1, 200, "Levenberg-Marquardt iterations in each round", &P::iterations},
+      {"held_joint_weight", "Weight of a held joint", "", 0, 1e5, "a joint dragged in 3D (constraints.json), per mm^2, next to the hand surface term's 10",
+       &P::held_joint},
+  };
+  return f;
+}
+
+namespace {
+// The specs of one stage's fields, each default read from a default-made struct.
+template <typename P>
+void addSpecs(std::vector<ParamSpec>& out, const char* stage, const std::vector<ParamField<P>>& fields) {
+  const P defaults{};
+  for (const auto& f : fields) {
+    ParamSpec s{stage, f.key, f.label, f.unit, nullptr, f.min, f.max, {}, f.help};
+    std::visit([&](auto member) { s.value = defaults.*member; }, f.member);
+    out.push_back(std::move(s));
+  }
+}
+}  // namespace
+
+const std::vector<ParamSpec>& stageParamSpecs() {
+  // In pipeline order; the defaults are the structs' own, so a run without overrides is the
+  // reference run.
+  static const std::vector<ParamSpec> specs = [] {
+    std::vector<ParamSpec> out;
+    addSpecs(out, stage::kHandTriangulate, handTriangulateFields());
+    addSpecs(out, stage::kObjectTrack, objectTrackFields());
+    addSpecs(out, stage::kHandFit, handFitFields());
+    addSpecs(out, stage::kHandFit, handFitStageFields());
+    addSpecs(out, stage::kJoint, jointFields());
+    return out;
+  }();
   return specs;
 }
 

@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "pipeline/stage.h"
+#include "pipeline/stage_names.h"
 
 namespace hocap::pipeline {
 

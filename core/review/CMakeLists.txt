@@ -1,6 +1,7 @@
 # core/review: what the review window shows, as plain data built off the UI thread.
 target_sources(hocap_core PRIVATE
   edit_history.cpp
+  fixes.cpp
   prompt_preview.cpp
   quality_tracks.cpp
   review_data.cpp

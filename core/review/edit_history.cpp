@@ -10,6 +10,7 @@
 #include "io/format_error.h"
 #include "io/safe_path.h"
 #include "io/yaml_fields.h"
+#include "io/layout_paths.h"
 
 namespace hocap::review {
 namespace fs = std::filesystem;
@@ -39,10 +40,10 @@ bool isAnnotationFile(const fs::path& path) {
   const std::vector<fs::path> parts(path.begin(), path.end());
   if (path.is_absolute() || parts.empty() || parts.size() > 2) return false;
   const std::string name = parts.back().string();
-  if (parts.size() == 1) return name == "poses_o.npy" || name == "poses_m.npy" || name == "poses_pv.npy";
+  if (parts.size() == 1) return name == io::paths::kPosesO || name == io::paths::kPosesM || name == io::paths::kPosesPv;
   const bool digits = name.size() == 16 && name.starts_with("label_") && name.ends_with(".npz") &&
                       std::all_of(name.begin() + 6, name.begin() + 12, [](char c) { return c >= '0' && c <= '9'; });
-  return digits && io::pathComponentProblem(parts.front().string()).empty() && parts.front() != "processed";
+  return digits && io::pathComponentProblem(parts.front().string()).empty() && parts.front() != io::paths::kProcessed;
 }
 
 // A refusal of the history as a whole (a path or an id), told apart from a malformed file.
@@ -85,7 +86,7 @@ void EditHistory::load(std::vector<std::string>* problems) {
   } catch (const Refused& e) {
     in.close();
     // A history folder outside the recording is not ours to rename things in.
-    if (io::isInside(root_ / "processed", folder())) setAside(file);
+    if (io::isInside(root_ / io::paths::kProcessed, folder())) setAside(file);
     refusal_ = e.detail();
     if (problems)
       problems->push_back(file.string() + ": undo history refused (" + e.detail() + "): undo and redo change no file");
@@ -99,8 +100,8 @@ void EditHistory::load(std::vector<std::string>* problems) {
 void EditHistory::checkFolder() const {
   // A history folder that is a link out of processed/ would have begin() write, and a dropped
   // step remove_all(), outside the recording.
-  if (!io::isInside(root_ / "processed", folder()))
-    throw Refused(historyFile(), folder().string() + " lies outside " + (root_ / "processed").string() + " (a symbolic link?)");
+  if (!io::isInside(root_ / io::paths::kProcessed, folder()))
+    throw Refused(historyFile(), folder().string() + " lies outside " + (root_ / io::paths::kProcessed).string() + " (a symbolic link?)");
 }
 
 void EditHistory::checkId(int id) const {
@@ -112,14 +113,14 @@ EditHistory::Place EditHistory::place(int id, const char* side, const fs::path& 
   const fs::path file = historyFile();
   const bool annotation = isAnnotationFile(path);
   auto part = path.begin();
-  if (!annotation && (path.is_absolute() || part == path.end() || *part != "processed" || std::next(part) == path.end()))
+  if (!annotation && (path.is_absolute() || part == path.end() || *part != io::paths::kProcessed || std::next(part) == path.end()))
     throw Refused(file, "edit " + std::to_string(id) + ": '" + path.string() +
                             "' is neither a file inside processed/ nor an annotation file (the only files undo restores)");
   fs::path inProcessed;
   if (!annotation)
     for (++part; part != path.end(); ++part) inProcessed /= *part;
   try {
-    Place p{annotation ? io::containedPath(root_, path, file) : io::containedPath(root_ / "processed", inProcessed, file), {}};
+    Place p{annotation ? io::containedPath(root_, path, file) : io::containedPath(root_ / io::paths::kProcessed, inProcessed, file), {}};
     // Undo must not write the history's own copies (or history.json) from another step.
     if (io::isInside(folder(), p.live)) throw Refused(file, "'" + path.string() + "' is a file of the undo history itself");
     p.copy = io::containedPath(folder(), fs::path(std::to_string(id)) / side / path, file);

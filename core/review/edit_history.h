@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <string>
 #include <vector>
+#include "io/layout_paths.h"
 
 namespace hocap::review {
 
@@ -49,7 +50,7 @@ class EditHistory {
   std::vector<std::filesystem::path> redo();
   int size() const { return static_cast<int>(edits_.size()); }
   int position() const { return position_; }
-  std::filesystem::path folder() const { return root_ / "processed/studio/history"; }
+  std::filesystem::path folder() const { return root_ / io::paths::kHistoryFolder; }
   // Ids name folders under folder(): positive and at most this.
   static constexpr int kMaxEditId = 1'000'000'000;
 

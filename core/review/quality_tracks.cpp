@@ -19,6 +19,7 @@
 #include "io/format_error.h"
 #include "io/yaml_fields.h"
 #include "pipeline/runner.h"
+#include "io/layout_paths.h"
 
 namespace hocap::review {
 namespace {
@@ -134,7 +135,7 @@ std::vector<fs::path> qualityFiles(const fs::path& processed, QualityTracks& out
       it.disable_recursion_pending();
       continue;
     }
-    if (p.filename() == "quality.json" && it->is_regular_file(ec)) files.push_back(p);
+    if (p.filename() == io::paths::kQualityRecord && it->is_regular_file(ec)) files.push_back(p);
   }
   std::sort(files.begin(), files.end());
   return files;
@@ -266,7 +267,7 @@ QualityTracks parseQualityJson(const std::string& text, const fs::path& file, in
 QualityTracks readQualityTracks(const fs::path& sequenceFolder, int numFrames) {
   QualityTracks all;
   all.num_frames = std::max(0, numFrames);
-  for (const auto& file : qualityFiles(sequenceFolder / "processed", all)) {
+  for (const auto& file : qualityFiles(sequenceFolder / io::paths::kProcessed, all)) {
     std::error_code ec;
     if (const auto size = fs::file_size(file, ec); !ec && size > io::kMaxJsonBytes) {
       addProblem(all, file, "larger than the " + std::to_string(io::kMaxJsonBytes >> 20) + " MiB a JSON file may have; not read");

@@ -4,6 +4,7 @@
 
 #include "io/annotation_files.h"
 #include "pipeline/segmentation_source.h"
+#include "io/layout_paths.h"
 
 namespace fs = std::filesystem;
 
@@ -14,7 +15,7 @@ namespace {
 // The HoloLens poses in the order a user trusts them: the released annotation, the refined
 // result of the hololens stage, the raw head poses the refinement starts from.
 std::vector<Eigen::Isometry3d> readPvPoses(const io::Sequence& seq, io::Problems& problems) {
-  for (const auto& rel : {"poses_pv.npy", "processed/holo_pose_solver/poses_pv.npy", "holo_pv_poses_raw.npy"}) {
+  for (const auto& rel : {io::paths::kPosesPv, io::paths::kRefinedPvPoses, io::paths::kPvRawPoses}) {
     const auto path = seq.folder / rel;
     if (!fs::exists(path)) continue;
     try {
@@ -48,13 +49,13 @@ std::shared_ptr<const ReviewData> ReviewData::open(const fs::path& folder, const
   try {
     // The pipeline's own results when it has run here (joint, else object-track and hand-fit),
     // else the annotations a HO-Cap release ships at the sequence root.
-    const bool processed = fs::exists(seq.folder / "processed/joint_pose_solver/poses_o.npy") ||
-                           fs::exists(seq.folder / "processed/object_pose_solver/poses_o.npy") ||
-                           fs::exists(seq.folder / "processed/hand_pose_solver/poses_m.npy");
-    if (processed || (!fs::exists(seq.folder / "poses_o.npy") && !fs::exists(seq.folder / "poses_m.npy")))
+    const bool processed = fs::exists(seq.folder / io::paths::kJointObjectPoses) ||
+                           fs::exists(seq.folder / io::paths::kObjectTrackPoses) ||
+                           fs::exists(seq.folder / io::paths::kHandFitPoses);
+    if (processed || (!fs::exists(seq.folder / io::paths::kPosesO) && !fs::exists(seq.folder / io::paths::kPosesM)))
       d->poses_ = pipeline::readAnnotationPoses(ctx);
     else
-      d->poses_ = pipeline::readPosesFiles(seq, seq.folder / "poses_o.npy", seq.folder / "poses_m.npy");
+      d->poses_ = pipeline::readPosesFiles(seq, seq.folder / io::paths::kPosesO, seq.folder / io::paths::kPosesM);
   } catch (const std::exception& e) {
     problems.push_back({(seq.processedDir()).string(), std::string("poses not shown: ") + e.what(), -1});
     d->poses_ = {};

@@ -9,19 +9,20 @@
 #include "io/safe_path.h"
 #include "io/yaml_fields.h"
 #include "pipeline/runner.h"
+#include "io/layout_paths.h"
 
 namespace hocap::review {
 namespace fs = std::filesystem;
 namespace {
 
-constexpr const char* kPromptsFile = "processed/studio/prompts.json";
-constexpr const char* kSessionFile = "processed/studio/session.json";
+constexpr const char* kPromptsFile = io::paths::kPromptsFile;
+constexpr const char* kSessionFile = io::paths::kSessionFile;
 
 // The files a stage's last run wrote, from its run.json ("outputs"), plus the record itself.
 // Only files inside the recording: an undo step restores or removes what it captured, so a
 // record naming /etc/passwd must not make it capture that.
 std::vector<fs::path> lastOutputs(const fs::path& root, const fs::path& runJson) {
-  std::vector<fs::path> out{runJson, runJson.parent_path() / "quality.json"};
+  std::vector<fs::path> out{runJson, runJson.parent_path() / io::paths::kQualityRecord};
   if (!fs::exists(runJson)) return out;
   try {
     const nlohmann::json j = io::loadJsonFile(runJson);
@@ -150,7 +151,7 @@ std::vector<fs::path> StudioSession::stageFiles(const std::vector<std::string>& 
   for (const auto& stage : stages) {
     const auto s = pipeline::makeStage(stage);
     if (!s) continue;
-    for (const auto& p : lastOutputs(root_, root_ / "processed" / s->recordFolder() / "run.json")) out.push_back(rel(p));
+    for (const auto& p : lastOutputs(root_, root_ / io::paths::kProcessed / s->recordFolder() / io::paths::kRunRecord)) out.push_back(rel(p));
   }
   std::sort(out.begin(), out.end());
   out.erase(std::unique(out.begin(), out.end()), out.end());

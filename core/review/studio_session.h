@@ -15,6 +15,7 @@
 #include "pipeline/constraints.h"
 #include "review/edit_history.h"
 #include "pipeline/prompt_set.h"
+#include "io/layout_paths.h"
 
 namespace cv {
 class Mat;
@@ -31,7 +32,7 @@ class StudioSession {
 
   const io::Sequence& sequence() const { return seq_; }
   const std::filesystem::path& root() const { return root_; }
-  std::filesystem::path studioDir() const { return root_ / "processed/studio"; }
+  std::filesystem::path studioDir() const { return root_ / io::paths::kStudioFolder; }
   const std::vector<std::string>& problems() const { return problems_; }
 
   const pipeline::PromptSet& prompts() const { return prompts_; }

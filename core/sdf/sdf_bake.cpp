@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "concurrency/parallel_for.h"
 #include "sdf/mesh_distance.h"
 
 namespace hocap::sdf {
@@ -16,21 +18,9 @@ namespace {
 constexpr int kCoarse = 4;                         // coarse spacing in fine voxels
 constexpr std::size_t kMaxNodes = std::size_t{1} << 27;  // 512 MB of floats
 
-// Runs work(slice) for slices 0..n-1 on `threads` threads. Each slice is computed alone (its
-// own search hints), so which thread takes it never changes the result.
-template <typename F>
-void forEachSlice(int n, int threads, const F& work) {
-  std::atomic<int> next{0};
-  auto run = [&] {
-    for (int s = next++; s < n; s = next++) work(s);
-  };
-  const int extra = std::max(0, std::min(threads, n) - 1);
-  std::vector<std::thread> pool;
-  pool.reserve(static_cast<std::size_t>(extra));
-  for (int i = 0; i < extra; ++i) pool.emplace_back(run);
-  run();
-  for (auto& t : pool) t.join();
-}
+// Each slice is computed alone (its own search hints), so which thread takes it never changes
+// the result.
+void forEachSlice(int n, int threads, const std::function<void(int)>& work) { concurrency::parallelFor(n, threads, work); }
 
 void checkOptions(const BakeOptions& o) {
   if (!(o.voxel > 0) || !std::isfinite(o.voxel)) throw std::invalid_argument("SDF voxel must be positive");

@@ -45,6 +45,6 @@ std::array<std::array<std::array<std::int64_t, 2>, 21>, 2> simulateHandmarks(con
                                                                              const std::array<bool, 2>& present, int width, int height,
                                                                              const DetectorModel& m, bool bad, std::uint64_t seed);
 
-Eigen::Isometry3d jitterPose(const Eigen::Isometry3d& pose, double metres, double degrees, std::uint64_t seed);
+Eigen::Isometry3d jitterPose(const Eigen::Isometry3d& worldFromObject, double metres, double degrees, std::uint64_t seed);
 
 }  // namespace hocap::synth

@@ -1,3 +1,4 @@
+#include "concurrency/parallel_for.h"
 #include "synth/synth_world.h"
 
 #include <chrono>
@@ -14,6 +15,7 @@
 #include "geometry/se3.h"
 #include "hands/mano_forward.h"
 #include "hands/mano_model.h"
+#include "io/utc_time.h"
 #include "io/annotation_files.h"
 #include "io/atomic_write.h"
 #include "io/calibration.h"
@@ -26,6 +28,7 @@
 #include "synth/rig.h"
 #include "synth/scene_script.h"
 #include "synth/standin_hand.h"
+#include "io/layout_paths.h"
 
 namespace hocap::synth {
 namespace {
@@ -94,7 +97,7 @@ std::vector<std::array<int, 3>> promptClicks(const cv::Mat& mask) {
 }
 
 void writeCalibration(const World& w, const std::filesystem::path& root) {
-  writeRigCalibration(root / "calibration", w.rig, w.pv, std::vector<double>(kBetas.begin(), kBetas.end()));
+  writeRigCalibration(root / io::paths::kCalibration, w.rig, w.pv, std::vector<double>(kBetas.begin(), kBetas.end()));
 }
 
 void writeModels(const World& w, const std::filesystem::path& root) {
@@ -113,11 +116,7 @@ void writeModels(const World& w, const std::filesystem::path& root) {
 std::string sequenceNameForSeed(std::uint64_t seed) {
   const std::time_t base = 1698249600;  // 2023-10-25 16:00 UTC, within HO-Cap's capture dates
   const std::time_t t = base + static_cast<std::time_t>((seed * 7919) % (86400ULL * 20));
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y%m%d_%H%M%S", &tm);
-  return buf;
+  return io::utcText(std::chrono::system_clock::from_time_t(t), io::kFolderStamp);
 }
 
 SynthResult generateSynthetic(const SynthOptions& opt, const std::function<void(int, int)>& progress, const std::atomic<bool>* cancel) {
@@ -180,7 +179,7 @@ SynthResult generateSynthetic(const SynthOptions& opt, const std::function<void(
       joints(2 * static_cast<std::size_t>(N) * 21 * 3, -1.f);
   std::vector<cv::Mat> firstLabels(static_cast<std::size_t>(V));
   const Eigen::Vector3d light = Eigen::Vector3d(0.3, -0.4, 1.0).normalized();
-  std::atomic<int> nextFrame{0}, done{0};
+  std::atomic<int> done{0};
 
   auto renderFrame = [&](int f) {
     const auto& sf = w.frames[static_cast<std::size_t>(f)];
@@ -242,20 +241,20 @@ SynthResult generateSynthetic(const SynthOptions& opt, const std::function<void(
       io::writeColorJpeg(dir / ("color_" + io::frameId(f) + ".jpg"), color, 90);
       io::writeDepthPng(dir / ("depth_" + io::frameId(f) + ".png"),
                         opt.realistic ? noisyDepth(r.depth(), cam.camera, opt.noise, streamSeed(opt.seed, f, v, kDepthNoise)) : cleanDepth(r.depth()));
-      io::writeMaskPng(seq / "ground_truth" / "masks" / cam.serial / ("mask_" + io::frameId(f) + ".png"), r.labels());
+      io::writeMaskPng(seq / io::paths::kTruthMasks / cam.serial / ("mask_" + io::frameId(f) + ".png"), r.labels());
       const bool bad = isBad(f);
-      io::writeMaskPng(seq / "processed/segmentation/sam2" / cam.serial / "mask" / ("mask_" + io::frameId(f) + ".png"),
+      io::writeMaskPng(seq / io::paths::kSam2Masks / cam.serial / "mask" / ("mask_" + io::frameId(f) + ".png"),
                        simulateSam2Mask(r.labels(), K, opt.detectors, bad, streamSeed(opt.seed, f, v, kMask)));
       if (f == 0) {
         firstLabels[static_cast<std::size_t>(v)] = r.labels().clone();
-        io::writeMaskPng(seq / "processed/segmentation/init" / cam.serial / ("mask_" + io::frameId(f) + ".png"), r.labels().mul(r.labels() <= K, 1.0 / 255));
+        io::writeMaskPng(seq / io::paths::kInitMasks / cam.serial / ("mask_" + io::frameId(f) + ".png"), r.labels().mul(r.labels() <= K, 1.0 / 255));
       }
       const Iso camFromWorld = cam.camera.camFromWorld();
       for (int i = 0; i < K; ++i) {
         const int pixels = cv::countNonZero(r.labels() == i + 1);
         const auto est = simulateObjectPose(camFromWorld * sf.objects[static_cast<std::size_t>(i)], pixels, opt.detectors, bad,
                                             streamSeed(opt.seed, f, v, kPose + 16 * i));
-        io::writeFileAtomic(seq / "processed/fd_pose_solver" / w.objects[static_cast<std::size_t>(i)].id / "ob_in_cam" / cam.serial / (io::frameId(f) + ".txt"),
+        io::writeFileAtomic(seq / io::paths::kFdPoseSolver / w.objects[static_cast<std::size_t>(i)].id / "ob_in_cam" / cam.serial / (io::frameId(f) + ".txt"),
                             io::formatPoseText(est));
       }
       // 2D landmarks: projected joints, visible where nothing nearer covers them.
@@ -295,49 +294,34 @@ SynthResult generateSynthetic(const SynthOptions& opt, const std::function<void(
     io::writeColorJpeg(seq / kHololensSerial / ("color_" + io::frameId(f) + ".jpg"), color, 90);
     // The reference runs SAM2 on the PV view too (objects only): the HoloLens pose is checked
     // against it. View index 99 keeps the PV's random streams apart from the RealSense views'.
-    io::writeMaskPng(seq / "ground_truth" / "masks" / kHololensSerial / ("mask_" + io::frameId(f) + ".png"), r.labels());
-    io::writeMaskPng(seq / "processed/segmentation/sam2" / kHololensSerial / "mask" / ("mask_" + io::frameId(f) + ".png"),
+    io::writeMaskPng(seq / io::paths::kTruthMasks / kHololensSerial / ("mask_" + io::frameId(f) + ".png"), r.labels());
+    io::writeMaskPng(seq / io::paths::kSam2Masks / kHololensSerial / "mask" / ("mask_" + io::frameId(f) + ".png"),
                      simulateSam2Mask(r.labels(), K, opt.detectors, isBad(f), streamSeed(opt.seed, f, 99, kMask)));
   };
 
-  std::vector<std::thread> workers;
-  std::exception_ptr failure;
-  std::mutex failureMutex;
-  for (int t = 0; t < std::max(1, opt.threads); ++t)
-    workers.emplace_back([&] {
-      try {
-        for (int f; (f = nextFrame++) < N;) {
-          if (cancel && cancel->load()) return;
-          renderFrame(f);
-          const int d = ++done;
-          if (progress) progress(d, N);
-        }
-      } catch (...) {
-        std::lock_guard lock(failureMutex);
-        if (!failure) failure = std::current_exception();
-        nextFrame = N;
-      }
-    });
-  for (auto& t : workers) t.join();
-  if (failure) std::rethrow_exception(failure);
+  concurrency::parallelFor(N, opt.threads, [&](int f) {
+    renderFrame(f);
+    const int d = ++done;
+    if (progress) progress(d, N);
+  }, cancel);
   if (cancel && cancel->load()) throw std::runtime_error("cancelled");
 
   // Ground truth and the sequence-wide simulated outputs.
-  const auto gt = seq / "ground_truth";
-  io::writeNpy(gt / "poses_o.npy", io::NpyArray::from<float>({static_cast<std::size_t>(K), static_cast<std::size_t>(N), 7}, posesO));
-  io::writeNpy(gt / "poses_m.npy", io::NpyArray::from<float>({2, static_cast<std::size_t>(N), 51}, posesM));
+  const auto gt = seq / io::paths::kGroundTruth;
+  io::writeNpy(gt / io::paths::kPosesO, io::NpyArray::from<float>({static_cast<std::size_t>(K), static_cast<std::size_t>(N), 7}, posesO));
+  io::writeNpy(gt / io::paths::kPosesM, io::NpyArray::from<float>({2, static_cast<std::size_t>(N), 51}, posesM));
   io::writeNpy(gt / "hand_joints_3d.npy", io::NpyArray::from<float>({2, static_cast<std::size_t>(N), 21, 3}, joints));
-  io::writePosesPv(gt / "poses_pv.npy", w.pvPoses);
+  io::writePosesPv(gt / io::paths::kPosesPv, w.pvPoses);
   std::vector<Iso> raw;
   for (int f = 0; f < N; ++f) raw.push_back(jitterPose(w.pvPoses[static_cast<std::size_t>(f)], opt.detectors.holo_jitter_m, opt.detectors.holo_jitter_deg, streamSeed(opt.seed, f, 0, kHolo)));
-  io::writePosesPv(seq / "holo_pv_poses_raw.npy", raw);
+  io::writePosesPv(seq / io::paths::kPvRawPoses, raw);
   io::NpzArchive marks;
   for (int v = 0; v < V; ++v) {
     const auto begin = handmarks.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(v) * 2 * N * 21 * 2);
     std::vector<std::int64_t> one(begin, begin + static_cast<std::ptrdiff_t>(2 * N * 21 * 2));
     marks.set(w.rig[static_cast<std::size_t>(v)].serial, io::NpyArray::from<std::int64_t>({2, static_cast<std::size_t>(N), 21, 2}, one));
   }
-  io::writeNpz(seq / "processed/hand_detection/mp_handmarks_results.npz", marks);
+  io::writeNpz(seq / io::paths::kHandmarksFile, marks);
   // Prompts: two clicks per object in frame 0, in the view that sees it best.
   nlohmann::json prompts{{"objects", nlohmann::json::object()}};
   for (int i = 0; i < K; ++i) {
@@ -355,7 +339,7 @@ SynthResult generateSynthetic(const SynthOptions& opt, const std::function<void(
     prompts["objects"][w.objects[static_cast<std::size_t>(i)].id] =
         nlohmann::json::array({{{"serial", w.rig[static_cast<std::size_t>(best)].serial}, {"frame", 0}, {"points", points}}});
   }
-  io::writeFileAtomic(seq / "processed/studio/prompts.json", prompts.dump(2) + "\n");
+  io::writeFileAtomic(seq / io::paths::kPromptsFile, prompts.dump(2) + "\n");
   // What made this recording, so it can be made again.
   nlohmann::json run{{"tool", "hocap synth"}, {"seed", opt.seed}, {"frames", N}, {"objects", K}, {"noise", opt.realistic ? "realistic" : "clean"},
                      {"object_kinds", nlohmann::json::array()}};

@@ -11,6 +11,7 @@
 #include <QTreeWidget>
 
 #include "io/sequence.h"
+#include "pipeline/run_request.h"
 #include "pipeline/stage_params.h"
 #include "pipeline_panel.h"
 #include "test_support.h"
@@ -174,14 +175,11 @@ void TestPipelinePanel::cancelStopsTheRun() {
   QSignalSpy stageDone(&panel, &views::PipelinePanel::stageFinished);
   // Needs object-init's poses on every frame first (the previous case ran it on a range only).
   {
-    pipeline::StageContext ctx;
-    ctx.sequence = &*sequence_;
-    ctx.root = seq_;
-    ctx.frames = pipeline::FrameRange::all(sequence_->numFrames());
-    ctx.cache_dir = dir_->path() / "cache";
-    pipeline::PipelineJob init({"object-init"}, ctx);
+    pipeline::RunRequest request;
+    request.cache_dir = dir_->path() / "cache";
+    pipeline::PipelineJob init({"object-init"}, pipeline::makeContext(*sequence_, request));
     init.start();
-    init.wait();
+    QVERIFY(init.wait(std::chrono::minutes(5)));
     QVERIFY(init.snapshot().ok);
   }
   QTest::mouseClick(button(panel, "runAll"), Qt::LeftButton);

@@ -3,7 +3,7 @@
 set(HOCAP_MANO_FIXTURE_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/make_mano_fixture.py)
 
 # The pickle reader is in core/io but exists for MANO's files, so its test is registered here.
-hocap_add_qtest(test_pickle SOURCES ../io/test_pickle.cpp)
+hocap_add_qtest(test_pickle PERF SOURCES ../io/test_pickle.cpp)
 hocap_add_qtest(test_mano_model SOURCES test_mano_model.cpp LIBS Ceres::ceres)
 hocap_add_qtest(test_mano_files SOURCES test_mano_files.cpp)
 foreach(t test_mano_model test_mano_files)

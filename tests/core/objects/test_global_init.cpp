@@ -1,6 +1,7 @@
 // The built-in initialisation finds an object's pose from its points alone, from any
 // starting orientation: the Stanford bunny (opencv-doc), placed at random.
 #include <QtTest>
+#include <algorithm>
 #include <random>
 
 #include "geometry/se3.h"
@@ -18,12 +19,10 @@ class TestGlobalInit : public QObject {
 };
 
 void TestGlobalInit::findsRandomPoses() {
-  synth::SynthObject bunny;
-  try {
-    bunny = synth::makeSynthObject("bunny", 0);
-  } catch (const std::exception& e) {
-    QSKIP(e.what());
-  }
+  // Skipped only where opencv-doc's bunny is not installed; any other failure is a failure.
+  const auto kinds = synth::availableObjectKinds();
+  if (std::find(kinds.begin(), kinds.end(), "bunny") == kinds.end()) QSKIP("opencv-doc's bunny.ply is not installed (packaging/setup.sh installs it)");
+  const synth::SynthObject bunny = synth::makeSynthObject("bunny", 0);
   const auto grid = sdf::bakeSdf(bunny.mesh);
   std::mt19937_64 rng(4);
   std::normal_distribution<double> g(0, 1);

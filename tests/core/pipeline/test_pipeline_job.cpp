@@ -136,7 +136,7 @@ void TestPipelineJob::cancelStopsARunningStageQuickly() {
   {
     pipeline::PipelineJob first({"object-track"}, context({0, 30}));
     first.start();
-    first.wait();
+    QVERIFY(first.wait(std::chrono::minutes(5)));
     QVERIFY2(first.snapshot().ok, qPrintable(logText(first.snapshot())));
   }
   const fs::path folder = seq_ / "processed/object_pose_solver";
@@ -202,21 +202,33 @@ void TestPipelineJob::failureSkipsTheLaterStages() {
   // An unknown stage name fails in its turn, the same way.
   pipeline::PipelineJob unknown(std::vector<std::string>{"no-such-stage", "segment"}, context({0, 5}));
   unknown.start();
-  unknown.wait();
+  QVERIFY(unknown.wait(std::chrono::minutes(1)));
   const auto u = unknown.snapshot();
   QCOMPARE(u.stages[0].state, pipeline::StageState::Failed);
   QCOMPARE(u.stages[1].state, pipeline::StageState::Skipped);
 }
 
+// Destroying a job mid-stage cancels it: the destructor returns once the stage stops at its
+// next frame (not when it would have ended), and the stage commits nothing.
 void TestPipelineJob::destructorCancels() {
+  const fs::path folder = seq_ / "processed/object_pose_solver";
+  const auto before = fs::exists(folder) ? contents(folder) : std::map<fs::path, std::string>{};
+  bool midStage = false;
   QElapsedTimer timer;
-  timer.start();
   {
     pipeline::PipelineJob job({"object-track"}, context({0, 30}));
     job.start();
-    while (job.snapshot().stages[0].done < 1 && !job.finished()) QThread::msleep(2);
+    QElapsedTimer waited;
+    waited.start();
+    while (job.snapshot().stages[0].done < 1 && !job.finished() && waited.elapsed() < 60000) QThread::msleep(2);
+    midStage = !job.finished();
+    timer.start();
   }
-  qInfo("destroyed mid-stage after %lld ms", static_cast<long long>(timer.elapsed()));
+  const auto destroyMs = timer.elapsed();
+  qInfo("destroyed mid-stage: the destructor returned after %lld ms", static_cast<long long>(destroyMs));
+  QVERIFY2(midStage, "object-track finished before the job could be destroyed mid-stage");
+  QVERIFY2(destroyMs < 5000, qPrintable(QString("%1 ms: the destructor waited for the stage instead of cancelling it").arg(destroyMs)));
+  QVERIFY((fs::exists(folder) ? contents(folder) : std::map<fs::path, std::string>{}) == before);
 }
 
 QTEST_MAIN(TestPipelineJob)

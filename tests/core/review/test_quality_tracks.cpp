@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <fstream>
 
+#include "io/sequence.h"
 #include "review/quality_tracks.h"
 #include "test_support.h"
 
@@ -311,15 +312,17 @@ void TestQualityTracks::nextWorstIsMinusOneWithoutValues() {
   QCOMPARE(review::nextWorstFrame(q, 3), -1);
 }
 
+// A whole pipeline run's quality files (the annotated fixture, made by `hocap run` in this
+// suite's run): every stage's tracks read, in pipeline order, one value per frame.
 void TestQualityTracks::readsTheDemoRecording() {
-  const char* home = std::getenv("HOME");
-  const fs::path demo = fs::path(home ? home : "/nonexistent") / ".cache/hocap-studio/demo/subject_1/20231025_181159";
-  if (!fs::exists(demo / "processed")) QSKIP("no demo recording in ~/.cache/hocap-studio/demo");
-  const auto q = review::readQualityTracks(demo, 60);
+  const fs::path seq = test::sequenceIn(fs::path(HOCAP_TEST_DATA) / "annotated_a");
+  QVERIFY2(fs::exists(seq / "processed"), seq.string().c_str());
+  const int N = io::loadSequence(seq).sequence->numFrames();
+  const auto q = review::readQualityTracks(seq, N);
   QVERIFY2(q.problems.empty(), q.problems.empty() ? "" : (q.problems.front().file + ": " + q.problems.front().message).c_str());
   QVERIFY(q.tracks.size() > 20);
   QCOMPARE(q.tracks.front().stage, std::string("segment"));
-  for (const auto& t : q.tracks) QCOMPARE(t.values.size(), std::size_t(60));
+  for (const auto& t : q.tracks) QCOMPARE(t.values.size(), std::size_t(N));
   QVERIFY(review::nextWorstFrame(q, -1) >= 0);
 }
 

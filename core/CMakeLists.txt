@@ -8,6 +8,7 @@ add_library(hocap_core STATIC
   io/atomic_write.cpp
   io/calibration.cpp
   io/depth_png.cpp
+  io/file_lock.cpp
   io/image_io.cpp
   io/mesh_io.cpp
   io/npy.cpp

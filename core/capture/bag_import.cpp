@@ -27,6 +27,7 @@
 #include "capture/topic_map.h"
 #include "io/atomic_write.h"
 #include "io/calibration.h"
+#include "io/file_lock.h"
 #include "io/format_error.h"
 #include "io/npy.h"
 #include "io/sequence.h"
@@ -274,30 +275,19 @@ bool onlyImportRecords(const fs::path& seq) {
   return !ec;
 }
 
-// Two imports into one recording would delete each other's temporary files: one at a time.
+// Two imports into one recording would delete each other's temporary files: one at a time. On
+// a file system without locks the import goes on and says so (note).
 class ImportLock {
  public:
-  explicit ImportLock(const fs::path& file) {
-    fs::create_directories(file.parent_path());
-    fd_ = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd_ < 0) throw io::FormatError(file, std::string("cannot create: ") + std::strerror(errno));
-    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-      const int why = errno;
-      if (why == EWOULDBLOCK) {
-        ::close(fd_);
-        throw io::FormatError(file, "another import is writing this recording now");
-      }
-      // Some cluster file systems (Lustre without -o flock, some NFS) have no flock at all.
-      note = "no lock on " + file.string() + " (" + std::strerror(why) + "): do not run two imports of this recording at once";
-    }
-  }
-  std::string note;  // set when the file system cannot lock
-  ~ImportLock() { ::close(fd_); }
-  ImportLock(const ImportLock&) = delete;
-  ImportLock& operator=(const ImportLock&) = delete;
+  explicit ImportLock(const fs::path& file)
+      : lock_(file, io::FileLock::Wait::NotAtAll, "another import is writing this recording now", true),
+        note(lock_.note().empty() ? std::string() : lock_.note() + ": do not run two imports of this recording at once") {}
 
  private:
-  int fd_ = -1;
+  io::FileLock lock_;
+
+ public:
+  const std::string note;  // set when the file system cannot lock
 };
 
 // A crashed run leaves temporary files beside the frames (atomic_write's ".<name>.tmp.*").

@@ -18,6 +18,7 @@
 #include <sstream>
 
 #include "io/atomic_write.h"
+#include "io/file_lock.h"
 #include "io/format_error.h"
 #include "io/utc_time.h"
 #include "io/yaml_fields.h"
@@ -73,20 +74,14 @@ std::optional<std::string> jobIdIn(const std::string& out) {
   return id;
 }
 
-// One writer of a job's plan at a time (a finish job, `hocap jobs --finish`, the submitter).
+// One writer of a job's plan at a time (a finish job, `hocap jobs --finish`, the submitter):
+// waits for the other; never goes unlocked, two writers would lose a chunk's state.
 class PlanLock {
  public:
-  explicit PlanLock(const fs::path& folder) : fd_(::open((folder / "plan.lock").c_str(), O_CREAT | O_RDWR, 0644)) {
-    if (fd_ < 0 || ::flock(fd_, LOCK_EX) != 0) throw io::FormatError(folder / "plan.lock", "cannot be locked");
-  }
-  ~PlanLock() {
-    if (fd_ >= 0) ::close(fd_);
-  }
-  PlanLock(const PlanLock&) = delete;
-  PlanLock& operator=(const PlanLock&) = delete;
+  explicit PlanLock(const fs::path& folder) : lock_(folder / "plan.lock", io::FileLock::Wait::UntilFree, "is held by another writer") {}
 
  private:
-  int fd_;
+  io::FileLock lock_;
 };
 
 // Every key the methods below read, of the type they read it as: plan.json lies in the

@@ -70,6 +70,10 @@ for h in "${harnesses[@]}"; do
   mkdir -p "$corpus" "$findings"
   dict=$(dictionary_of "$h")
   log=$camp/$h.log
+  # Findings of this run only: files an earlier campaign left there (fixed since, and in the
+  # corpus) do not fail this one.
+  started=$camp/.started-$h
+  : > "$started"
   set +e
   TMPDIR=$(mktemp -d) "$bin" -fork="$jobs" -ignore_timeouts=1 -ignore_ooms=1 -max_total_time="$seconds" \
     -timeout=5 -rss_limit_mb=2048 -malloc_limit_mb=2048 -max_len=65536 -print_final_stats=1 \
@@ -80,7 +84,7 @@ for h in "${harnesses[@]}"; do
   execs=$(sed -E 's/^#([0-9]+):.*/\1/' <<<"$last")
   counts=$(sed -nE 's/.*oom\/timeout\/crash: ([0-9]+)\/([0-9]+)\/([0-9]+).*/\1 \2 \3/p' <<<"$last")
   read -r ooms timeouts crashes <<<"${counts:-0 0 0}"
-  crash_files=$(find "$findings" -maxdepth 1 -type f \( -name 'crash-*' -o -name 'leak-*' -o -name 'fuzz-*' \) | wc -l)
+  crash_files=$(find "$findings" -maxdepth 1 -type f -newer "$started" \( -name 'crash-*' -o -name 'leak-*' -o -name 'fuzz-*' \) | wc -l)
   size=$(find "$corpus" -type f | wc -l)
   printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$(date -u +%FT%TZ)" "$h" "$seconds" "${execs:-0}" "$size" \
     "$crash_files" "$timeouts" "$ooms" >> "$ledger"

@@ -16,6 +16,7 @@ add_library(hocap_core STATIC
   io/object_list.cpp
   io/pickle_writer.cpp
   io/pose_text.cpp
+  io/pose_tracks.cpp
   io/safe_path.cpp
   io/sequence.cpp
   io/sequence_check.cpp

@@ -10,6 +10,7 @@
 #include "export/overlay.h"
 #include "geometry/pinhole_camera.h"
 #include "geometry/rasterizer.h"
+#include "io/pose_tracks.h"
 #include "io/atomic_write.h"
 #include "io/annotation_files.h"
 #include "io/format_error.h"
@@ -39,14 +40,7 @@ FramePoses readPv(const fs::path& path, int N) {
 }
 
 std::vector<FramePoses> readObjects(const fs::path& path, int K, int N) {
-  const auto v = io::readPosesO(path, K, N).values<float>();
-  std::vector<FramePoses> out(static_cast<std::size_t>(K), FramePoses(static_cast<std::size_t>(N)));
-  for (int k = 0; k < K; ++k)
-    for (int f = 0; f < N; ++f) {
-      const float* p = v.data() + (static_cast<std::size_t>(k) * N + f) * 7;
-      if (!io::isUnsetPose(p)) out[static_cast<std::size_t>(k)][static_cast<std::size_t>(f)] = io::poseFromXyzwT(p);
-    }
-  return out;
+  return io::readPoseTracks(path, K, N).toOptional();
 }
 
 // The image scaled to fit the tile (aspect kept, centred on black).

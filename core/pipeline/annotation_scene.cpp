@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "hands/mano_files.h"
+#include "io/pose_tracks.h"
 #include "io/annotation_files.h"
 #include "io/sequence.h"
 #include "pipeline/hand_joints.h"
@@ -12,13 +13,7 @@ namespace hocap::pipeline {
 namespace {
 
 void readObjects(const std::filesystem::path& path, AnnotationPoses& out, long K) {
-  const auto a = io::readPosesO(path, K, out.num_frames);
-  const auto v = a.values<float>();
-  for (long k = 0; k < K; ++k)
-    for (int f = 0; f < out.num_frames; ++f) {
-      const float* p = v.data() + (static_cast<std::size_t>(k) * out.num_frames + f) * 7;
-      if (!io::isUnsetPose(p)) out.objects[static_cast<std::size_t>(k)][static_cast<std::size_t>(f)] = io::poseFromXyzwT(p);
-    }
+  out.objects = io::readPoseTracks(path, static_cast<int>(K), out.num_frames).toOptional();
   out.sources.push_back(path);
 }
 

@@ -25,6 +25,7 @@
 #include "pipeline/stage_params.h"
 #include "sdf/sdf_bake.h"
 #include "io/layout_paths.h"
+#include "io/pose_tracks.h"
 
 namespace hocap::pipeline {
 namespace {
@@ -73,14 +74,15 @@ class JointStage : public Stage {
     // an earlier joint result where there is one: a range run changes only its frames.
     const auto outDir = ctx.processed() / folder();
     const std::size_t n = static_cast<std::size_t>(N);
-    std::vector<float> posesO(static_cast<std::size_t>(K) * n * 7, -1.0f), posesM(2 * n * 51, -1.0f), joints(2 * n * 21 * 3, -1.0f);
+    io::PoseTracks posesO(K, N);
+    std::vector<float> posesM(2 * n * 51, -1.0f), joints(2 * n * 21 * 3, -1.0f);
     for (int k = 0; k < K; ++k)
       for (int f = 0; f < N; ++f)
-        if (const auto& p = input.objects[static_cast<std::size_t>(k)][static_cast<std::size_t>(f)]) io::poseToXyzwT(*p, &posesO[(static_cast<std::size_t>(k) * n + f) * 7]);
+        if (const auto& p = input.objects[static_cast<std::size_t>(k)][static_cast<std::size_t>(f)]) posesO.set(k, f, *p);
     for (int s = 0; s < 2; ++s)
       for (int f = 0; f < N; ++f)
         if (const auto& p = input.hands[static_cast<std::size_t>(s)][static_cast<std::size_t>(f)]) storeHand(posesM, joints, scene, input.betas, s, N, f, *p);
-    keepEarlier(outDir / io::paths::kPosesO, {static_cast<std::size_t>(K), n, 7}, posesO, report);
+    keepEarlier(outDir / io::paths::kPosesO, {static_cast<std::size_t>(K), n, 7}, posesO.values(), report);
     keepEarlier(outDir / io::paths::kPosesM, {2, n, 51}, posesM, report);
     keepEarlier(outDir / "joints_3d.npy", {2, n, 21, 3}, joints, report);
 
@@ -100,7 +102,7 @@ class JointStage : public Stage {
     if (ctx.frames.begin > 0) {
       const int f = ctx.frames.begin - 1;
       for (int k = 0; k < K; ++k)
-        if (const float* p = &posesO[(static_cast<std::size_t>(k) * n + f) * 7]; !io::isUnsetPose(p)) prevObject[static_cast<std::size_t>(k)] = io::poseFromXyzwT(p);
+        if (const auto p = posesO.get(k, f)) prevObject[static_cast<std::size_t>(k)] = *p;
       for (int s = 0; s < 2; ++s) prevHand[static_cast<std::size_t>(s)] = handAt(posesM, s, N, f);
     }
 
@@ -163,7 +165,7 @@ class JointStage : public Stage {
         if (r.object_kept_input[i] && !objects[i].held)
           report.failures.push_back({f, id, "the joint solve fitted this object's points worse: object-track's pose kept"});
         // A held pose is written as given, not through the solver's quaternion and back.
-        io::poseToXyzwT(objects[i].held ? objects[i].world_from_object : r.objects[i], &posesO[(static_cast<std::size_t>(k) * n + f) * 7]);
+        posesO.set(k, f, objects[i].held ? objects[i].world_from_object : r.objects[i]);
         prevObject[static_cast<std::size_t>(k)] = r.objects[i];
         q.set(id, "rms_sdf", f, r.object_rms_sdf_m[i] * 1000);
         q.set(id, "rotation_change", f, geometry::rotationAngle(objects[i].world_from_object.linear(), r.objects[i].linear()) * 180 / M_PI);
@@ -181,7 +183,7 @@ class JointStage : public Stage {
       }
       if (ctx.progress) ctx.progress(f - ctx.frames.begin + 1, ctx.frames.size(), "refining hands and objects together");
     }
-    report.outputs.add(outDir / io::paths::kPosesO, io::serializeNpy(io::NpyArray::from<float>({static_cast<std::size_t>(K), n, 7}, posesO)));
+    report.outputs.add(outDir / io::paths::kPosesO, io::serializeNpy(io::NpyArray::from<float>({static_cast<std::size_t>(K), n, 7}, posesO.values())));
     report.outputs.add(outDir / io::paths::kPosesM, io::serializeNpy(io::NpyArray::from<float>({2, n, 51}, posesM)));
     report.outputs.add(outDir / "joints_3d.npy", io::serializeNpy(io::NpyArray::from<float>({2, n, 21, 3}, joints)));
     report.quality = std::move(q);

@@ -26,6 +26,7 @@
 #include "pipeline/hand_joints.h"
 #include "pipeline/stages.h"
 #include "io/layout_paths.h"
+#include "io/pose_tracks.h"
 
 namespace hocap::pipeline {
 namespace {
@@ -142,11 +143,11 @@ class LabelsStage : public Stage {
     std::vector<RootFile> roots;
     {
       RootFile o{ctx.root / io::paths::kPosesO, {static_cast<std::size_t>(K), static_cast<std::size_t>(N), 7}, {}, static_cast<std::size_t>(K)};
-      o.values.assign(static_cast<std::size_t>(K) * N * 7, -1.0f);
+      io::PoseTracks tracks(K, N);
       for (int k = 0; k < K; ++k)
         for (int f = 0; f < N; ++f)
-          if (const auto& p = poses.objects[static_cast<std::size_t>(k)][static_cast<std::size_t>(f)])
-            io::poseToXyzwT(*p, o.values.data() + (static_cast<std::size_t>(k) * N + f) * 7);
+          if (const auto& p = poses.objects[static_cast<std::size_t>(k)][static_cast<std::size_t>(f)]) tracks.set(k, f, *p);
+      o.values = std::move(tracks.values());
       roots.push_back(std::move(o));
       RootFile m{ctx.root / io::paths::kPosesM, {2, static_cast<std::size_t>(N), 51}, {}, 2};
       m.values.assign(static_cast<std::size_t>(2) * N * 51, -1.0f);

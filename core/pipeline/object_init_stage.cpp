@@ -20,15 +20,15 @@
 #include "pipeline/segmentation_source.h"
 #include "sdf/sdf_bake.h"
 #include "io/layout_paths.h"
+#include "io/pose_tracks.h"
 
 namespace hocap::pipeline {
 namespace {
 
 // Without per-view estimates: a global search on the object's fused masked cloud in the first
 // frame that has enough of it, then each frame tracked from the one before.
-void builtinInitialisation(const StageContext& ctx, int k, std::vector<float>& merged, QualityTable& q, StageReport& report) {
+void builtinInitialisation(const StageContext& ctx, int k, io::PoseTracks& merged, QualityTable& q, StageReport& report) {
   const auto& seq = *ctx.sequence;
-  const int N = seq.numFrames();
   const auto& obj = seq.objects[static_cast<std::size_t>(k)];
   std::optional<sdf::SdfGrid> grid;
   try {
@@ -64,13 +64,12 @@ void builtinInitialisation(const StageContext& ctx, int k, std::vector<float>& m
         report.failures.push_back({f, obj.id, "built-in initialisation: " + g.reason});
       }
     }
-    float* out = merged.data() + (static_cast<std::size_t>(k) * N + f) * 7;
     if (pose) {
-      io::poseToXyzwT(*pose, out);
+      merged.set(k, f, *pose);
       previous = pose;
       q.set(obj.id, "rms_sdf", f, rms * 1000);
     } else if (previous) {
-      io::poseToXyzwT(*previous, out);
+      merged.set(k, f, *previous);
     }
     if (ctx.progress) ctx.progress(f - ctx.frames.begin + 1, ctx.frames.size(), "searching " + obj.id);
   }
@@ -109,10 +108,10 @@ class ObjectInitStage : public Stage {
     }
     for (const auto& id : ids) report.parameters["symmetry"][id] = objects::describeSymmetry(symmetries[id]);
     // A range run changes only its frames: start from the existing file when there is one.
-    std::vector<float> merged(static_cast<std::size_t>(K) * N * 7, -1.f);
+    io::PoseTracks merged(K, N);
     if (std::filesystem::exists(mergedPath)) {
       try {
-        merged = io::readPosesO(mergedPath, K, N).values<float>();
+        merged = io::readPoseTracks(mergedPath, K, N);
       } catch (const io::FormatError& e) {
         // Unreadable: the range is computed, the rest stays -1 (the old file goes to backup).
         report.failures.push_back({-1, "", std::string("earlier result unreadable, replaced: ") + e.what()});
@@ -147,8 +146,7 @@ class ObjectInitStage : public Stage {
       if (!estimator) report.inputs.push_back(masks);
       std::optional<Eigen::Isometry3d> previous;
       if (ctx.frames.begin > 0) {
-        const float* p = merged.data() + (static_cast<std::size_t>(k) * N + ctx.frames.begin - 1) * 7;
-        if (!io::isUnsetPose(p)) previous = io::poseFromXyzwT(p);
+        previous = merged.get(k, ctx.frames.begin - 1);
       }
       for (int f = ctx.frames.begin; f < ctx.frames.end; ++f) {
         if (ctx.cancelled()) return report;
@@ -177,34 +175,29 @@ class ObjectInitStage : public Stage {
         if (r.status == objects::FusionStatus::Fused) pose = r.world_from_object;
         else if (r.status == objects::FusionStatus::KeptPrevious) pose = previous;
         if (r.status != objects::FusionStatus::Fused) report.failures.push_back({f, obj.id, r.reason});
-        float* out = merged.data() + (static_cast<std::size_t>(k) * N + f) * 7;
         if (pose) {
-          io::poseToXyzwT(*pose, out);
+          merged.set(k, f, *pose);
           previous = pose;
         } else {
-          std::fill(out, out + 7, -1.f);
+          merged.unset(k, f);
         }
         report.outputs.add(solver / obj.id / "ob_in_world" / (io::frameId(f) + ".txt"),
                            io::formatPoseText(pose, r.status == objects::FusionStatus::Fused));
         if (ctx.progress) ctx.progress(k * ctx.frames.size() + f - ctx.frames.begin + 1, K * ctx.frames.size(), "fusing " + obj.id);
       }
       // Frames before the first fused pose take the first one found: later stages need a start.
-      const float* firstValid = nullptr;
-      for (int f = 0; f < N && !firstValid; ++f) {
-        const float* p = merged.data() + (static_cast<std::size_t>(k) * N + f) * 7;
-        if (!io::isUnsetPose(p)) firstValid = p;
-      }
-      if (firstValid)
-        for (int f = 0; f < N; ++f) {
-          float* p = merged.data() + (static_cast<std::size_t>(k) * N + f) * 7;
-          if (io::isUnsetPose(p)) std::copy(firstValid, firstValid + 7, p);
-        }
+      int firstValid = -1;
+      for (int f = 0; f < N && firstValid < 0; ++f)
+        if (merged.isSet(k, f)) firstValid = f;
+      if (firstValid >= 0)
+        for (int f = 0; f < N; ++f)
+          if (!merged.isSet(k, f)) std::copy_n(merged.at(k, firstValid), 7, merged.at(k, f));  // as stored, bit for bit
     }
     if (worker) {
       std::error_code ec;
       std::filesystem::remove_all(solver / ".worker-scratch", ec);  // the masks sent to it
     }
-    report.outputs.add(mergedPath, io::serializeNpy(io::NpyArray::from<float>({static_cast<std::size_t>(K), static_cast<std::size_t>(N), 7}, merged)));
+    report.outputs.add(mergedPath, io::serializeNpy(io::NpyArray::from<float>({static_cast<std::size_t>(K), static_cast<std::size_t>(N), 7}, merged.values())));
     report.quality = std::move(q);
     return report;
   }

@@ -26,6 +26,7 @@
 #include "pipeline/visible_surface.h"
 #include "sdf/sdf_bake.h"
 #include "io/layout_paths.h"
+#include "io/pose_tracks.h"
 
 namespace hocap::pipeline {
 namespace {
@@ -50,13 +51,13 @@ class ObjectTrackStage : public Stage {
     const int N = seq.numFrames(), K = static_cast<int>(seq.objects.size());
     const auto initPath = ctx.input(io::paths::kFdMergedPoses);
     if (!std::filesystem::exists(initPath)) throw io::FormatError(initPath, "no initial poses: run the object-init stage first");
-    const auto init = io::readPosesO(initPath, K, N).values<float>();
+    const auto init = io::readPoseTracks(initPath, K, N);
     const auto outPath = ctx.processed() / folder() / io::paths::kPosesO;
     StageReport report;
-    std::vector<float> poses = init;
+    io::PoseTracks poses = init;
     if (std::filesystem::exists(outPath)) {
       try {
-        poses = io::readPosesO(outPath, K, N).values<float>();  // a range run keeps the other frames
+        poses = io::readPoseTracks(outPath, K, N);  // a range run keeps the other frames
       } catch (const io::FormatError& e) {
         // The earlier result cannot be kept (it goes to backup): say so, frames outside the
         // range then hold the initial poses.
@@ -129,9 +130,8 @@ class ObjectTrackStage : public Stage {
     // A range run continues from the frames before it (a fix there, or the earlier result).
     for (int k = 0; k < K; ++k)
       for (int f = std::max(0, ctx.frames.begin - 2); f < ctx.frames.begin; ++f) {
-        const float* p = poses.data() + (static_cast<std::size_t>(k) * N + f) * 7;
         if (const auto h = held(k, f)) recent[static_cast<std::size_t>(k)].push(*h, std::nullopt);
-        else recent[static_cast<std::size_t>(k)].push(io::isUnsetPose(p) ? std::nullopt : std::optional(io::poseFromXyzwT(p)), std::nullopt);
+        else recent[static_cast<std::size_t>(k)].push(poses.get(k, f), std::nullopt);
       }
     // Each frame's result, for the flip check after the pass.
     struct Solved {
@@ -145,15 +145,15 @@ class ObjectTrackStage : public Stage {
     // Object-init's pose, unless it only repeats the frame before's: it then kept an older pose
     // for want of views, and is no estimate of this frame (an object leaving the view).
     auto initialPose = [&](int k, int f) -> std::optional<Eigen::Isometry3d> {
-      const float* p = init.data() + (static_cast<std::size_t>(k) * N + f) * 7;
-      if (io::isUnsetPose(p) || (f > 0 && std::equal(p, p + 7, p - 7))) return std::nullopt;
-      return io::poseFromXyzwT(p);
+      const float* p = init.at(k, f);
+      if (!init.isSet(k, f) || (f > 0 && std::equal(p, p + 7, init.at(k, f - 1)))) return std::nullopt;
+      return init.get(k, f);
     };
     const double cap2 = params.bands_m.back() * params.bands_m.back();
     auto record = [&](int k, int f, const objects::TrackResult& r, double seenThrough, objects::TrackStart start,
                       const std::optional<Eigen::Isometry3d>& initPose, bool flipRefused) {
       const auto& id = seq.objects[static_cast<std::size_t>(k)].id;
-      io::poseToXyzwT(r.world_from_object, poses.data() + (static_cast<std::size_t>(k) * N + f) * 7);
+      poses.set(k, f, r.world_from_object);
       solved[static_cast<std::size_t>(k)][static_cast<std::size_t>(f)] = {true, r.world_from_object, r.score + seenThrough * cap2, r.inlier_fraction,
                                                                           seenThrough};
       q.set(id, "seen_through", f, seenThrough);
@@ -176,7 +176,7 @@ class ObjectTrackStage : public Stage {
         auto& mine = recent[static_cast<std::size_t>(k)];
         if (const auto h = held(k, f)) {
           // The next frame's smoothness term and start then come from the fix.
-          io::poseToXyzwT(*h, poses.data() + (static_cast<std::size_t>(k) * N + f) * 7);
+          poses.set(k, f, *h);
           mine.push(*h, std::nullopt);
           q.set(obj.id, "held", f, 1);
           continue;
@@ -195,16 +195,15 @@ class ObjectTrackStage : public Stage {
         starts.seen_through = [&](const Eigen::Isometry3d& pose) { return seenThroughShare(seq, images, surfaces[static_cast<std::size_t>(k)], pose); };
         const auto t = objects::trackFromStarts(tracker, *grids[static_cast<std::size_t>(k)], cloud, starts);
         if (!t.result.ok) {
-          float* out = poses.data() + (static_cast<std::size_t>(k) * N + f) * 7;
           // The initial pose stands in, marked as failed. Not when no view sees the object at
           // all: the depth says nothing, and object-init then only repeats an older pose (an
           // object carried out of view would be annotated where it was last seen).
           if (initPose && !cloud.empty()) {
             report.failures.push_back({f, obj.id, t.result.reason});
-            io::poseToXyzwT(*initPose, out);
+            poses.set(k, f, *initPose);
           } else {
             report.failures.push_back({f, obj.id, t.result.reason + ": no pose written (-1)"});
-            std::fill(out, out + 7, -1.f);
+            poses.unset(k, f);
           }
           mine.push(initPose, std::nullopt);
           continue;
@@ -273,7 +272,7 @@ class ObjectTrackStage : public Stage {
           if (!poor || fit.score <= kPoorFit * usual || (fit.inlier_fraction >= kMinInliers && fit.seen_through <= kMaxSeenThrough)) return false;
           for (const Solved* n : {before, after})
             if (n && !objects::poseGap(fit.pose, n->pose, symmetry).beyond(kFlipDeg, kFlipM)) return false;
-          std::fill_n(poses.data() + (static_cast<std::size_t>(k) * N + f) * 7, 7, -1.f);
+          poses.unset(k, f);
           solved[static_cast<std::size_t>(k)][static_cast<std::size_t>(f)].ok = false;
           report.failures.push_back({f, obj.id, "fits poorly (" + std::to_string(static_cast<int>(100 * fit.inlier_fraction)) +
                                                     "% of the points within the band, " + std::to_string(static_cast<int>(100 * fit.seen_through)) +
@@ -298,7 +297,7 @@ class ObjectTrackStage : public Stage {
         }
       }
     }
-    report.outputs.add(outPath, io::serializeNpy(io::NpyArray::from<float>({static_cast<std::size_t>(K), static_cast<std::size_t>(N), 7}, poses)));
+    report.outputs.add(outPath, io::serializeNpy(io::NpyArray::from<float>({static_cast<std::size_t>(K), static_cast<std::size_t>(N), 7}, poses.values())));
     report.quality = std::move(q);
     return report;
   }

@@ -8,6 +8,8 @@ target_link_libraries(hocap_rosbag PRIVATE hocap_warnings hocap_rosbag_deps)
 
 target_sources(hocap_core PRIVATE
   bag_import.cpp
+  import_resume.cpp
+  rig_calibration.cpp
   frame_writer.cpp
   pose_interpolation.cpp
   rig_bag.cpp

@@ -22,6 +22,8 @@
 
 #include "capture/bag_reader.h"
 #include "capture/frame_writer.h"
+#include "capture/import_resume.h"
+#include "capture/rig_calibration.h"
 #include "capture/pose_interpolation.h"
 #include "capture/stream_sync.h"
 #include "capture/topic_map.h"
@@ -47,64 +49,6 @@ std::string seconds(std::int64_t ns) {
   char buf[48];
   std::snprintf(buf, sizeof buf, "%.3f s", static_cast<double>(ns) * 1e-9);
   return buf;
-}
-
-// --- The calibration folder the user points at --------------------------------------------
-
-struct RigCalibration {
-  fs::path dir;
-  fs::path extrinsics;  // the file
-  std::vector<std::string> serials;
-  std::string master;
-  std::string hololens;  // serial, or empty
-};
-
-RigCalibration readRigCalibration(const fs::path& dir) {
-  RigCalibration c;
-  c.dir = dir;
-  const fs::path extrDir = dir / "extrinsics";
-  if (!fs::is_directory(extrDir)) throw io::FormatError(extrDir, "missing: a calibration folder holds intrinsics/ and extrinsics/");
-  std::vector<fs::path> files;
-  for (const auto& e : fs::directory_iterator(extrDir))
-    if (e.path().extension() == ".yaml") files.push_back(e.path());
-  if (files.empty()) throw io::FormatError(extrDir, "holds no extrinsics_*.yaml");
-  std::sort(files.begin(), files.end());
-  c.extrinsics = files.back();  // extrinsics_YYYYMMDD.yaml: the newest calibration
-  const auto extr = io::readExtrinsicsYaml(c.extrinsics);
-  c.master = extr.rs_master;
-  for (const auto& [key, m] : extr.entries)
-    if (key.rfind("tag_", 0) != 0) c.serials.push_back(key);
-  for (const auto& s : c.serials)
-    if (!fs::exists(dir / "intrinsics" / (s + ".yaml")))
-      throw io::FormatError(dir / "intrinsics" / (s + ".yaml"), "missing: camera " + s + " is in " + c.extrinsics.filename().string());
-  if (fs::is_directory(dir / "intrinsics"))
-    for (const auto& e : fs::directory_iterator(dir / "intrinsics"))
-      if (e.path().stem().string().rfind("hololens", 0) == 0 && e.path().extension() == ".yaml") c.hololens = e.path().stem().string();
-  return c;
-}
-
-// Copies the calibration beside the recording (<out>/calibration) unless it is already there;
-// a different file of the same name belongs to other recordings and is never overwritten.
-void copyCalibration(const RigCalibration& c, const fs::path& target, const std::string& subject, const std::string& hololens,
-                     std::vector<std::string>& notes) {
-  std::error_code ec;
-  if (fs::exists(target) && fs::equivalent(c.dir, target, ec)) return;
-  std::vector<std::pair<fs::path, fs::path>> files;
-  for (const auto& s : c.serials) files.push_back({c.dir / "intrinsics" / (s + ".yaml"), target / "intrinsics" / (s + ".yaml")});
-  if (!hololens.empty()) files.push_back({c.dir / "intrinsics" / (hololens + ".yaml"), target / "intrinsics" / (hololens + ".yaml")});
-  files.push_back({c.extrinsics, target / "extrinsics" / c.extrinsics.filename()});
-  const fs::path mano = c.dir / "mano" / (subject + ".yaml");
-  if (fs::exists(mano)) files.push_back({mano, target / "mano" / mano.filename()});
-  else notes.push_back(mano.string() + " is missing: the hand stages need the subject's MANO shape there");
-  for (const auto& [from, to] : files) {
-    const auto bytes = io::readFileBytes(from);
-    if (fs::exists(to)) {
-      if (io::readFileBytes(to) != bytes)
-        throw io::FormatError(to, "exists and differs from " + from.string() + ": it is another calibration; import into another --out");
-      continue;
-    }
-    io::writeFileAtomic(to, bytes);
-  }
 }
 
 // --- Streams and the synchronisation plan ---------------------------------------------------
@@ -237,65 +181,6 @@ template <typename F> std::vector<unsigned char> namingWhere(const std::string& 
     return f();
   } catch (const cv::Exception& e) {
     throw BagError(where + ": " + e.what());
-  }
-}
-
-// --- Resumption state -------------------------------------------------------------------------
-
-// What must match for a second run to continue the first one's files.
-nlohmann::json identityOf(const BagImportOptions& o, const fs::path& bag, const TopicMap& map) {
-  nlohmann::json topics = nlohmann::json::array();
-  for (const auto& c : map.realsense) topics.push_back({c.serial, c.color, c.depth});
-  if (map.hololens) topics.push_back({map.hololens->serial, map.hololens->color, map.hololens->pose});
-  std::error_code ec;
-  const auto mtime = fs::last_write_time(bag, ec).time_since_epoch().count();
-  return {{"bag", fs::absolute(bag).lexically_normal().string()},
-          {"bag_size", fs::file_size(bag)},
-          {"bag_mtime", static_cast<std::int64_t>(mtime)},
-          {"tolerance_ms", o.tolerance_ms},
-          {"keep_gaps", o.keep_gaps},
-          {"script_encoders", o.script_encoders},
-          {"master", map.master},
-          {"topics", topics}};
-}
-
-void writeState(const fs::path& file, const nlohmann::json& identity, int numFrames, int checkpoint, bool finished) {
-  io::writeFileAtomic(file, nlohmann::json{{"identity", identity}, {"num_frames", numFrames}, {"checkpoint", checkpoint}, {"finished", finished}}.dump(2) + "\n");
-}
-
-// A run that died before its first state file leaves only processed/import/ behind.
-bool onlyImportRecords(const fs::path& seq) {
-  std::error_code ec;
-  for (auto it = fs::recursive_directory_iterator(seq, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
-    const auto rel = it->path().lexically_relative(seq);
-    auto part = rel.begin();
-    if (part == rel.end() || *part != io::paths::kProcessed) return false;
-    if (++part != rel.end() && *part != io::paths::kImportFolder) return false;
-  }
-  return !ec;
-}
-
-// Two imports into one recording would delete each other's temporary files: one at a time. On
-// a file system without locks the import goes on and says so (note).
-class ImportLock {
- public:
-  explicit ImportLock(const fs::path& file)
-      : lock_(file, io::FileLock::Wait::NotAtAll, "another import is writing this recording now", true),
-        note(lock_.note().empty() ? std::string() : lock_.note() + ": do not run two imports of this recording at once") {}
-
- private:
-  io::FileLock lock_;
-
- public:
-  const std::string note;  // set when the file system cannot lock
-};
-
-// A crashed run leaves temporary files beside the frames (atomic_write's ".<name>.tmp.*").
-void removeStaleTemporaries(const fs::path& seq) {
-  std::error_code ec;
-  for (auto it = fs::recursive_directory_iterator(seq, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
-    const auto name = it->path().filename().string();
-    if (it->is_regular_file() && name.size() > 1 && name[0] == '.' && name.find(".tmp.") != std::string::npos) fs::remove(it->path(), ec);
   }
 }
 

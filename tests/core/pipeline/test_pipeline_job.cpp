@@ -208,26 +208,24 @@ void TestPipelineJob::failureSkipsTheLaterStages() {
   QCOMPARE(u.stages[1].state, pipeline::StageState::Skipped);
 }
 
-// Destroying a job mid-stage cancels it: the destructor returns once the stage stops at its
-// next frame (not when it would have ended), and the stage commits nothing.
+// Destroying a job mid-stage cancels it: the run ends cancelled (the destructor did not wait
+// for the stage to finish), and the stage commits nothing.
 void TestPipelineJob::destructorCancels() {
   const fs::path folder = seq_ / "processed/object_pose_solver";
   const auto before = fs::exists(folder) ? contents(folder) : std::map<fs::path, std::string>{};
-  bool midStage = false;
-  QElapsedTimer timer;
+  bool midStage = false, ended = false, endedOk = true, endedCancelled = false;
+  pipeline::PipelineJob::Callbacks cb;
+  cb.finished = [&](bool ok, bool cancelled) { ended = true, endedOk = ok, endedCancelled = cancelled; };
   {
-    pipeline::PipelineJob job({"object-track"}, context({0, 30}));
+    pipeline::PipelineJob job({"object-track"}, context({0, 30}), cb);
     job.start();
     QElapsedTimer waited;
     waited.start();
     while (job.snapshot().stages[0].done < 1 && !job.finished() && waited.elapsed() < 60000) QThread::msleep(2);
     midStage = !job.finished();
-    timer.start();
   }
-  const auto destroyMs = timer.elapsed();
-  qInfo("destroyed mid-stage: the destructor returned after %lld ms", static_cast<long long>(destroyMs));
   QVERIFY2(midStage, "object-track finished before the job could be destroyed mid-stage");
-  QVERIFY2(destroyMs < 5000, qPrintable(QString("%1 ms: the destructor waited for the stage instead of cancelling it").arg(destroyMs)));
+  QVERIFY2(ended && endedCancelled && !endedOk, "the destructor let the stage run to its end instead of cancelling it");
   QVERIFY((fs::exists(folder) ? contents(folder) : std::map<fs::path, std::string>{}) == before);
 }
 

@@ -180,15 +180,17 @@ PipelinePanel::PipelinePanel(QWidget* parent) : QWidget(parent) {
   topLayout->addWidget(stages_, 1);
   topLayout->addWidget(range_);
   topLayout->addLayout(buttons);
-  topLayout->addWidget(settingsBox);
 
   auto* split = new QSplitter(Qt::Vertical, this);
+  // The run settings in a pane of their own: the stage list keeps its height above them.
   split->addWidget(top);
+  split->addWidget(settingsBox);
   split->addWidget(paramsGroup);
   split->addWidget(log_);
   split->setStretchFactor(0, 3);
-  split->setStretchFactor(1, 2);
+  split->setStretchFactor(1, 0);
   split->setStretchFactor(2, 2);
+  split->setStretchFactor(3, 2);
   split->setChildrenCollapsible(false);
 
   auto* layout = new QVBoxLayout(this);

@@ -138,6 +138,8 @@ add_dependencies(test_studio_hostile hocap-studio)
 # a local Slurm): byte-identical results.
 hocap_add_qtest(test_same_run_everywhere SOURCES app/test_same_run_everywhere.cpp LIBS hocap_views FIXTURES synth LABELS gui slurm)
 target_compile_definitions(test_same_run_everywhere PRIVATE HOCAP_STUDIO="$<TARGET_FILE:hocap-studio>")
+# One X server and one local Slurm at a time, as for the other suites that use them.
+set_tests_properties(test_same_run_everywhere PROPERTIES RESOURCE_LOCK "x_display;slurm" TIMEOUT 900)
 add_dependencies(test_same_run_everywhere hocap-studio)
 # The validation labelling story: simulated clicks in the labelling window on the annotated fixture.
 hocap_add_qtest(test_labelling_window SOURCES app/test_labelling_window.cpp LIBS hocap_studio_window FIXTURES annotated LABELS gui)

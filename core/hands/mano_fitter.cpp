@@ -1,5 +1,6 @@
 // Ceres lives here and in few other files: its templates are heavy on a 2-core build machine.
 #include "hands/mano_fitter.h"
+#include "geometry/se3.h"
 
 #include <ceres/ceres.h>
 
@@ -178,9 +179,7 @@ Pose51 rigidStart(const Shaped& jm, const Pose51& start, const Targets& targets,
   const Eigen::Vector3d d = cb - Q * ca;
   Pose51 out = start;
   const Eigen::Vector3d w0 = start.head<3>();
-  const Eigen::Matrix3d Rg = w0.norm() > 0 ? Eigen::AngleAxisd(w0.norm(), w0.normalized()).toRotationMatrix() : Eigen::Matrix3d::Identity();
-  const Eigen::AngleAxisd aa(Q * Rg);
-  out.head<3>() = aa.angle() * aa.axis();
+  out.head<3>() = geometry::axisAngleFromRotation(Q * geometry::rotationFromAxisAngle(w0));
   const Eigen::Vector3d& J0 = jm.mano.restJoints[0];
   out.tail<3>() = Q * (J0 + start.tail<3>()) + d - J0;
   return out;

@@ -1,5 +1,6 @@
 #include "concurrency/parallel_for.h"
 #include "hololens/pv_pose_refiner.h"
+#include "geometry/se3.h"
 
 #include <algorithm>
 #include <cmath>
@@ -16,17 +17,6 @@ using Iso = Eigen::Isometry3d;
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 using Mat6 = Eigen::Matrix<double, 6, 6>;
 constexpr int kObjectLabels = 4;  // label values 1..4 are objects, 5 and 6 hands
-
-Eigen::Vector3d logRotation(const Eigen::Matrix3d& r) {
-  const Eigen::AngleAxisd aa(r);
-  return aa.angle() * aa.axis();
-}
-
-Eigen::Matrix3d expRotation(const Eigen::Vector3d& w) {
-  const double a = w.norm();
-  if (a < 1e-15) return Eigen::Matrix3d::Identity();
-  return Eigen::AngleAxisd(a, w / a).toRotationMatrix();
-}
 
 // A distance map sampled between pixels, with its gradient: the chamfer residual and its
 // derivative in the image.
@@ -270,7 +260,7 @@ PvFrameResult PvPoseRefiner::refineFrame(const Iso& raw, const Iso& prior, const
       }
       // The prior: rotation log(R R_prior^T) + omega, camera centre c - R^T v (first order).
       const Eigen::Matrix3d R = camFromWorld.linear();
-      const Eigen::Vector3d eRot = logRotation(R * priorCamFromWorld.linear().transpose());
+      const Eigen::Vector3d eRot = geometry::axisAngleFromRotation(R * priorCamFromWorld.linear().transpose());
       const Eigen::Vector3d centre = -R.transpose() * camFromWorld.translation();
       const Eigen::Vector3d eC = centre - priorCentre;
       H.topLeftCorner<3, 3>() += rotW * Eigen::Matrix3d::Identity();
@@ -284,7 +274,7 @@ PvFrameResult PvPoseRefiner::refineFrame(const Iso& raw, const Iso& prior, const
         return out;
       }
       Iso next = Iso::Identity();
-      next.linear() = expRotation(delta.head<3>());
+      next.linear() = geometry::rotationFromAxisAngle(delta.head<3>());
       next.translation() = delta.tail<3>();
       camFromWorld = next * camFromWorld;
       if (delta.head<3>().norm() < 1e-6 && delta.tail<3>().norm() < 1e-6) break;
@@ -332,7 +322,7 @@ std::vector<std::optional<Iso>> PvPoseRefiner::smooth(const std::vector<std::opt
         if (w <= 1e-9) continue;
         const Iso& q = *poses[static_cast<std::size_t>(g)];
         Eigen::Matrix<double, 1, 6> y;
-        y.head<3>() = logRotation(q.linear() * centre.linear().transpose()).transpose();
+        y.head<3>() = geometry::axisAngleFromRotation(q.linear() * centre.linear().transpose()).transpose();
         y.tail<3>() = (q.translation() - centre.translation()).transpose();
         const Eigen::Vector3d phi(1, tau, tau * tau);
         A += w * phi * phi.transpose();
@@ -356,7 +346,7 @@ std::vector<std::optional<Iso>> PvPoseRefiner::smooth(const std::vector<std::opt
       }
       if (!solved) continue;
       Iso q = Iso::Identity();
-      q.linear() = expRotation(est.head<3>().transpose()) * centre.linear();
+      q.linear() = geometry::rotationFromAxisAngle(est.head<3>().transpose()) * centre.linear();
       q.translation() = centre.translation() + est.tail<3>().transpose();
       out[static_cast<std::size_t>(f)] = q;
     }
@@ -366,7 +356,7 @@ std::vector<std::optional<Iso>> PvPoseRefiner::smooth(const std::vector<std::opt
       if (!valid[static_cast<std::size_t>(f)] || !out[static_cast<std::size_t>(f)]) continue;
       const Iso& q = *poses[static_cast<std::size_t>(f)];
       const Iso& fit = *out[static_cast<std::size_t>(f)];
-      const double e = std::max(logRotation(q.linear() * fit.linear().transpose()).norm() / outlierRotRad,
+      const double e = std::max(geometry::axisAngleFromRotation(q.linear() * fit.linear().transpose()).norm() / outlierRotRad,
                                 (q.translation() - fit.translation()).norm() / outlierTransM);
       robust[static_cast<std::size_t>(f)] = e < 1 ? std::pow(1 - e * e, 2) : 0.0;
     }

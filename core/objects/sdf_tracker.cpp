@@ -1,4 +1,5 @@
 #include "objects/sdf_tracker.h"
+#include "geometry/se3.h"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -34,18 +35,8 @@ Eigen::Isometry3d worldFromObject(const ObjectFromWorld& m) {
   return T;
 }
 
-Eigen::Matrix3d expSo3(const Eigen::Vector3d& w) {
-  const double a = w.norm();
-  return a < 1e-12 ? Eigen::Matrix3d::Identity() : Eigen::AngleAxisd(a, w / a).toRotationMatrix();
-}
-
-Eigen::Vector3d logSo3(const Eigen::Matrix3d& R) {
-  const Eigen::AngleAxisd aa(R);
-  return aa.angle() * aa.axis();
-}
-
 ObjectFromWorld retract(const ObjectFromWorld& m, const Vec6& d) {
-  const Eigen::Matrix3d E = expSo3(d.head<3>());
+  const Eigen::Matrix3d E = geometry::rotationFromAxisAngle(d.head<3>());
   ObjectFromWorld out;
   out.R = E * m.R;
   // Orthonormal again: thousands of small steps over a recording must not drift off SO(3).
@@ -116,7 +107,7 @@ void addData(const std::vector<Eigen::Vector3d>& points, const sdf::SdfGrid& gri
 void addTie(const ObjectFromWorld& m, const Eigen::Isometry3d& ref, double weight, Normal& n) {
   const Eigen::Matrix3d RT = m.R.transpose();
   const Eigen::Vector3d tT = -RT * m.t;
-  const Eigen::Vector3d rr = 0.5 * logSo3(ref.linear().transpose() * RT);
+  const Eigen::Vector3d rr = 0.5 * geometry::axisAngleFromRotation(ref.linear().transpose() * RT);
   const Eigen::Vector3d rt = tT - ref.translation();
   n.cost += weight * (rr.squaredNorm() + rt.squaredNorm());
   n.H.topLeftCorner<3, 3>() += weight * 0.25 * Eigen::Matrix3d::Identity();
@@ -129,7 +120,7 @@ void addTie(const ObjectFromWorld& m, const Eigen::Isometry3d& ref, double weigh
 // translation separately; zero within it.
 void addGate(const ObjectFromWorld& m, const Eigen::Isometry3d& prior, double weight, double gateRad, double gateM, Normal& n) {
   const Eigen::Matrix3d RT = m.R.transpose();
-  const Eigen::Vector3d e = logSo3(prior.linear().transpose() * RT);
+  const Eigen::Vector3d e = geometry::axisAngleFromRotation(prior.linear().transpose() * RT);
   const double angle = e.norm();
   if (angle > gateRad) {
     const Eigen::Vector3d u = e / angle;
@@ -167,7 +158,7 @@ void addHold(const ObjectFromWorld& m, const Eigen::Isometry3d& prior, double we
   const Eigen::Matrix3d RT = m.R.transpose();
   // The step that reaches the prior, to first order: R_T Exp(-w) = R_prior, t_T - R_T v = t_prior.
   Vec6 toPrior;
-  toPrior.head<3>() = logSo3(prior.linear().transpose() * RT);
+  toPrior.head<3>() = geometry::axisAngleFromRotation(prior.linear().transpose() * RT);
   toPrior.tail<3>() = RT.transpose() * (-RT * m.t - prior.translation());
   const Vec6 scaled = u.scale.cwiseProduct(toPrior);
   for (Eigen::Index j = 0; j < u.basis.cols(); ++j) {

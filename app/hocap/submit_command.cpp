@@ -97,9 +97,9 @@ int submit(SubmitArgs a) {
     }
   }
   for (auto& job : made) {
-    const std::string folder = job.plan()["sequence"].get<std::string>();
-    nlohmann::json j{{"sequence", folder}, {"job", job.name()}, {"folder", job.folder().string()}, {"chunks", job.plan()["chunks"].size()},
-                     {"groups", job.plan()["groups"]}};
+    const std::string folder = job.plan().sequence;
+    nlohmann::json j{{"sequence", folder}, {"job", job.name()}, {"folder", job.folder().string()}, {"chunks", job.plan().chunks.size()},
+                     {"groups", pipeline::toJson(job.plan())["groups"]}};
     if (a.dryRun) {
       j["scripts"] = nlohmann::json::array();
       for (int g = 0; g < job.groups(); ++g) j["scripts"].push_back({job.groupScript(g).string(), job.finishScript(g).string()});
@@ -113,7 +113,7 @@ int submit(SubmitArgs a) {
         const auto ids = job.submit(pipeline::runCommand);
         j["slurm"] = ids;
         if (!a.json)
-          std::cout << folder << ": job " << job.name() << ", " << job.plan()["chunks"].size() << " chunks, Slurm jobs " << ids[0] << " (then " << ids[1]
+          std::cout << folder << ": job " << job.name() << ", " << job.plan().chunks.size() << " chunks, Slurm jobs " << ids[0] << " (then " << ids[1]
                     << "); hocap jobs " << folder << " shows it\n";
       } catch (const std::exception& e) {
         std::cerr << "hocap submit: " << folder << ": " << e.what() << "\n";
@@ -155,10 +155,10 @@ int jobs(const JobsArgs& a) {
       std::cout << summary << "\n";
       return rc;
     }
-    if (job.plan()["state"] == "dry-run") std::cerr << "hocap jobs: " << job.name() << " was written by --dry-run and never submitted\n";
+    if (job.plan().state == "dry-run") std::cerr << "hocap jobs: " << job.name() << " was written by --dry-run and never submitted\n";
     const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<long long>(a.wait * 1000));
     while (a.wait > 0 && std::chrono::steady_clock::now() < until) {
-      const auto state = pipeline::ClusterJob::open(a.sequence, job.name()).plan()["state"];
+      const std::string state = pipeline::ClusterJob::open(a.sequence, job.name()).plan().state;
       if (state == "done" || state == "failed" || state == "merge failed" || state == "dry-run") break;
       std::this_thread::sleep_for(std::chrono::seconds(1));
     }

@@ -27,6 +27,10 @@ target_sources(hocap_core PRIVATE
   chunk_plan.cpp
   chunk_merge.cpp
   cluster_job.cpp
+  command_runner.cpp
+  job_plan.cpp
+  job_scripts.cpp
+  slurm_output.cpp
   segment_builtin.cpp
   segment_import_stage.cpp
   segment_worker.cpp

@@ -8,13 +8,14 @@
 // A chunk counts as finished only by its status file, written after its run succeeded, so a
 // chunk cancelled or lost with its node is simply not finished; nothing finished is redone.
 #include <filesystem>
-#include <functional>
 #include <nlohmann/json.hpp>
+#include <iosfwd>
 #include <string>
 #include <vector>
 
 #include "io/sequence.h"
-#include "pipeline/chunk_plan.h"
+#include "pipeline/command_runner.h"
+#include "pipeline/job_plan.h"
 
 namespace hocap::pipeline {
 
@@ -30,15 +31,6 @@ struct SubmitOptions {
   bool dry_run = false;     // the plan and scripts only; `hocap jobs` does not take it for the newest job
 };
 
-// Runs a command (argv) and gives its exit code and stdout; the seam tests could replace, but
-// the tests use a real Slurm.
-struct CommandResult {
-  int exit_code = -1;
-  std::string out;
-};
-using CommandRunnerFn = std::function<CommandResult(const std::vector<std::string>&)>;
-CommandResult runCommand(const std::vector<std::string>& argv);
-
 class ClusterJob {
  public:
   // A new job: the plan and the scripts written under <seq>/processed/jobs/<name>/.
@@ -47,9 +39,9 @@ class ClusterJob {
   static ClusterJob open(const std::filesystem::path& sequenceFolder, const std::string& name = {});
 
   const std::filesystem::path& folder() const { return folder_; }
-  const nlohmann::json& plan() const { return plan_; }
-  std::string name() const { return plan_.at("job").get<std::string>(); }
-  int groups() const { return static_cast<int>(plan_.at("groups").size()); }
+  const JobPlan& plan() const { return plan_; }
+  const std::string& name() const { return plan_.job; }
+  int groups() const { return static_cast<int>(plan_.groups.size()); }
 
   // The sbatch script of a group (an array script for a chunked one) and of its finish job.
   std::filesystem::path groupScript(int group) const;
@@ -60,7 +52,7 @@ class ClusterJob {
 
   // Whether chunk (or the single task) `task` of `group` finished, by its status file.
   bool finished(int group, int task) const;
-  int tasks(int group) const;
+  int tasks(int group) const { return plan_.tasks(group); }
   // The finish job's work; returns 0 when the job goes on or is done, 1 when chunks failed past
   // the retry limit (their frames are merged as missing and reported).
   int finishGroup(int group, const CommandRunnerFn& run, std::string& summary);
@@ -69,16 +61,21 @@ class ClusterJob {
   nlohmann::json status(const CommandRunnerFn& run) const;
 
  private:
-  ClusterJob(std::filesystem::path folder, nlohmann::json plan) : folder_(std::move(folder)), plan_(std::move(plan)) {}
+  ClusterJob(std::filesystem::path folder, JobPlan plan) : folder_(std::move(folder)), plan_(std::move(plan)) {}
   void save() const;
   // Group `group` (only `tasks` of it when given) and its finish job; with `afterJob` (the finish
   // job that submits it) the group waits for that job to end well (afterok).
   std::vector<std::string> submitGroup(int group, const std::vector<int>& tasks, const CommandRunnerFn& run, const std::string& afterJob);
+  // Merges a chunked group's finished chunks into the recording; false (said in the plan and
+  // `summary`) when the merge failed.
+  bool mergeGroup(int group, std::ostringstream& out, std::string& summary);
+  std::filesystem::path groupFolder(int group) const;
   std::filesystem::path statusFile(int group, int task) const;
   std::filesystem::path workspace(int group, int task) const;
+  std::filesystem::path recording() const;  // the one this job folder lies in
 
   std::filesystem::path folder_;
-  nlohmann::json plan_;
+  JobPlan plan_;
 };
 
 }  // namespace hocap::pipeline

@@ -112,6 +112,8 @@ hocap_add_qtest(test_eval_command SOURCES app/test_eval_command.cpp FIXTURES ann
 hocap_add_qtest(test_export_command SOURCES app/test_export_command.cpp FIXTURES annotated LIBS opencv_imgcodecs opencv_imgproc opencv_videoio)
 hocap_add_qtest(test_problem_table_model SOURCES views/test_problem_table_model.cpp LIBS hocap_views)
 hocap_add_qtest(test_scene_view PERF SOURCES views/test_scene_view.cpp LIBS hocap_views LABELS gui)
+hocap_add_qtest(test_vtk_widget SOURCES views/test_vtk_widget.cpp LIBS hocap_views ${VTK_LIBRARIES} LABELS gui)
+vtk_module_autoinit(TARGETS test_vtk_widget MODULES ${VTK_LIBRARIES})
 hocap_add_qtest(test_timeline PERF SOURCES views/test_timeline.cpp LIBS hocap_views LABELS gui)
 hocap_add_qtest(test_pipeline_panel SOURCES views/test_pipeline_panel.cpp LIBS hocap_views FIXTURES synth LABELS gui)
 hocap_add_qtest(test_object_picker SOURCES views/test_object_picker.cpp LIBS hocap_views LABELS gui)

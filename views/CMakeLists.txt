@@ -10,8 +10,10 @@ add_library(hocap_views STATIC
   sync_offset_plot.cpp
   problem_guard.cpp
   problem_table_model.cpp
+  scene_pick.cpp
   scene_view.cpp
   timeline.cpp
+  vtk_widget.cpp
 )
 target_include_directories(hocap_views PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hocap_views PUBLIC hocap_core Qt6::Core Qt6::Gui Qt6::Widgets PRIVATE hocap_warnings)

@@ -1,24 +1,16 @@
-// The VTK-in-QOpenGLWidget bridge follows stack-notes.md: VTK renders into its own framebuffers
-// inside Qt's context, and paintGL blits VTK's display framebuffer into the widget's FBO.
 // Every actor is built in setSetup; showFrame only refills arrays and matrices.
 #include "scene_view.h"
 
 #include <vtkActor.h>
 #include <vtkAxesActor.h>
 #include <vtkBillboardTextActor3D.h>
-#include <vtkCallbackCommand.h>
 #include <vtkCamera.h>
 #include <vtkCellArray.h>
-#include <vtkCellPicker.h>
 #include <vtkFloatArray.h>
-#include <vtkGenericOpenGLRenderWindow.h>
-#include <vtkGenericRenderWindowInteractor.h>
 #include <vtkIdTypeArray.h>
 #include <vtkImageData.h>
-#include <vtkInteractorStyleTrackballCamera.h>
 #include <vtkMatrix4x4.h>
 #include <vtkNew.h>
-#include <vtkOpenGLState.h>
 #include <vtkOutlineSource.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
@@ -31,13 +23,8 @@
 #include <vtkTexture.h>
 #include <vtkUnsignedCharArray.h>
 
-#include <QElapsedTimer>
 #include <QKeyEvent>
 #include <QMouseEvent>
-#include <QOpenGLContext>
-#include <QSurfaceFormat>
-#include <QWheelEvent>
-#include <QtGui/qopengl.h>
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -178,13 +165,6 @@ struct SceneView::Vtk {
     bool shown = false;
   };
 
-  vtkNew<vtkGenericOpenGLRenderWindow> window;
-  vtkNew<vtkGenericRenderWindowInteractor> interactor;
-  vtkNew<vtkInteractorStyleTrackballCamera> style;
-  vtkNew<vtkRenderer> renderer;
-  QSurface* surface = nullptr;  // Qt's surface of the widget's context, for WindowMakeCurrentEvent
-  bool ready = false;           // between initializeGL and the context's destruction
-
   vtkNew<vtkPolyData> cloud;
   vtkNew<vtkPoints> cloud_points;
   vtkNew<vtkUnsignedCharArray> cloud_rgb;
@@ -210,33 +190,8 @@ struct SceneView::Vtk {
   void buildHands(const review::SceneSetup& setup);
   void placeCamera(CameraProps& camera, const Eigen::Isometry3d& pose);
 
-  // VTK asks the embedding toolkit about its context through these events.
-  static void onWindowEvent(vtkObject*, unsigned long event, void* clientData, void* callData);
 };
 
-void SceneView::Vtk::onWindowEvent(vtkObject*, unsigned long event, void* clientData, void* callData) {
-  auto* view = static_cast<SceneView*>(clientData);
-  QOpenGLContext* context = view->context();
-  switch (event) {
-    case vtkCommand::WindowMakeCurrentEvent:
-      // Not QOpenGLWidget::makeCurrent(): that rebinds Qt's FBO behind VTK's back.
-      if (context && QOpenGLContext::currentContext() != context) context->makeCurrent(view->vtk_->surface);
-      break;
-    case vtkCommand::WindowIsCurrentEvent:
-      *static_cast<bool*>(callData) = context && QOpenGLContext::currentContext() == context;
-      break;
-    case vtkCommand::WindowSupportsOpenGLEvent:
-    case vtkCommand::WindowIsDirectEvent:
-      *static_cast<int*>(callData) = 1;
-      break;
-    case vtkCommand::WindowFrameEvent:  // VTK finished a frame outside paintGL: show it
-    case vtkCommand::RenderEvent:       // the interactor style moved the camera
-      if (!view->in_paint_) view->update();
-      break;
-    default:
-      break;
-  }
-}
 
 std::vector<vtkProp*> SceneView::Vtk::setupProps() const {
   std::vector<vtkProp*> props;
@@ -354,33 +309,14 @@ void SceneView::Vtk::buildHands(const review::SceneSetup& setup) {
   }
 }
 
-SceneView::SceneView(QWidget* parent) : QOpenGLWidget(parent), vtk_(std::make_unique<Vtk>()) {
-  setFocusPolicy(Qt::StrongFocus);
-  setMouseTracking(true);
+SceneView::SceneView(QWidget* parent) : VtkWidget(parent), vtk_(std::make_unique<Vtk>()) {
   setMinimumSize(160, 120);
-
   auto& v = *vtk_;
-  v.window->SetFrameBlitModeToNoBlit();
-  v.window->SetReadyForRendering(false);  // until initializeGL has a context
-  v.window->SetMultiSamples(0);
-  v.window->AddRenderer(v.renderer);
-  v.interactor->SetRenderWindow(v.window);
-  v.interactor->SetInteractorStyle(v.style);
-  v.interactor->EnableRenderOff();  // only paintGL renders
-
-  vtkNew<vtkCallbackCommand> bridge;
-  bridge->SetClientData(this);
-  bridge->SetCallback(&Vtk::onWindowEvent);
-  for (unsigned long event : {vtkCommand::WindowMakeCurrentEvent, vtkCommand::WindowIsCurrentEvent,
-                              vtkCommand::WindowSupportsOpenGLEvent, vtkCommand::WindowIsDirectEvent,
-                              vtkCommand::WindowFrameEvent})
-    v.window->AddObserver(event, bridge);
-  v.interactor->AddObserver(vtkCommand::RenderEvent, bridge);
-
+  vtkRenderer* renderer = this->renderer();
   // Light grey-blue gradient, lighter at the bottom.
-  v.renderer->GradientBackgroundOn();
-  v.renderer->SetBackground(0.86, 0.89, 0.93);
-  v.renderer->SetBackground2(0.62, 0.70, 0.80);
+  renderer->GradientBackgroundOn();
+  renderer->SetBackground(0.86, 0.89, 0.93);
+  renderer->SetBackground2(0.62, 0.70, 0.80);
 
   v.cloud_rgb->SetNumberOfComponents(3);
   v.cloud_rgb->SetName("rgb");
@@ -390,7 +326,7 @@ SceneView::SceneView(QWidget* parent) : QOpenGLWidget(parent), vtk_(std::make_un
   v.cloud_actor = actorFor(v.cloud);
   v.cloud_actor->GetProperty()->SetPointSize(2.0f);
   v.cloud_actor->GetProperty()->SetLighting(false);
-  v.renderer->AddActor(v.cloud_actor);
+  renderer->AddActor(v.cloud_actor);
 
   vtkNew<vtkPolyDataMapper> table_mapper;
   table_mapper->SetInputConnection(v.table_box->GetOutputPort());
@@ -398,111 +334,31 @@ SceneView::SceneView(QWidget* parent) : QOpenGLWidget(parent), vtk_(std::make_un
   v.table_actor->GetProperty()->SetColor(0.30, 0.32, 0.38);
   v.table_actor->GetProperty()->SetLighting(false);
   v.table_actor->GetProperty()->SetLineWidth(1.5f);
-  v.renderer->AddActor(v.table_actor);
+  renderer->AddActor(v.table_actor);
 
   v.axes->SetTotalLength(0.1, 0.1, 0.1);
   v.axes->AxisLabelsOff();
-  v.renderer->AddActor(v.axes);
+  renderer->AddActor(v.axes);
 
   setSetup(review::SceneSetup{});
 }
 
-SceneView::~SceneView() {
-  if (context()) disconnect(context(), nullptr, this, nullptr);
-  releaseGraphics();
-}
+// The base releases the renderer's graphics, these actors' included, in its own destructor.
+SceneView::~SceneView() = default;
 
-void SceneView::setDefaultSurfaceFormat() {
-  QSurfaceFormat format;
-  format.setRenderableType(QSurfaceFormat::OpenGL);
-  format.setVersion(3, 2);
-  format.setProfile(QSurfaceFormat::CoreProfile);
-  format.setSwapBehavior(QSurfaceFormat::DoubleBuffer);
-  format.setRedBufferSize(8);
-  format.setGreenBufferSize(8);
-  format.setBlueBufferSize(8);
-  format.setAlphaBufferSize(8);
-  format.setDepthBufferSize(24);
-  format.setStencilBufferSize(8);
-  format.setSamples(0);
-  QSurfaceFormat::setDefaultFormat(format);
-}
-
-void SceneView::releaseGraphics() {
-  if (!vtk_ || !vtk_->ready) return;
-  makeCurrent();
-  vtk_->window->Finalize();
-  vtk_->window->SetReadyForRendering(false);
-  vtk_->ready = false;
-  doneCurrent();
-}
-
-void SceneView::initializeGL() {
-  auto& v = *vtk_;
-  v.surface = context()->surface();
-  // A reparented widget gets a new context: release VTK's objects in the old one first.
-  connect(context(), &QOpenGLContext::aboutToBeDestroyed, this, &SceneView::releaseGraphics, Qt::UniqueConnection);
-  const double dpr = devicePixelRatioF();
-  v.window->SetOwnContext(0);
-  v.window->SetSize(std::max(1, static_cast<int>(std::lround(width() * dpr))),
-                    std::max(1, static_cast<int>(std::lround(height() * dpr))));
-  v.window->OpenGLInitContext();
-  v.window->SetReadyForRendering(true);
-  v.ready = true;
-  v.interactor->Initialize();
-}
-
-void SceneView::resizeGL(int, int) {
-  const double dpr = devicePixelRatioF();
-  const int w = std::max(1, static_cast<int>(std::lround(width() * dpr)));
-  const int h = std::max(1, static_cast<int>(std::lround(height() * dpr)));
-  vtk_->window->SetSize(w, h);
-  vtk_->interactor->UpdateSize(w, h);
-  vtk_->window->SetDPI(std::max(1, static_cast<int>(std::lround(72 * dpr))));
-}
-
-void SceneView::paintGL() {
-  auto& v = *vtk_;
-  if (!v.ready) return;
-  in_paint_ = true;
-  const bool shows_new_frame = frame_pending_;
-  vtkOpenGLState* state = v.window->GetState();
-  state->Reset();
-  state->Push();
-  state->vtkglDepthFunc(GL_LEQUAL);  // Qt leaves GL_LESS; VTK expects GL_LEQUAL
-  v.renderer->ResetCameraClippingRange();
-  QElapsedTimer timer;
-  timer.start();
-  v.window->Render();
-  last_render_ms_ = static_cast<double>(timer.nsecsElapsed()) / 1e6;
-
-  const int* size = v.window->GetSize();
-  state->vtkglBindFramebuffer(GL_DRAW_FRAMEBUFFER, defaultFramebufferObject());
-  state->vtkglDrawBuffer(GL_COLOR_ATTACHMENT0);
-  v.window->BlitDisplayFramebuffer(0, 0, 0, size[0], size[1], 0, 0, size[0], size[1], GL_COLOR_BUFFER_BIT, GL_NEAREST);
-  // The widget is composited by Qt: make it opaque whatever alpha VTK left.
-  state->vtkglColorMask(false, false, false, true);
-  state->vtkglClearColor(0, 0, 0, 1);
-  state->vtkglClear(GL_COLOR_BUFFER_BIT);
-  state->Pop();
-  in_paint_ = false;
-
-  if (shows_new_frame) {
-    frame_pending_ = false;
-    ++rendered_frames_;
-    emit frameRendered(shown_frame_);
-  }
+void SceneView::rendered() {
+  if (!frame_pending_) return;
+  frame_pending_ = false;
+  ++rendered_frames_;
+  emit frameRendered(shown_frame_);
 }
 
 void SceneView::setSetup(const review::SceneSetup& setup) {
   auto& v = *vtk_;
-  const std::vector<vtkProp*> old_props = v.setupProps();
-  if (v.ready && !old_props.empty()) {
-    makeCurrent();
-    for (vtkProp* prop : old_props) prop->ReleaseGraphicsResources(v.window);
-    doneCurrent();
+  for (vtkProp* prop : v.setupProps()) {
+    releaseProp(prop);
+    renderer()->RemoveViewProp(prop);
   }
-  for (vtkProp* prop : old_props) v.renderer->RemoveViewProp(prop);
   v.cameras.clear();
   v.objects.clear();
   v.markers = nullptr;
@@ -513,7 +369,7 @@ void SceneView::setSetup(const review::SceneSetup& setup) {
   v.buildCameras(setup.cameras);
   v.buildObjects(setup.objects);
   v.buildHands(setup);
-  for (vtkProp* prop : v.setupProps()) v.renderer->AddViewProp(prop);
+  for (vtkProp* prop : v.setupProps()) renderer()->AddViewProp(prop);
 
   copyPoints(v.cloud_points, {}, 0);
   v.cloud_rgb->SetNumberOfTuples(0);
@@ -602,14 +458,14 @@ void SceneView::resetView() {
   const Eigen::Vector3d centre = 0.5 * (v.table.min + v.table.max);
   const double extent = std::max((v.table.max - v.table.min).norm(), 0.1);
   const Eigen::Vector3d eye = centre + extent * Eigen::Vector3d(0.0, -1.3, 1.0);  // front is -Y, Z is up
-  vtkCamera* camera = v.renderer->GetActiveCamera();
+  vtkCamera* camera = renderer()->GetActiveCamera();
   camera->SetWindowCenter(0, 0);
   camera->SetViewAngle(kDefaultViewAngle);
   camera->SetFocalPoint(centre.data());
   camera->SetPosition(eye.data());
   camera->SetViewUp(0, 0, 1);
   camera->OrthogonalizeViewUp();
-  v.renderer->ResetCameraClippingRange();
+  renderer()->ResetCameraClippingRange();
   update();
 }
 
@@ -624,18 +480,18 @@ void SceneView::lookThroughCamera(int index) {
   const Eigen::Vector3d forward = pose.linear().col(2);  // OpenCV: z forward, y down
   const Eigen::Vector3d up = -pose.linear().col(1);
   const Eigen::Vector3d focal = eye + forward;
-  vtkCamera* camera = v.renderer->GetActiveCamera();
+  vtkCamera* camera = renderer()->GetActiveCamera();
   camera->SetPosition(eye.data());
   camera->SetFocalPoint(focal.data());
   camera->SetViewUp(up.data());
   camera->SetWindowCenter(0, 0);
   camera->SetViewAngle(props.view_angle_deg);
-  v.renderer->ResetCameraClippingRange();
+  renderer()->ResetCameraClippingRange();
   update();
 }
 
 Eigen::Vector3d SceneView::cameraPosition() const {
-  const double* p = vtk_->renderer->GetActiveCamera()->GetPosition();
+  const double* p = renderer()->GetActiveCamera()->GetPosition();
   return {p[0], p[1], p[2]};
 }
 
@@ -645,36 +501,24 @@ void SceneView::setPicking(bool on) {
 }
 
 std::optional<std::pair<int, Eigen::Vector3d>> SceneView::pickObject(QPointF at) {
-  auto& v = *vtk_;
-  vtkNew<vtkCellPicker> picker;
-  picker->SetTolerance(0.0005);
-  picker->PickFromListOn();
-  for (const auto& o : v.objects)
-    if (o.posed && o.actor->GetVisibility()) picker->AddPickList(o.actor);
-  const double dpr = devicePixelRatioF();
-  if (!picker->Pick(at.x() * dpr, (height() - at.y()) * dpr, 0, v.renderer)) return std::nullopt;
-  for (std::size_t k = 0; k < v.objects.size(); ++k) {
-    if (picker->GetActor() != v.objects[k].actor.Get()) continue;
-    // The hit in the object's own frame: what a keypoint is stored in.
-    double world[4] = {0, 0, 0, 1}, local[4];
-    picker->GetPickPosition(world);
-    vtkNew<vtkMatrix4x4> inverse;
-    vtkMatrix4x4::Invert(v.objects[k].world_from_object, inverse);
-    inverse->MultiplyPoint(world, local);
-    return std::pair{static_cast<int>(k), Eigen::Vector3d(local[0], local[1], local[2])};
+  std::vector<PickTarget> targets;
+  std::vector<int> index;  // of each target in the setup's objects
+  for (std::size_t k = 0; k < vtk_->objects.size(); ++k) {
+    const auto& o = vtk_->objects[k];
+    if (!o.posed || !o.actor->GetVisibility()) continue;
+    targets.push_back({o.actor, o.world_from_object});
+    index.push_back(static_cast<int>(k));
   }
-  return std::nullopt;
+  auto hit = pickSurface(renderer(), targets, displayPoint(at));
+  if (hit) hit->first = index[static_cast<std::size_t>(hit->first)];
+  return hit;
 }
 
 void SceneView::setObjectMarkers(int object, const std::vector<Eigen::Vector3d>& points) {
   auto& v = *vtk_;
   if (v.markers) {
-    if (v.ready) {
-      makeCurrent();
-      v.markers->ReleaseGraphicsResources(v.window);
-      doneCurrent();
-    }
-    v.renderer->RemoveActor(v.markers);
+    releaseProp(v.markers);
+    renderer()->RemoveActor(v.markers);
   }
   v.markers = nullptr;
   if (object >= 0 && object < static_cast<int>(v.objects.size()) && !points.empty()) {
@@ -692,97 +536,32 @@ void SceneView::setObjectMarkers(int object, const std::vector<Eigen::Vector3d>&
     v.markers->GetProperty()->SetPointSize(14);
     v.markers->GetProperty()->SetRenderPointsAsSpheres(true);
     v.markers->SetUserMatrix(v.objects[static_cast<std::size_t>(object)].world_from_object);  // moves with the object
-    v.renderer->AddActor(v.markers);
+    renderer()->AddActor(v.markers);
   }
   update();
 }
 
-void SceneView::forwardMouse(QMouseEvent* event, unsigned long vtkEvent) {
-  const double dpr = devicePixelRatioF();
-  const QPointF p = event->position();
-  auto* iren = vtk_->interactor.Get();
-  const auto modifiers = event->modifiers();
-  iren->SetEventInformationFlipY(static_cast<int>(std::lround(p.x() * dpr)), static_cast<int>(std::lround(p.y() * dpr)),
-                                 (modifiers & Qt::ControlModifier) ? 1 : 0, (modifiers & Qt::ShiftModifier) ? 1 : 0);
-  iren->SetAltKey((modifiers & Qt::AltModifier) ? 1 : 0);
-  iren->InvokeEvent(vtkEvent, event);
-}
-
 void SceneView::mousePressEvent(QMouseEvent* event) {
-  if (picking_ && event->button() == Qt::LeftButton) press_at_ = event->position();
-  switch (event->button()) {
-    case Qt::LeftButton: forwardMouse(event, vtkCommand::LeftButtonPressEvent); break;
-    case Qt::MiddleButton: forwardMouse(event, vtkCommand::MiddleButtonPressEvent); break;
-    case Qt::RightButton: forwardMouse(event, vtkCommand::RightButtonPressEvent); break;
-    default: break;
-  }
-  event->accept();
+  if (picking_ && event->button() == Qt::LeftButton) click_.press(event->position());
+  VtkWidget::mousePressEvent(event);  // a drag from here turns the view
 }
 
 void SceneView::mouseReleaseEvent(QMouseEvent* event) {
-  // A click that did not drag: a pick (the press still went to VTK, which turned nothing).
-  if (picking_ && event->button() == Qt::LeftButton && press_at_.x() >= 0 && QLineF(press_at_, event->position()).length() < 4) {
-    press_at_ = {-1, -1};
-    forwardMouse(event, vtkCommand::LeftButtonReleaseEvent);
+  const bool click = event->button() == Qt::LeftButton && click_.releaseIsClick(event->position());
+  VtkWidget::mouseReleaseEvent(event);
+  // A click that did not drag: a pick (the press went to VTK too, which turned nothing).
+  if (picking_ && click)
     if (const auto hit = pickObject(event->position())) emit objectPicked(hit->first, hit->second);
-    event->accept();
-    return;
-  }
-  press_at_ = {-1, -1};
-  switch (event->button()) {
-    case Qt::LeftButton: forwardMouse(event, vtkCommand::LeftButtonReleaseEvent); break;
-    case Qt::MiddleButton: forwardMouse(event, vtkCommand::MiddleButtonReleaseEvent); break;
-    case Qt::RightButton: forwardMouse(event, vtkCommand::RightButtonReleaseEvent); break;
-    default: break;
-  }
-  event->accept();
 }
 
-void SceneView::mouseMoveEvent(QMouseEvent* event) {
-  forwardMouse(event, vtkCommand::MouseMoveEvent);
-  event->accept();
-}
-
-void SceneView::wheelEvent(QWheelEvent* event) {
-  const int delta = event->angleDelta().y();
-  if (delta != 0) {
-    const double dpr = devicePixelRatioF();
-    const QPointF p = event->position();
-    auto* iren = vtk_->interactor.Get();
-    iren->SetEventInformationFlipY(static_cast<int>(std::lround(p.x() * dpr)), static_cast<int>(std::lround(p.y() * dpr)),
-                                   (event->modifiers() & Qt::ControlModifier) ? 1 : 0,
-                                   (event->modifiers() & Qt::ShiftModifier) ? 1 : 0);
-    iren->InvokeEvent(delta > 0 ? vtkCommand::MouseWheelForwardEvent : vtkCommand::MouseWheelBackwardEvent, event);
-  }
-  event->accept();
-}
-
-// Key presses reach the style as KeyPress/KeyRelease only, never as CharEvent: the style's char
-// commands ('3' stereo, 'e'/'q' exit, 'w' wireframe...) would act behind the GUI's back.
-// 'r' is ours: back to the default view.
+// 'r' is ours: back to the default view. Every other key goes on to VTK's style.
 void SceneView::keyPressEvent(QKeyEvent* event) {
   if (event->key() == Qt::Key_R && !(event->modifiers() & (Qt::ControlModifier | Qt::AltModifier))) {
     resetView();
     event->accept();
     return;
   }
-  const QByteArray text = event->text().toLatin1();
-  auto* iren = vtk_->interactor.Get();
-  iren->SetKeyEventInformation((event->modifiers() & Qt::ControlModifier) ? 1 : 0,
-                               (event->modifiers() & Qt::ShiftModifier) ? 1 : 0, text.isEmpty() ? '\0' : text[0],
-                               event->isAutoRepeat() ? 1 : 0, text.isEmpty() ? nullptr : text.constData());
-  iren->InvokeEvent(vtkCommand::KeyPressEvent, event);
-  QOpenGLWidget::keyPressEvent(event);
-}
-
-void SceneView::keyReleaseEvent(QKeyEvent* event) {
-  const QByteArray text = event->text().toLatin1();
-  auto* iren = vtk_->interactor.Get();
-  iren->SetKeyEventInformation((event->modifiers() & Qt::ControlModifier) ? 1 : 0,
-                               (event->modifiers() & Qt::ShiftModifier) ? 1 : 0, text.isEmpty() ? '\0' : text[0],
-                               0, text.isEmpty() ? nullptr : text.constData());
-  iren->InvokeEvent(vtkCommand::KeyReleaseEvent, event);
-  QOpenGLWidget::keyReleaseEvent(event);
+  VtkWidget::keyPressEvent(event);
 }
 
 }  // namespace hocap::views

@@ -180,6 +180,7 @@ struct FrameState {
   std::vector<HandState> handStates;
   std::vector<std::vector<Eigen::Vector3d>> band;
   std::vector<std::vector<double>> weights;
+  std::vector<bool> touched;  // per object: a hand vertex near or inside it this round
 
   FrameState(const JointParams& p, const std::vector<ObjectInput>& objectsIn, const std::vector<HandInput>& handsIn)
       : params(p), objects(objectsIn) {
@@ -217,6 +218,7 @@ struct FrameState {
     const std::size_t K = objects.size();
     band.assign(K, {});
     weights.assign(K, {});
+    touched.assign(K, false);
     for (std::size_t k = 0; k < K; ++k) {
       const Eigen::Isometry3d objectFromWorld = poseOf(q[k], t[k]).inverse();
       for (const auto& p : objectPoints[k]) {
@@ -257,6 +259,7 @@ struct FrameState {
         std::vector<int> ids;
         for (Eigen::Index v = 0; v < h.posed.rows(); ++v)
           if (grids[k]->sample(objectFromWorld * Eigen::Vector3d(h.posed.row(v).transpose())) < params.penetration_band_m) ids.push_back(static_cast<int>(v));
+        if (!ids.empty()) touched[k] = true;
         if (!ids.empty())
           problem.AddResidualBlock(new PenetrationCost(h.surface, h.shaped, std::move(ids), grids[k], params.penetration), nullptr, pose,
                                    q[k].coeffs().data(), t[k].data());
@@ -294,6 +297,15 @@ JointResult JointRefiner::refine(const std::vector<ObjectInput>& objects, const 
   for (int round = 0; round < params_.rounds; ++round) {
     ceres::Problem problem;
     s.addRoundTerms(problem);
+    // Only a hand moves an object here: its own points were object-track's minimum already,
+    // and solving them again under this stage's robust weights only adds that estimator's
+    // noise (0.005 deg more median error on the synthetic world). An object no hand vertex
+    // comes near in this round stays as it is.
+    for (std::size_t k = 0; k < K; ++k)
+      if (!s.touched[k]) {
+        problem.SetParameterBlockConstant(s.q[k].coeffs().data());
+        problem.SetParameterBlockConstant(s.t[k].data());
+      }
     ceres::Solver::Options options;
     // Block sparse: each object block meets only its points, each hand only its own; the dense
     // normal equations spent most of the time multiplying zeros.

@@ -8,6 +8,7 @@ add_library(hocap_studio_window STATIC
   labelling_window.cpp
   main_window_annotate.cpp
   main_window_validation.cpp
+  keypoint_picking.cpp
   playback_benchmark.cpp
   run_on_open.cpp
   scene_feeder.cpp

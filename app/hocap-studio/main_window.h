@@ -9,7 +9,7 @@
 #include <memory>
 #include <optional>
 
-#include "io/mesh_io.h"
+#include "io/problem.h"
 #include "review/quality_tracks.h"
 #include "review/review_data.h"
 #include "review/scene_builder.h"
@@ -39,6 +39,7 @@ namespace hocap::studio {
 
 class AnnotationController;
 class ImportBagDialog;
+class KeypointPicking;
 class SceneFeeder;
 
 // What opening a sequence produces off the UI thread.
@@ -119,10 +120,6 @@ class MainWindow : public QMainWindow {
   void newLabelSet();
   void labelImages();
   void chooseQualityReport();
-  void startPicking();
-  void stopPicking();
-  void showPicked();
-  void onKeypointPicked(int object, const Eigen::Vector3d& point);
   void openRegistry();
   void onJobStarting(const std::vector<std::string>& stages, int begin, int end);
   void onJobFinished(bool ok, bool cancelled);
@@ -158,9 +155,7 @@ class MainWindow : public QMainWindow {
   views::QualityReportView* qualityView_ = nullptr;
   QDockWidget* qualityDock_ = nullptr;
   QAction* pickAction_ = nullptr;
-  int pickObject_ = -1;                   // the object whose keypoints are being picked
-  std::vector<int> picked_, pickedBefore_;  // its cleaned mesh's vertex ids
-  io::TriangleMesh pickMesh_;
+  KeypointPicking* picking_ = nullptr;
   QToolBar* annotateBar_ = nullptr;
   QComboBox* objectBox_ = nullptr;
   QActionGroup* modeGroup_ = nullptr;

@@ -23,11 +23,11 @@
 #include "annotation_controller.h"
 #include "camera_grid.h"
 #include "io/atomic_write.h"
-#include "io/mesh_io.h"
 #include "scene_view.h"
 #include "eval/label_store.h"
 #include "eval/object_keypoints.h"
 #include "eval/sequence_evaluation.h"
+#include "keypoint_picking.h"
 #include "labelling_window.h"
 #include "main_window.h"
 #include "objects/object_registry.h"
@@ -57,22 +57,10 @@ void MainWindow::buildValidation() {
   pickAction_ = menu->addAction(QStringLiteral("&Pick object keypoints in the 3D view"));
   pickAction_->setShortcut(QKeySequence(QStringLiteral("Ctrl+K")));
   pickAction_->setCheckable(true);
-  connect(pickAction_, &QAction::toggled, this, [this](bool on) { on ? startPicking() : stopPicking(); });
-  menu->addAction(QStringLiteral("Remove the last picked keypoint"), QKeySequence(QStringLiteral("Ctrl+Backspace")), this, [this] {
-    if (!pickAction_->isChecked() || picked_.empty()) return;
-    picked_.pop_back();
-    showPicked();
-  });
-  connect(scene_, &views::SceneView::objectPicked, this, &MainWindow::onKeypointPicked);
-  // Another recording: the picks were on this one's mesh, and are dropped.
-  connect(this, &MainWindow::sequenceOpened, this, [this] {
-    if (!pickAction_->isChecked()) return;
-    const QSignalBlocker b(pickAction_);
-    pickAction_->setChecked(false);
-    scene_->setPicking(false);
-    pickObject_ = -1;
-    picked_.clear();
-  });
+  picking_ = new KeypointPicking(this, pickAction_);
+  menu->addAction(QStringLiteral("Remove the last picked keypoint"), QKeySequence(QStringLiteral("Ctrl+Backspace")), picking_, &KeypointPicking::removeLast);
+  connect(this, &MainWindow::sequenceOpened, picking_, &KeypointPicking::drop);
+  connect(picking_, &KeypointPicking::saved, this, &MainWindow::keypointsSaved);
   menu->addSeparator();
   menu->addAction(QStringLiteral("Quality &report..."), QKeySequence(QStringLiteral("Ctrl+Shift+Q")), this, &MainWindow::chooseQualityReport);
 
@@ -89,97 +77,6 @@ void MainWindow::buildValidation() {
     if (grid_->enlarged() != view) grid_->toggleEnlarged(view);
     requestFrame(frame);
   });
-}
-
-// The keypoints labels are placed on: 4 to 8 vertices of the cleaned mesh a person finds
-// easily (corners, logo points), picked on the posed object and kept in the registry.
-void MainWindow::startPicking() {
-  const int k = annotation_->object();
-  if (!data_ || k < 0 || k >= static_cast<int>(data_->sequence().objects.size())) {
-    statusBar()->showMessage(QStringLiteral("Open a recording and choose an object first"), 6000);
-    const QSignalBlocker b(pickAction_);
-    pickAction_->setChecked(false);
-    return;
-  }
-  const auto& obj = data_->sequence().objects[static_cast<std::size_t>(k)];
-  try {
-    pickMesh_ = io::loadMesh(obj.cleaned_mesh);
-    const auto records = objects::registeredRecords({obj.id}, objects::ObjectRegistry::defaultPath());
-    if (!records.count(obj.id)) throw objects::RegistryError(objects::ObjectRegistry::defaultPath(), obj.id + " is not registered: add it (Objects) first");
-    picked_ = records.at(obj.id).keypoint_vertices;
-  } catch (const std::exception& e) {
-    QMessageBox::warning(this, QStringLiteral("Pick keypoints"), QString::fromUtf8(e.what()));
-    const QSignalBlocker b(pickAction_);
-    pickAction_->setChecked(false);
-    return;
-  }
-  pickObject_ = k;
-  pickedBefore_ = picked_;
-  scene_->setPicking(true);
-  showPicked();
-}
-
-void MainWindow::showPicked() {
-  std::vector<Eigen::Vector3d> points;
-  for (int v : picked_)
-    if (v >= 0 && v < static_cast<int>(pickMesh_.vertices.size())) points.push_back(pickMesh_.vertices[static_cast<std::size_t>(v)].cast<double>());
-  scene_->setObjectMarkers(pickObject_, points);
-  statusBar()->showMessage(QStringLiteral("%1: %2 of %3 to %4 keypoints. Click a corner or logo point on it in the 3D view (drag turns the view); "
-                                          "Ctrl+Backspace removes the last; Ctrl+K again saves")
-                               .arg(QString::fromStdString(data_->sequence().objects[static_cast<std::size_t>(pickObject_)].id))
-                               .arg(picked_.size())
-                               .arg(eval::kMinObjectKeypoints)
-                               .arg(eval::kMaxObjectKeypoints));
-}
-
-void MainWindow::onKeypointPicked(int object, const Eigen::Vector3d& point) {
-  if (!pickAction_->isChecked() || !data_) return;
-  if (object != pickObject_) {
-    statusBar()->showMessage(QStringLiteral("That is %1; picking keypoints of %2")
-                                 .arg(QString::fromStdString(data_->sequence().objects[static_cast<std::size_t>(object)].id),
-                                      QString::fromStdString(data_->sequence().objects[static_cast<std::size_t>(pickObject_)].id)),
-                             6000);
-    return;
-  }
-  if (picked_.size() >= static_cast<std::size_t>(eval::kMaxObjectKeypoints)) {
-    statusBar()->showMessage(QStringLiteral("%1 keypoints is the most; Ctrl+Backspace removes the last").arg(eval::kMaxObjectKeypoints), 6000);
-    return;
-  }
-  const int v = eval::nearestVertex(pickMesh_, point);
-  if (v < 0 || std::find(picked_.begin(), picked_.end(), v) != picked_.end()) return;
-  picked_.push_back(v);
-  showPicked();
-}
-
-void MainWindow::stopPicking() {
-  scene_->setPicking(false);
-  scene_->setObjectMarkers(-1, {});
-  if (pickObject_ < 0 || !data_) return;
-  const std::string id = data_->sequence().objects[static_cast<std::size_t>(pickObject_)].id;
-  pickObject_ = -1;
-  if (picked_ == pickedBefore_) return;
-  if (const auto problem = eval::keypointCountProblem(picked_.size()); !problem.empty()) {
-    QMessageBox::warning(this, QStringLiteral("Pick keypoints"), QString::fromStdString(problem) + QStringLiteral(". Nothing was saved."));
-    return;
-  }
-  try {
-    objects::ObjectRegistry reg(objects::ObjectRegistry::defaultPath());
-    // Labels name keypoints by their place in the list: new ones would give old clicks new points.
-    if (eval::LabelStore(reg).hasLabelsOf(id) &&
-        QMessageBox::question(this, QStringLiteral("Pick keypoints"),
-                              QStringLiteral("Label sets hold labels of %1's keypoints. They are stored by number, so the new keypoints "
-                                             "would give those labels other points. Save anyway?")
-                                  .arg(QString::fromStdString(id))) != QMessageBox::Yes)
-      return;
-    auto record = reg.find(id);
-    if (!record) throw objects::RegistryError(reg.file(), id + " is not registered");
-    record->keypoint_vertices = picked_;
-    reg.update(*record);
-    statusBar()->showMessage(QStringLiteral("%1: %2 keypoints saved in the registry").arg(QString::fromStdString(id)).arg(picked_.size()), 6000);
-    emit keypointsSaved(QString::fromStdString(id));
-  } catch (const std::exception& e) {
-    QMessageBox::warning(this, QStringLiteral("Pick keypoints"), QString::fromUtf8(e.what()));
-  }
 }
 
 void MainWindow::newLabelSet() {

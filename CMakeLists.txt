@@ -22,6 +22,17 @@ if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
 endif()
 
+# Links are much of a cold build: about 110 test programs each pull from the static core (900 MB
+# with debug info). GNU ld took 11 s for one of them here, lld 2.5 s: lld where it is installed.
+option(HOCAP_USE_LLD "Link with lld when the compiler can" ON)
+if(HOCAP_USE_LLD)
+  include(CheckLinkerFlag)
+  check_linker_flag(CXX "-fuse-ld=lld" HOCAP_HAVE_LLD)
+  if(HOCAP_HAVE_LLD)
+    add_link_options(-fuse-ld=lld)
+  endif()
+endif()
+
 if(HOCAP_FUZZ)
   include(tests/fuzz/fuzz_build.cmake)
   return()

@@ -16,9 +16,10 @@ esac
 
 # The packages of the design card, the build tools, and what the tests use. ROS 1's bag
 # library reads capture bags (hocap import-bag); its headers include ROS 2's pluginlib stack.
-# clang with its runtime (libFuzzer, ASan/UBSan) builds the fuzz harnesses (tests/fuzz).
+# clang with its runtime (libFuzzer, ASan/UBSan) builds the fuzz harnesses (tests/fuzz); lld
+# links (four times faster than GNU ld on the test programs).
 packages=(
-  build-essential cmake ninja-build pkg-config ccache file
+  build-essential cmake ninja-build pkg-config ccache file lld
   qt6-base-dev qt6-base-dev-tools libqt6opengl6-dev libqt6sql6-sqlite
   libvtk9-dev libceres-dev libopencv-dev libpcl-dev libassimp-dev libglm-dev libeigen3-dev
   libgl1-mesa-dev libgl1-mesa-dri

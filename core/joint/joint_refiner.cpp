@@ -3,6 +3,8 @@
 
 #include <ceres/ceres.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -44,6 +46,66 @@ struct ObjectTie {
         new ObjectTie{Eigen::Quaterniond(pose.rotation()), pose.translation(), std::sqrt(rotationWeight), std::sqrt(translationWeight)});
   }
 };
+
+// An object's own depth points as the curvature of their SDF cost at object-track's pose:
+// 0.5 e^T H e in ObjectTie's coordinates e (rotation 2 vec(q_ref^-1 q), translation in m), H the
+// Gauss-Newton Hessian of the SDF term there. Object-track's pose is that data's minimum
+// already; solving the points again here moved every object to this stage's own robust
+// estimator's minimum (0.005 to 0.009 deg more median error on the synthetic world). With this
+// term an object stays where it was unless a hand pushes it, and then gives way as stiffly as
+// its points would; and it is smooth in the input, unlike a rule on which objects a hand
+// touches (a chunked run's object-track, 2 um off, flipped such a rule: 1.2 mm on a joint).
+struct DataStiffness {
+  Eigen::Quaterniond ref;
+  Eigen::Vector3d refT;
+  Eigen::Matrix<double, 6, 6> Lt;  // H = Lt^T Lt
+  template <typename T>
+  bool operator()(const T* q, const T* t, T* r) const {
+    const T w = T(ref.w()) * q[3] + T(ref.x()) * q[0] + T(ref.y()) * q[1] + T(ref.z()) * q[2];
+    const double s = (w < T(0)) ? -2.0 : 2.0;
+    T e[6];
+    e[0] = T(s) * (T(ref.w()) * q[0] - q[3] * T(ref.x()) - (T(ref.y()) * q[2] - T(ref.z()) * q[1]));
+    e[1] = T(s) * (T(ref.w()) * q[1] - q[3] * T(ref.y()) - (T(ref.z()) * q[0] - T(ref.x()) * q[2]));
+    e[2] = T(s) * (T(ref.w()) * q[2] - q[3] * T(ref.z()) - (T(ref.x()) * q[1] - T(ref.y()) * q[0]));
+    for (int i = 0; i < 3; ++i) e[3 + i] = t[i] - T(refT[i]);
+    for (int i = 0; i < 6; ++i) {
+      r[i] = T(0);
+      for (int j = 0; j < 6; ++j) r[i] += T(Lt(i, j)) * e[j];
+    }
+    return true;
+  }
+};
+
+// The Hessian above, from the SDF points cost's Jacobian at `pose` (ambient q, t) through
+// dq/de = 0.5 [w_ref I + [v_ref]x ; -v_ref^T] (q = q_ref (e/2, 1) to first order).
+ceres::CostFunction* makeDataStiffness(const Eigen::Isometry3d& pose, const std::vector<Eigen::Vector3d>& points,
+                                       const std::vector<double>& weights, const sdf::SdfGrid* grid) {
+  const Eigen::Quaterniond q0(pose.rotation());
+  const Eigen::Vector3d t0 = pose.translation();
+  std::unique_ptr<ceres::CostFunction> sdfCost(objects::makeSdfPointsCost(points, weights, grid));
+  const std::size_t n = points.size();
+  std::vector<double> residuals(n), jq(4 * n), jt(3 * n);
+  const double* params[2] = {q0.coeffs().data(), t0.data()};
+  double* jacobians[2] = {jq.data(), jt.data()};
+  Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
+  if (n > 0 && sdfCost->Evaluate(params, residuals.data(), jacobians)) {
+    const Eigen::Vector3d v = q0.vec();
+    Eigen::Matrix3d vx;
+    vx << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+    Eigen::Matrix<double, 4, 3> dq;
+    dq.topRows<3>() = 0.5 * (q0.w() * Eigen::Matrix3d::Identity() + vx);
+    dq.row(3) = -0.5 * v.transpose();
+    for (std::size_t i = 0; i < n; ++i) {
+      Eigen::Matrix<double, 1, 6> row;
+      row.head<3>() = Eigen::Map<const Eigen::Matrix<double, 1, 4>>(jq.data() + 4 * i) * dq;
+      row.tail<3>() = Eigen::Map<const Eigen::Matrix<double, 1, 3>>(jt.data() + 3 * i);
+      H += row.transpose() * row;
+    }
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(H);
+  const Eigen::Matrix<double, 6, 1> root = eig.eigenvalues().cwiseMax(0.0).cwiseSqrt();
+  return new ceres::AutoDiffCostFunction<DataStiffness, 6, 4, 3>(new DataStiffness{q0, t0, root.asDiagonal() * eig.eigenvectors().transpose()});
+}
 
 // A hand's pose against a reference, per part: global rotation (rad), PCA values, translation
 // (mm); a weight of 0 leaves that part free. The tie, the smoothness and (with a zero
@@ -178,9 +240,8 @@ struct FrameState {
   std::vector<std::vector<Eigen::Vector3d>> objectPoints;
   std::vector<const sdf::SdfGrid*> grids;
   std::vector<HandState> handStates;
-  std::vector<std::vector<Eigen::Vector3d>> band;
+  std::vector<std::vector<Eigen::Vector3d>> band;  // at the input pose: what DataStiffness is made of
   std::vector<std::vector<double>> weights;
-  std::vector<bool> touched;  // per object: a hand vertex near or inside it this round
 
   FrameState(const JointParams& p, const std::vector<ObjectInput>& objectsIn, const std::vector<HandInput>& handsIn)
       : params(p), objects(objectsIn) {
@@ -191,6 +252,20 @@ struct FrameState {
       t[k] = objects[k].world_from_object.translation();
       objectPoints[k] = thinned(objects[k].points, params.max_object_points);
       grids[k] = objects[k].grid;
+    }
+    // The object points near the input's surface and their robust weights there, as a mean
+    // (m^2 -> mm^2): the SDF term whose curvature DataStiffness keeps.
+    band.assign(K, {});
+    weights.assign(K, {});
+    for (std::size_t k = 0; k < K; ++k) {
+      const Eigen::Isometry3d objectFromWorld = objects[k].world_from_object.inverse();
+      for (const auto& point : objectPoints[k]) {
+        const double d = std::abs(grids[k]->sample(objectFromWorld * point));
+        if (d > params.object_band_m) continue;
+        band[k].push_back(point);
+        weights[k].push_back(d > params.huber_m ? params.huber_m / d : 1.0);
+      }
+      for (auto& w : weights[k]) w *= params.object_sdf * 1e6 / static_cast<double>(band[k].size());
     }
     handStates.reserve(handsIn.size());
     for (const auto& h : handsIn) {
@@ -212,27 +287,16 @@ struct FrameState {
     return out;
   }
 
-  // One round's terms at the current poses (hands posed): band points, IRLS weights, surface
-  // matches and interpenetration candidates are chosen here and stay fixed within the round.
+  // One round's terms at the current poses (hands posed): surface matches and interpenetration
+  // candidates are chosen here and stay fixed within the round.
   void addRoundTerms(ceres::Problem& problem) {
     const std::size_t K = objects.size();
-    band.assign(K, {});
-    weights.assign(K, {});
-    touched.assign(K, false);
     for (std::size_t k = 0; k < K; ++k) {
-      const Eigen::Isometry3d objectFromWorld = poseOf(q[k], t[k]).inverse();
-      for (const auto& p : objectPoints[k]) {
-        const double d = std::abs(grids[k]->sample(objectFromWorld * p));
-        if (d > params.object_band_m) continue;
-        band[k].push_back(p);
-        weights[k].push_back(d > params.huber_m ? params.huber_m / d : 1.0);
-      }
       problem.AddParameterBlock(q[k].coeffs().data(), 4, new ceres::EigenQuaternionManifold);
       problem.AddParameterBlock(t[k].data(), 3);
-      if (!band[k].empty()) {
-        for (auto& w : weights[k]) w *= params.object_sdf * 1e6 / static_cast<double>(band[k].size());  // m^2 -> mm^2, a mean
-        problem.AddResidualBlock(objects::makeSdfPointsCost(band[k], weights[k], grids[k]), nullptr, q[k].coeffs().data(), t[k].data());
-      }
+      if (!band[k].empty())
+        problem.AddResidualBlock(makeDataStiffness(objects[k].world_from_object, band[k], weights[k], grids[k]), nullptr, q[k].coeffs().data(),
+                                 t[k].data());
       problem.AddResidualBlock(ObjectTie::create(objects[k].world_from_object, params.tie_rotation, params.tie_translation), nullptr,
                                q[k].coeffs().data(), t[k].data());
       if (objects[k].previous)
@@ -259,7 +323,6 @@ struct FrameState {
         std::vector<int> ids;
         for (Eigen::Index v = 0; v < h.posed.rows(); ++v)
           if (grids[k]->sample(objectFromWorld * Eigen::Vector3d(h.posed.row(v).transpose())) < params.penetration_band_m) ids.push_back(static_cast<int>(v));
-        if (!ids.empty()) touched[k] = true;
         if (!ids.empty())
           problem.AddResidualBlock(new PenetrationCost(h.surface, h.shaped, std::move(ids), grids[k], params.penetration), nullptr, pose,
                                    q[k].coeffs().data(), t[k].data());
@@ -297,15 +360,6 @@ JointResult JointRefiner::refine(const std::vector<ObjectInput>& objects, const 
   for (int round = 0; round < params_.rounds; ++round) {
     ceres::Problem problem;
     s.addRoundTerms(problem);
-    // Only a hand moves an object here: its own points were object-track's minimum already,
-    // and solving them again under this stage's robust weights only adds that estimator's
-    // noise (0.005 deg more median error on the synthetic world). An object no hand vertex
-    // comes near in this round stays as it is.
-    for (std::size_t k = 0; k < K; ++k)
-      if (!s.touched[k]) {
-        problem.SetParameterBlockConstant(s.q[k].coeffs().data());
-        problem.SetParameterBlockConstant(s.t[k].data());
-      }
     ceres::Solver::Options options;
     // Block sparse: each object block meets only its points, each hand only its own; the dense
     // normal equations spent most of the time multiplying zeros.

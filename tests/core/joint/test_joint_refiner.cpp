@@ -107,7 +107,9 @@ void TestJointRefiner::heldObjectStaysAndHeldJointPulls() {
   sunk[49] -= 0.005;
   auto held = objects(true);
   held[0].held = true;
-  // The box's points say it is 2 mm lower than given: free, it would follow them.
+  // The box is given 2 mm from where its points put it. Free, it still stays near what it was
+  // given: the joint stage takes its input as the points' minimum (object-track's) and only a
+  // hand moves it, a little here (this hand has points of its own and comes out instead).
   held[0].world_from_object.translation().y() += 0.002;
   auto free = held;
   free[0].held = false;
@@ -116,7 +118,9 @@ void TestJointRefiner::heldObjectStaysAndHeldJointPulls() {
   QVERIFY(r.objects[0].isApprox(held[0].world_from_object, 1e-12));
   QVERIFY(r.penetration_after_m[0] < 0.001);
   const auto moved = joint::JointRefiner().refine(free, {hand(sunk, true)});
-  QVERIFY((moved.objects[0].translation() - held[0].world_from_object.translation()).norm() > 0.0005);
+  const double shift = (moved.objects[0].translation() - held[0].world_from_object.translation()).norm();
+  qInfo("free box moved %.3f mm", shift * 1000);
+  QVERIFY(shift > 1e-6 && shift < 0.0005);
 
   const int tip = 8;
   const auto given = hands::forward(model_, truth_, betas_);

@@ -12,6 +12,7 @@
 #include "io/image_io.h"
 #include "io/npy.h"
 #include "pipeline/annotation_scene.h"
+#include "pipeline/result_arrays.h"
 #include "pipeline/stages.h"
 #include "pipeline/segmentation_source.h"
 #include "io/layout_paths.h"
@@ -41,13 +42,7 @@ class HololensStage : public Stage {
     const auto outPath = ctx.processed() / folder() / io::paths::kPosesPv;
     // A range run keeps the other frames of an earlier result; a first run starts them from raw.
     std::vector<Eigen::Isometry3d> poses = raw;
-    if (std::filesystem::exists(outPath)) {
-      try {
-        poses = io::readPosesPv(outPath, N);
-      } catch (const io::FormatError& e) {
-        report.failures.push_back({-1, "", std::string("earlier result unreadable, replaced: ") + e.what()});
-      }
-    }
+    keepEarlier(outPath, poses, report, [&](const std::filesystem::path& p) { return io::readPosesPv(p, N); });
 
     const AnnotationPoses scene = readAnnotationPoses(ctx);
     report.inputs.insert(report.inputs.end(), scene.sources.begin(), scene.sources.end());

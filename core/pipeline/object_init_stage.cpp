@@ -16,6 +16,7 @@
 #include "objects/global_init.h"
 #include "objects/sdf_tracker.h"
 #include "pipeline/object_cloud.h"
+#include "pipeline/result_arrays.h"
 #include "pipeline/stages.h"
 #include "pipeline/segmentation_source.h"
 #include "sdf/sdf_bake.h"
@@ -108,15 +109,9 @@ class ObjectInitStage : public Stage {
     }
     for (const auto& id : ids) report.parameters["symmetry"][id] = objects::describeSymmetry(symmetries[id]);
     // A range run changes only its frames: start from the existing file when there is one.
+    // Unreadable: the range is computed, the rest stays unset.
     io::PoseTracks merged(K, N);
-    if (std::filesystem::exists(mergedPath)) {
-      try {
-        merged = io::readPoseTracks(mergedPath, K, N);
-      } catch (const io::FormatError& e) {
-        // Unreadable: the range is computed, the rest stays -1 (the old file goes to backup).
-        report.failures.push_back({-1, "", std::string("earlier result unreadable, replaced: ") + e.what()});
-      }
-    }
+    keepEarlier(mergedPath, merged, report, [&](const std::filesystem::path& p) { return io::readPoseTracks(p, K, N); });
     std::unique_ptr<detect::WorkerPoseEstimator> worker;  // one process for all objects
     QualityTable q(name(), N);
     q.setUnit("valid_views", "count");

@@ -19,6 +19,7 @@
 #include "objects/track_starts.h"
 #include "pipeline/constraints.h"
 #include "pipeline/object_cloud.h"
+#include "pipeline/result_arrays.h"
 #include "pipeline/stages.h"
 #include "pipeline/segmentation_source.h"
 #include "pipeline/param_fields.h"
@@ -55,15 +56,8 @@ class ObjectTrackStage : public Stage {
     const auto outPath = ctx.processed() / folder() / io::paths::kPosesO;
     StageReport report;
     io::PoseTracks poses = init;
-    if (std::filesystem::exists(outPath)) {
-      try {
-        poses = io::readPoseTracks(outPath, K, N);  // a range run keeps the other frames
-      } catch (const io::FormatError& e) {
-        // The earlier result cannot be kept (it goes to backup): say so, frames outside the
-        // range then hold the initial poses.
-        report.failures.push_back({-1, "", std::string("earlier result unreadable, replaced: ") + e.what()});
-      }
-    }
+    // A range run keeps the other frames; unreadable, they hold the initial poses.
+    keepEarlier(outPath, poses, report, [&](const std::filesystem::path& p) { return io::readPoseTracks(p, K, N); });
     const auto masks = segmentationDir(ctx);
     report.inputs = {initPath, masks};
     objects::TrackerParams params;

@@ -9,6 +9,7 @@ add_library(hocap_studio_window STATIC
   main_window_annotate.cpp
   main_window_validation.cpp
   keypoint_picking.cpp
+  run_recorder.cpp
   playback_benchmark.cpp
   run_on_open.cpp
   scene_feeder.cpp

@@ -1,4 +1,5 @@
 #include "main_window.h"
+#include "run_recorder.h"
 
 #include <QAction>
 #include <QActionGroup>
@@ -338,9 +339,9 @@ void MainWindow::adopt(OpenedSequence o) {
                          [this, i] { scene_->lookThroughCamera(i); });
   timeline_->setNumFrames(data_->numFrames());
   timeline_->setTracks(o.quality);
-  if (reload && beforeRun_) timeline_->setComparison(*beforeRun_);
+  const auto before = runs_ ? runs_->takeQualityBefore() : std::nullopt;
+  if (reload && before) timeline_->setComparison(*before);
   else timeline_->clearComparison();
-  beforeRun_.reset();
   problemModel_->setProblems(problems_);
   problemDock_->setVisible(!problems_.empty());
   // A few rows are enough to see what is broken; the feeds keep the room.

@@ -40,6 +40,7 @@ namespace hocap::studio {
 class AnnotationController;
 class ImportBagDialog;
 class KeypointPicking;
+class RunRecorder;
 class SceneFeeder;
 
 // What opening a sequence produces off the UI thread.
@@ -76,6 +77,7 @@ class MainWindow : public QMainWindow {
   AnnotationController* annotation() const { return annotation_; }
   views::PipelinePanel* pipelinePanel() const { return pipelinePanel_; }
   views::QualityReportView* qualityReport() const { return qualityView_; }
+  const review::QualityTracks& quality() const { return quality_; }  // of the recording shown
   QAction* pickKeypointsAction() const { return pickAction_; }
   // The quality report against label set `set` by `annotator` (empty: the ground truth), in
   // the background; qualityReportReady follows.
@@ -121,8 +123,6 @@ class MainWindow : public QMainWindow {
   void labelImages();
   void chooseQualityReport();
   void openRegistry();
-  void onJobStarting(const std::vector<std::string>& stages, int begin, int end);
-  void onJobFinished(bool ok, bool cancelled);
   void adopt(OpenedSequence opened);
   // A problem found while loading or painting (views::ProblemReporter): listed once in the
   // Problems dock, which shows itself.
@@ -163,11 +163,7 @@ class MainWindow : public QMainWindow {
   QAction* redoAction_ = nullptr;
   std::pair<int, int> selection_{0, 0};
   bool reloading_ = false;   // the next adopt keeps frame, mode and session
-  int runToken_ = -1;        // the undo step a running job will become
-  std::vector<std::string> runStages_;
-  std::pair<int, int> runRange_{0, 0};
-  std::shared_ptr<const review::ReviewData> runData_;  // the sequence a running job reads, kept alive
-  std::optional<review::QualityTracks> beforeRun_;  // the quality tracks a range run started from
+  RunRecorder* runs_ = nullptr;
   review::QualityTracks quality_;
 
   std::shared_ptr<const review::ReviewData> data_;

@@ -1,6 +1,6 @@
 // The annotation half of the main window: the Annotate toolbar and menu (modes, the object,
-// fixes), Edit > Undo/Redo, the pipeline dock, and what happens around a run (one undo step per
-// run, the quality before a range run kept for comparison, the sequence read again after).
+// fixes), Edit > Undo/Redo, the pipeline dock and its runs (a RunRecorder makes each one undo
+// step; the sequence is read again after).
 #include <QActionGroup>
 #include <QComboBox>
 #include <QDockWidget>
@@ -22,6 +22,7 @@
 #include "objects/object_registry.h"
 #include "pipeline_panel.h"
 #include "review/fixes.h"
+#include "run_recorder.h"
 #include "timeline.h"
 
 namespace hocap::studio {
@@ -46,8 +47,9 @@ void MainWindow::buildAnnotation() {
   pipelineDock_->setWidget(pipelinePanel_);
   addDockWidget(Qt::RightDockWidgetArea, pipelineDock_);
   pipelineDock_->hide();
-  connect(pipelinePanel_, &views::PipelinePanel::aboutToRun, this, &MainWindow::onJobStarting);
-  connect(pipelinePanel_, &views::PipelinePanel::jobFinished, this, &MainWindow::onJobFinished);
+  runs_ = new RunRecorder(this, pipelinePanel_);
+  connect(runs_, &RunRecorder::message, this, [this](const QString& m) { statusBar()->showMessage(m, 10000); });
+  connect(runs_, &RunRecorder::resultsWritten, this, &MainWindow::reloadSequence);
   connect(timeline_, &views::Timeline::rangeSelected, this, [this](int b, int e) {
     selection_ = {b, e};
     pipelinePanel_->setRange(b, e);
@@ -241,44 +243,6 @@ void MainWindow::reoptimiseAround(int frame, int n) {
   const int b = window.begin, e = window.end;
   pipelineDock_->show();
   pipelinePanel_->runStages(stages, b, e);
-}
-
-void MainWindow::onJobStarting(const std::vector<std::string>& stages, int begin, int end) {
-  runStages_ = stages;
-  runRange_ = {begin, end};
-  // The quality before a range run, drawn under the new one afterwards.
-  if (end - begin < numFrames()) beforeRun_ = quality_;
-  else beforeRun_.reset();
-  runData_ = data_;
-  annotation_->setBusy(true);
-  if (auto* s = annotation_->session()) try {
-    QString what = QStringLiteral("run ");
-    for (std::size_t i = 0; i < stages.size(); ++i) what += (i ? QStringLiteral(",") : QString()) + QString::fromStdString(stages[i]);
-    what += QStringLiteral(" %1:%2").arg(begin).arg(end);
-    runToken_ = s->beginStageRun(stages, what.toStdString());
-  } catch (const std::exception& e) {
-    // The run goes on; it just cannot be undone.
-    runToken_ = -1;
-    statusBar()->showMessage(QStringLiteral("This run will have no undo step: ") + QString::fromUtf8(e.what()), 10000);
-  }
-}
-
-void MainWindow::onJobFinished(bool ok, bool cancelled) {
-  bool committed = false;
-  if (const auto* job = pipelinePanel_->job())
-    for (const auto& st : job->snapshot().stages) committed |= st.state == pipeline::StageState::Done;
-  if (auto* s = annotation_->session(); s && runToken_ >= 0) try {
-      s->finishStageRun(runToken_, runStages_, committed);
-    } catch (const std::exception& e) {
-      statusBar()->showMessage(QStringLiteral("The run's undo step was not kept: ") + QString::fromUtf8(e.what()), 10000);
-    }
-  runToken_ = -1;
-  annotation_->setBusy(false);
-  runData_.reset();
-  emit annotation_->historyChanged();
-  statusBar()->showMessage(ok ? QStringLiteral("Run finished") : cancelled ? QStringLiteral("Run cancelled: earlier results kept") : QStringLiteral("Run failed: see the pipeline log"), 10000);
-  if (committed) reloadSequence();
-  else beforeRun_.reset();
 }
 
 }  // namespace hocap::studio

@@ -58,6 +58,18 @@ AnnotationPoses readAnnotationPoses(const StageContext& ctx, PoseSource source) 
                         pick(io::paths::kJointHandPoses, io::paths::kHandFitPoses));
 }
 
+AnnotationPoses readReviewedPoses(const io::Sequence& seq) {
+  namespace fs = std::filesystem;
+  const bool processed = fs::exists(seq.folder / io::paths::kJointObjectPoses) || fs::exists(seq.folder / io::paths::kObjectTrackPoses) ||
+                         fs::exists(seq.folder / io::paths::kHandFitPoses);
+  if (!processed && (fs::exists(seq.folder / io::paths::kPosesO) || fs::exists(seq.folder / io::paths::kPosesM)))
+    return readPosesFiles(seq, seq.folder / io::paths::kPosesO, seq.folder / io::paths::kPosesM);
+  StageContext ctx;
+  ctx.sequence = &seq;
+  ctx.root = seq.folder;
+  return readAnnotationPoses(ctx);
+}
+
 SceneMeshes::SceneMeshes(const io::Sequence& seq, const std::filesystem::path& manoDir, std::vector<std::string>* skipped) {
   for (const auto& obj : seq.objects) {
     try {

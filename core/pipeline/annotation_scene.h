@@ -35,6 +35,11 @@ AnnotationPoses readAnnotationPoses(const StageContext& ctx, PoseSource source =
 // missing leaves its part unset (the evaluation reads each stage's files this way).
 AnnotationPoses readPosesFiles(const io::Sequence& seq, const std::filesystem::path& posesO, const std::filesystem::path& posesM);
 
+// The poses a reviewer sees of a recording: the pipeline's own results when it has run there
+// (joint, else object-track and hand-fit), else the annotations a HO-Cap release ships at the
+// recording's root (poses_o.npy, poses_m.npy). Throws io::FormatError as readPosesFiles does.
+AnnotationPoses readReviewedPoses(const io::Sequence& seq);
+
 // The meshes of the scene: each object's cleaned mesh (the optimised one) and the MANO models
 // of the sides the sequence has. Label values as in label files: objects 1..K in object_ids
 // order, 5 right hand, 6 left hand.

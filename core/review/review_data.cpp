@@ -43,19 +43,8 @@ std::shared_ptr<const ReviewData> ReviewData::open(const fs::path& folder, const
     problems.push_back({seq.cameraDir(seq.hololens->serial).string(), "image folder of the HoloLens is missing", -1});
 
   d->pv_ = readPvPoses(seq, problems);
-  pipeline::StageContext ctx;
-  ctx.sequence = &seq;
-  ctx.root = seq.folder;
   try {
-    // The pipeline's own results when it has run here (joint, else object-track and hand-fit),
-    // else the annotations a HO-Cap release ships at the sequence root.
-    const bool processed = fs::exists(seq.folder / io::paths::kJointObjectPoses) ||
-                           fs::exists(seq.folder / io::paths::kObjectTrackPoses) ||
-                           fs::exists(seq.folder / io::paths::kHandFitPoses);
-    if (processed || (!fs::exists(seq.folder / io::paths::kPosesO) && !fs::exists(seq.folder / io::paths::kPosesM)))
-      d->poses_ = pipeline::readAnnotationPoses(ctx);
-    else
-      d->poses_ = pipeline::readPosesFiles(seq, seq.folder / io::paths::kPosesO, seq.folder / io::paths::kPosesM);
+    d->poses_ = pipeline::readReviewedPoses(seq);
   } catch (const std::exception& e) {
     problems.push_back({(seq.processedDir()).string(), std::string("poses not shown: ") + e.what(), -1});
     d->poses_ = {};
@@ -77,6 +66,9 @@ std::shared_ptr<const ReviewData> ReviewData::open(const fs::path& folder, const
       problems.push_back({marks.string(), e.what(), -1});
     }
   }
+  pipeline::StageContext ctx;  // the masks the stages would read here
+  ctx.sequence = &seq;
+  ctx.root = seq.folder;
   d->maskDir_ = pipeline::segmentationDir(ctx);
   d->problems_ = problems;
   return d;

@@ -10,6 +10,9 @@ add_library(hocap_studio_window STATIC
   main_window_validation.cpp
   keypoint_picking.cpp
   run_recorder.cpp
+  quality_report_dock.cpp
+  label_sets.cpp
+  playback_clock.cpp
   playback_benchmark.cpp
   run_on_open.cpp
   scene_feeder.cpp

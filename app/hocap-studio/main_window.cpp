@@ -1,4 +1,5 @@
 #include "main_window.h"
+#include "quality_report_dock.h"
 #include "run_recorder.h"
 
 #include <QAction>
@@ -122,9 +123,7 @@ MainWindow::MainWindow(QWidget* parent, bool restoreLayout) : QMainWindow(parent
   connect(&refineTimer_, &QTimer::timeout, this, [this] {
     if (feeder_ && !playing_ && shown_ >= 0) feeder_->request(shown_, review::CloudDetail::Fine);
   });
-  playTimer_.setTimerType(Qt::PreciseTimer);
-  playTimer_.setSingleShot(true);
-  connect(&playTimer_, &QTimer::timeout, this, &MainWindow::tick);
+  connect(&clock_, &PlaybackClock::tick, this, &MainWindow::tick);
 
   buildMenus();
   buildAnnotation();
@@ -151,7 +150,7 @@ MainWindow::~MainWindow() {
   pipelinePanel_->setSequence(nullptr, {});
   annotation_->autosaveNow();
   if (demoCancel_) *demoCancel_ = true;  // a demo being made stops at its next frame
-  playTimer_.stop();
+  clock_.stop();
   delete feeder_;  // its thread emits into this window: stop it first
   feeder_ = nullptr;
   delete prefetcher_;
@@ -311,6 +310,7 @@ void MainWindow::adopt(OpenedSequence o) {
   reloading_ = false;
   const int keepFrame = shown_;
   data_ = o.data;
+  qualityDock_->setRecording(data_);
   quality_ = o.quality;
   folder_ = o.folder;
   problems_ = o.problems;
@@ -459,7 +459,7 @@ void MainWindow::onFrameReady(int frame) {
   displayFrame(frame);
   if (playing_ && waitingForFrame_) {
     waitingForFrame_ = false;
-    scheduleTick();
+    clock_.scheduleNext();
   }
 }
 
@@ -506,9 +506,7 @@ void MainWindow::onSceneReady(std::shared_ptr<const review::SceneFrame> s, revie
   if (!playing_ && detail == review::CloudDetail::Coarse && s->frame == shown_) refineTimer_.start();
 }
 
-// Ticks keep to absolute deadlines, as a video player does: a tick delayed by a 3D render is
-// made up by the next one coming sooner, so the pace is kept on average instead of losing a
-// frame per delay. After a long stall the clock restarts rather than bursting to catch up.
+// One frame further at each of the clock's ticks (PlaybackClock keeps the pace).
 void MainWindow::tick() {
   if (!data_ || !playing_) return;
   int next = shown_ + 1;
@@ -519,24 +517,12 @@ void MainWindow::tick() {
   target_ = next;
   if (prefetcher_->request(next, kAhead, 1)) {
     displayFrame(next);
-    scheduleTick();
+    clock_.scheduleNext();
   } else {
     // Not decoded yet: onFrameReady shows it and ticks on (no polling while waiting).
     ++stalls_;
     waitingForFrame_ = true;
   }
-}
-
-void MainWindow::scheduleTick() {
-  ++ticks_;
-  const double due = static_cast<double>(ticks_) * intervalMs_;
-  double wait = due - static_cast<double>(playClock_.nsecsElapsed()) / 1e6;
-  if (wait < -200.0) {
-    playClock_.restart();
-    ticks_ = 0;
-    wait = intervalMs_;
-  }
-  playTimer_.start(static_cast<int>(std::max(0.0, wait)));
 }
 
 void MainWindow::setPlaying(bool on) {
@@ -549,13 +535,8 @@ void MainWindow::setPlaying(bool on) {
     sceneClock_.invalidate();
     feeder_->request(shown_, review::CloudDetail::Coarse);  // paused: refined when the user rests
   }
-  if (on) {
-    playClock_.restart();
-    ticks_ = 0;
-    scheduleTick();
-  } else {
-    playTimer_.stop();
-  }
+  if (on) clock_.start();
+  else clock_.stop();
   updateStatus();
 }
 

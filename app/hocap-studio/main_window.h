@@ -10,6 +10,7 @@
 #include <optional>
 
 #include "io/problem.h"
+#include "playback_clock.h"
 #include "review/quality_tracks.h"
 #include "review/review_data.h"
 #include "review/scene_builder.h"
@@ -40,6 +41,7 @@ namespace hocap::studio {
 class AnnotationController;
 class ImportBagDialog;
 class KeypointPicking;
+class QualityReportDock;
 class RunRecorder;
 class SceneFeeder;
 
@@ -76,7 +78,7 @@ class MainWindow : public QMainWindow {
   views::FramePrefetcher* prefetcher() const { return prefetcher_; }
   AnnotationController* annotation() const { return annotation_; }
   views::PipelinePanel* pipelinePanel() const { return pipelinePanel_; }
-  views::QualityReportView* qualityReport() const { return qualityView_; }
+  views::QualityReportView* qualityReport() const;
   const review::QualityTracks& quality() const { return quality_; }  // of the recording shown
   QAction* pickKeypointsAction() const { return pickAction_; }
   // The quality report against label set `set` by `annotator` (empty: the ground truth), in
@@ -95,7 +97,7 @@ class MainWindow : public QMainWindow {
   void setLoop(bool on) { loop_ = on; }
   int stalledTicks() const { return stalls_; }
   // Milliseconds between playback ticks (1000/30 by default; 0 = as fast as frames decode).
-  void setPlaybackInterval(double ms) { intervalMs_ = ms; }
+  void setPlaybackInterval(double ms) { clock_.setInterval(ms); }
 
  public slots:
   void requestFrame(int frame);
@@ -119,9 +121,6 @@ class MainWindow : public QMainWindow {
   void buildMenus();
   void buildAnnotation();  // main_window_annotate.cpp
   void buildValidation();  // main_window_validation.cpp
-  void newLabelSet();
-  void labelImages();
-  void chooseQualityReport();
   void openRegistry();
   void adopt(OpenedSequence opened);
   // A problem found while loading or painting (views::ProblemReporter): listed once in the
@@ -131,7 +130,6 @@ class MainWindow : public QMainWindow {
   void onFrameReady(int frame);
   void onSceneReady(std::shared_ptr<const review::SceneFrame> scene, review::CloudDetail detail);
   void tick();
-  void scheduleTick();
   void addRecent(const QString& folder);
   void refreshRecentMenu();
   void showShortcuts();
@@ -152,8 +150,7 @@ class MainWindow : public QMainWindow {
   AnnotationController* annotation_ = nullptr;
   views::PipelinePanel* pipelinePanel_ = nullptr;
   QDockWidget* pipelineDock_ = nullptr;
-  views::QualityReportView* qualityView_ = nullptr;
-  QDockWidget* qualityDock_ = nullptr;
+  QualityReportDock* qualityDock_ = nullptr;
   QAction* pickAction_ = nullptr;
   KeypointPicking* picking_ = nullptr;
   QToolBar* annotateBar_ = nullptr;
@@ -173,10 +170,7 @@ class MainWindow : public QMainWindow {
   QString folder_;
   review::Layers layers_ = review::kMasks | review::kKeypoints | review::kMeshes;
 
-  QTimer playTimer_;
-  QElapsedTimer playClock_;  // since play started: tick n is due at n * intervalMs_
-  double intervalMs_ = 1000.0 / 30;  // RealSense records at 30 fps; HO-Cap stores no timestamps
-  long ticks_ = 0;
+  PlaybackClock clock_;
   bool playing_ = false;
   bool loop_ = false;
   int target_ = -1;  // the frame asked for last

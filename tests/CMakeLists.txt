@@ -108,6 +108,7 @@ $<TARGET_FILE:hocap> run \"$seq\" --stages $stages --threads 2 >/dev/null; done"
   WORKING_DIRECTORY ${HOCAP_TEST_DATA})
 set_tests_properties(fixture_object_hard_cases PROPERTIES FIXTURES_SETUP object_hard_cases TIMEOUT 1200)
 hocap_add_qtest(test_object_track_hard_cases SOURCES app/test_object_track_hard_cases.cpp FIXTURES object_hard_cases LIBS opencv_imgcodecs opencv_imgproc)
+hocap_add_qtest(test_qa_command SOURCES app/test_qa_command.cpp FIXTURES object_hard_cases)
 hocap_add_qtest(test_eval_command SOURCES app/test_eval_command.cpp FIXTURES annotated bad_stretch LIBS opencv_imgcodecs)
 hocap_add_qtest(test_export_command SOURCES app/test_export_command.cpp FIXTURES annotated LIBS opencv_imgcodecs opencv_imgproc opencv_videoio)
 hocap_add_qtest(test_problem_table_model SOURCES views/test_problem_table_model.cpp LIBS hocap_views)
@@ -162,6 +163,7 @@ add_subdirectory(core/eval)
 add_subdirectory(core/detect)
 add_subdirectory(core/review)
 add_subdirectory(core/capture)
+add_subdirectory(core/qa)
 # Every fuzz harness over its committed corpus (regressions); campaigns: tests/fuzz/README.md.
 add_subdirectory(fuzz)
 

@@ -6,6 +6,7 @@ add_executable(hocap
   run_command.cpp
   run_options.cpp
   fix_command.cpp
+  qa_command.cpp
   eval_command.cpp
   bench_command.cpp
   bench_hands_fit.cpp

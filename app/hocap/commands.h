@@ -21,5 +21,6 @@ CommandRunner addSubmitCommand(CLI::App& app);
 CommandRunner addJobsCommand(CLI::App& app);
 CommandRunner addImportBagCommand(CLI::App& app);
 CommandRunner addFixCommand(CLI::App& app);
+CommandRunner addQaCommand(CLI::App& app);
 
 }  // namespace hocap::cli

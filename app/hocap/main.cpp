@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   add(hocap::cli::addJobsCommand(app));
   add(hocap::cli::addImportBagCommand(app));
   add(hocap::cli::addFixCommand(app));
+  add(hocap::cli::addQaCommand(app));
   try {
     app.parse(argc, argv);
   } catch (const CLI::Success& e) {

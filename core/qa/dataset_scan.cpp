@@ -1,0 +1,141 @@
+#include "qa/dataset_scan.h"
+
+#include <algorithm>
+#include <set>
+
+#include "concurrency/parallel_for.h"
+#include "geometry/se3.h"
+#include "io/annotation_files.h"
+#include "io/sequence.h"
+#include "io/sequence_check.h"
+#include "pipeline/annotation_scene.h"
+
+namespace hocap::qa {
+namespace fs = std::filesystem;
+
+namespace {
+
+// A file that cannot be read outranks any motion finding: nothing else about it can be trusted.
+constexpr double kFileScore = 100;
+
+bool isRecording(const fs::path& folder) { return fs::exists(folder / "meta.yaml") || fs::exists(folder / "meta.json"); }
+
+// The camera folder a problem's file lies in, if any.
+std::string serialOf(const io::Sequence& seq, const std::string& file) {
+  const fs::path p = fs::path(file).lexically_normal();
+  for (const auto& c : seq.realsense) {
+    const auto dir = seq.cameraDir(c.serial).lexically_normal();
+    const auto rel = p.lexically_relative(dir);
+    if (!rel.empty() && *rel.begin() != "..") return c.serial;
+  }
+  return {};
+}
+
+Finding fileFinding(const io::Problem& problem, const io::Sequence* seq) {
+  const int n = seq ? seq->numFrames() : 0;
+  Finding f{kind::kFile, "recording", "", {0, n}, kFileScore, problem.file + ": " + problem.message};
+  if (seq) {
+    if (const auto serial = serialOf(*seq, problem.file); !serial.empty()) f.track = f.serial = serial;
+  }
+  if (problem.frame >= 0) f.frames = {problem.frame, problem.frame + 1};
+  return f;
+}
+
+std::vector<std::optional<Eigen::Isometry3d>> handTrack(const std::vector<std::optional<hands::Pose51>>& poses) {
+  std::vector<std::optional<Eigen::Isometry3d>> out(poses.size());
+  for (std::size_t f = 0; f < poses.size(); ++f) {
+    if (!poses[f]) continue;
+    Eigen::Isometry3d world_from_hand = Eigen::Isometry3d::Identity();
+    world_from_hand.linear() = geometry::rotationFromAxisAngle(poses[f]->head<3>());
+    world_from_hand.translation() = poses[f]->tail<3>();
+    out[f] = world_from_hand;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<fs::path> findRecordings(const std::vector<fs::path>& roots) {
+  std::vector<fs::path> out;
+  for (const auto& root : roots) {
+    std::error_code ec;
+    if (isRecording(root)) {
+      out.push_back(root);
+      continue;
+    }
+    if (!fs::is_directory(root, ec)) continue;
+    for (fs::recursive_directory_iterator it(root, fs::directory_options::skip_permission_denied, ec), end; !ec && it != end; it.increment(ec)) {
+      if (!it->is_directory(ec)) continue;
+      if (isRecording(it->path())) {
+        out.push_back(it->path());
+        it.disable_recursion_pending();  // a recording's own folders hold no recording
+      }
+    }
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+RecordingFindings scanRecording(const fs::path& folder, const ScanOptions& options) {
+  RecordingFindings r{folder, {}};
+  const auto load = io::loadSequence(folder);
+  const io::Sequence* seq = load.sequence ? &*load.sequence : nullptr;
+  for (const auto& p : load.problems) r.findings.push_back(fileFinding(p, seq));
+  if (!seq) {
+    if (r.findings.empty()) r.findings.push_back(fileFinding({(folder / "meta.yaml").string(), "cannot be read", -1}, nullptr));
+    return r;
+  }
+  try {
+    for (const auto& p : io::checkFrames(*seq, io::CheckDepth::Quick)) r.findings.push_back(fileFinding(p, seq));
+    for (const auto& p : io::surveyAnnotations(*seq, io::CheckDepth::Headers).problems) r.findings.push_back(fileFinding(p, seq));
+  } catch (const std::exception& e) {
+    r.findings.push_back(fileFinding({folder.string(), e.what(), -1}, seq));
+  }
+  // Every label file read whole: a release's users read them all, and the survey above only
+  // samples their content.
+  for (const auto& cam : seq->realsense)
+    for (int f = 0; f < seq->numFrames(); ++f) {
+      const auto label = seq->labelPath(cam.serial, f);
+      if (!fs::exists(label)) continue;
+      try {
+        io::readLabelFrame(label, cam.height, cam.width);
+      } catch (const std::exception& e) {
+        r.findings.push_back(fileFinding({label.string(), e.what(), f}, seq));
+      }
+    }
+  pipeline::AnnotationPoses poses;
+  try {
+    poses = pipeline::readReviewedPoses(*seq);
+  } catch (const std::exception& e) {
+    r.findings.push_back(fileFinding({(seq->processedDir()).string(), std::string("poses unreadable: ") + e.what(), -1}, seq));
+    return r;
+  }
+  for (std::size_t k = 0; k < poses.objects.size() && k < seq->objects.size(); ++k)
+    for (auto& f : poseJitter(seq->objects[k].id, poses.objects[k], options.jitter)) r.findings.push_back(std::move(f));
+  for (int side = 0; side < 2; ++side)
+    for (auto& f : poseJitter(side == 0 ? "right" : "left", handTrack(poses.hands[static_cast<std::size_t>(side)]), options.jitter))
+      r.findings.push_back(std::move(f));
+  // The survey and the label reads can both name one file: once is enough.
+  std::set<std::string> seen;
+  std::erase_if(r.findings, [&](const Finding& f) { return f.kind == kind::kFile && !seen.insert(f.detail).second; });
+  std::stable_sort(r.findings.begin(), r.findings.end(), [](const Finding& a, const Finding& b) { return a.score > b.score; });
+  return r;
+}
+
+std::vector<RecordingFindings> scanRecordings(const std::vector<fs::path>& folders, const ScanOptions& options) {
+  std::vector<std::optional<RecordingFindings>> slots(folders.size());
+  std::atomic<int> done{0};
+  const int n = static_cast<int>(folders.size());
+  concurrency::parallelFor(n, concurrency::threadsFor(options.threads), [&](int i) {
+    slots[static_cast<std::size_t>(i)] = scanRecording(folders[static_cast<std::size_t>(i)], options);
+    if (options.progress) options.progress(++done, n);
+  }, options.cancel);
+  std::vector<RecordingFindings> out;
+  for (auto& s : slots)
+    if (s) out.push_back(std::move(*s));
+  rank(out);
+  return out;
+}
+
+}  // namespace hocap::qa

@@ -1,0 +1,1 @@
+hocap_add_qtest(test_pose_jitter SOURCES test_pose_jitter.cpp)

@@ -34,21 +34,6 @@ struct EvalArgs {
   bool json = false;
 };
 
-eval::CalibrationCheck calibrationOf(const io::Sequence& seq) {
-  std::vector<cv::Mat> depth;
-  std::vector<geometry::DepthView> views;
-  std::vector<std::string> serials;
-  depth.reserve(seq.realsense.size());
-  for (const auto& c : seq.realsense) {
-    const auto file = seq.depthPath(c.serial, 0);
-    if (!c.world_from_cam || !fs::exists(file)) continue;
-    depth.push_back(io::readDepthImage(file));
-    views.push_back({&depth.back(), nullptr, -1, geometry::PinholeCamera{c.K, *c.world_from_cam, c.width, c.height}});
-    serials.push_back(c.serial);
-  }
-  return eval::checkCalibration(views, serials);
-}
-
 void printTable(const eval::SequenceEvaluation& ev) {
   const auto& j = ev.json;
   std::printf("2D error against %s, px: mean (std) over %zu labelled images\n", ev.reference.c_str(), j["labelled_images"].get<std::size_t>());
@@ -129,7 +114,7 @@ int runEval(const EvalArgs& a) {
     }
     const auto consistency = eval::selfConsistency(seq, root, *final, penetration);
     out["self_consistency"] = consistency.toJson();
-    const auto calibration = calibrationOf(seq);
+    const auto calibration = eval::checkCalibration(seq);
     out["calibration"] = calibration.toJson();
     std::optional<eval::AnnotationComparison> against;
     if (!a.against.empty()) {

@@ -1,5 +1,9 @@
 #include "eval/calibration_check.h"
 
+#include <filesystem>
+
+#include "io/image_io.h"
+
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
@@ -160,6 +164,21 @@ nlohmann::json CalibrationCheck::toJson() const {
     j["cameras"].push_back({{"serial", p.serial}, {"table_found", p.found}, {"plane_angle_deg", p.angle_deg}, {"plane_offset_mm", p.offset_mm}, {"inliers", p.inliers}});
   for (const auto& p : pairs) j["pairs"].push_back({{"a", p.a}, {"b", p.b}, {"median_mm", p.median_mm}, {"overlap", p.overlap}});
   return j;
+}
+
+CalibrationCheck checkCalibration(const io::Sequence& seq, int frame) {
+  std::vector<cv::Mat> depth;
+  std::vector<geometry::DepthView> views;
+  std::vector<std::string> serials;
+  depth.reserve(seq.realsense.size());  // views point into it
+  for (const auto& c : seq.realsense) {
+    const auto file = seq.depthPath(c.serial, frame);
+    if (!c.world_from_cam || !std::filesystem::exists(file)) continue;
+    depth.push_back(io::readDepthImage(file));
+    views.push_back({&depth.back(), nullptr, -1, geometry::PinholeCamera{c.K, *c.world_from_cam, c.width, c.height}});
+    serials.push_back(c.serial);
+  }
+  return checkCalibration(views, serials);
 }
 
 }  // namespace hocap::eval

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "geometry/depth_points.h"
+#include "io/sequence.h"
 
 namespace hocap::eval {
 
@@ -36,5 +37,8 @@ inline constexpr double kPlaneAngleLimitDeg = 1.0, kPlaneOffsetLimitMm = 4.0, kP
 
 // views[i] with serials[i]; depth only (masks unused), cropped to HO-Cap's work volume.
 CalibrationCheck checkCalibration(const std::vector<geometry::DepthView>& views, const std::vector<std::string>& serials);
+// The check on one frame of a recording: every RealSense camera with extrinsics and a depth
+// file there. Throws io::FormatError for a depth file that cannot be read.
+CalibrationCheck checkCalibration(const io::Sequence& seq, int frame = 0);
 
 }  // namespace hocap::eval

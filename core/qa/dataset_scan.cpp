@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <set>
+#include <sstream>
 
 #include "concurrency/parallel_for.h"
+#include "eval/calibration_check.h"
 #include "geometry/se3.h"
 #include "io/annotation_files.h"
 #include "io/sequence.h"
@@ -51,6 +53,26 @@ std::vector<std::optional<Eigen::Isometry3d>> handTrack(const std::vector<std::o
     out[f] = world_from_hand;
   }
   return out;
+}
+
+// A camera whose depth disagrees with the others on frame 0 (hocap eval's calibration check):
+// scored as a jitter at the threshold times how far past its limit it is.
+void calibrationFindings(const io::Sequence& seq, std::vector<Finding>& out) {
+  const auto check = eval::checkCalibration(seq, 0);
+  for (const auto& serial : check.suspects) {
+    double worst = 1;
+    std::ostringstream d;
+    d.precision(3);
+    for (const auto& p : check.planes)
+      if (p.serial == serial && p.found) {
+        worst = std::max({worst, p.angle_deg / eval::kPlaneAngleLimitDeg, p.offset_mm / eval::kPlaneOffsetLimitMm});
+        d << "its table plane is " << p.angle_deg << " deg and " << p.offset_mm << " mm off the others'";
+      }
+    for (const auto& p : check.pairs)
+      if ((p.a == serial || p.b == serial) && p.overlap > 0) worst = std::max(worst, p.median_mm / eval::kPairLimitMm);
+    if (d.str().empty()) d << "its depth does not lie on the other cameras'";
+    out.push_back({kind::kCalibration, serial, serial, {0, seq.numFrames()}, 12 * worst, d.str() + " (frame 0)"});
+  }
 }
 
 }  // namespace
@@ -104,6 +126,11 @@ RecordingFindings scanRecording(const fs::path& folder, const ScanOptions& optio
         r.findings.push_back(fileFinding({label.string(), e.what(), f}, seq));
       }
     }
+  try {
+    calibrationFindings(*seq, r.findings);
+  } catch (const std::exception& e) {
+    r.findings.push_back(fileFinding({folder.string(), std::string("calibration not checked: ") + e.what(), 0}, seq));
+  }
   pipeline::AnnotationPoses poses;
   try {
     poses = pipeline::readReviewedPoses(*seq);

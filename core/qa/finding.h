@@ -15,6 +15,7 @@ namespace hocap::qa {
 namespace kind {
 inline constexpr const char* kJitter = "jitter";
 inline constexpr const char* kFile = "file";
+inline constexpr const char* kCalibration = "calibration";
 }  // namespace kind
 
 struct Finding {

@@ -1,6 +1,6 @@
 // hocap qa over a small dataset made of issue 26's plain recording (60 frames, every stage run):
-// the clean recording, a copy whose first object jitters over frames 20..27, and a copy with a
-// truncated label file. (The 30-frame fixtures move objects 100 mm a frame in jerks: their
+// the clean recording, a copy whose first object jitters over frames 20..27, a copy with a
+// truncated label file, and a copy in a dataset whose rig has one camera turned 2 degrees. (The 30-frame fixtures move objects 100 mm a frame in jerks: their
 // ground truth itself goes back and forth.) The faults
 // are found with the right kind, track and frames, the faulty recordings rank above the clean
 // one, and the truncated file makes the scan exit 2 without stopping it.
@@ -10,6 +10,7 @@
 #include <random>
 
 #include "io/annotation_files.h"
+#include "io/calibration.h"
 #include "io/layout_paths.h"
 #include "io/npy.h"
 #include "io/pose_tracks.h"
@@ -65,10 +66,32 @@ void TestQaCommand::plantedFaultsRankAboveTheCleanRecording() {
   QVERIFY(fs::exists(label));
   fs::resize_file(label, fs::file_size(label) / 2);
 
-  const auto r = test::runCli({"qa", test::qs(root), "--json", "--threads", "2"});
+  // A second dataset whose rig has one camera turned by 2 degrees after calibration.
+  const fs::path bumpedRoot = dir.path() / "ds2";
+  test::copyTree(fs::path(HOCAP_TEST_DATA) / "hard_none", bumpedRoot);
+  const fs::path bumped = test::sequenceIn(bumpedRoot);
+  const std::string turned = load.sequence->realsense[1].serial;
+  for (const auto& e : fs::directory_iterator(bumpedRoot / "calibration" / "extrinsics")) {
+    auto extr = io::readExtrinsicsYaml(e.path());
+    for (auto& [key, m] : extr.entries)
+      if (key == turned) {
+        Eigen::Isometry3d master_from_cam = io::toIsometry(m);
+        master_from_cam.linear() = master_from_cam.linear() * Eigen::AngleAxisd(2 * M_PI / 180, Eigen::Vector3d::UnitX()).toRotationMatrix();
+        m = io::toRigid34(master_from_cam);
+      }
+    io::writeExtrinsicsYaml(e.path(), extr);
+  }
+
+  const auto r = test::runCli({"qa", test::qs(root), test::qs(bumpedRoot), "--json", "--threads", "2"});
   QVERIFY2(r.exitCode == 2, qPrintable(r.err));  // the truncated file
   const auto qa = nlohmann::json::parse(r.out.toStdString());
-  QCOMPARE(qa["recordings"].size(), std::size_t{3});
+  QCOMPARE(qa["recordings"].size(), std::size_t{4});
+  const auto* b = &qa["recordings"][0];
+  for (const auto& rec : qa["recordings"])
+    if (fs::path(rec["path"].get<std::string>()) == bumped) b = &rec;
+  QCOMPARE(fs::path(b->at("path").get<std::string>()), bumped);
+  QCOMPARE(b->at("findings")[0]["kind"].get<std::string>(), std::string("calibration"));
+  QCOMPARE(b->at("findings")[0]["serial"].get<std::string>(), turned);
   const auto* j = recordingEnding(qa, "_jitter");
   const auto* t = recordingEnding(qa, "_truncated");
   const auto* c = &qa["recordings"].back();
@@ -76,6 +99,7 @@ void TestQaCommand::plantedFaultsRankAboveTheCleanRecording() {
   QCOMPARE(fs::path(c->at("path").get<std::string>()), clean);  // the clean one ranks last
   QVERIFY(j->at("score").get<double>() > c->at("score").get<double>());
   QVERIFY(t->at("score").get<double>() > c->at("score").get<double>());
+  QVERIFY(b->at("score").get<double>() > c->at("score").get<double>());
 
   const auto& top = j->at("findings")[0];
   QCOMPARE(top["kind"].get<std::string>(), std::string("jitter"));

@@ -40,6 +40,7 @@ int runQa(const QaOptions& o) {
         const auto& f = r.findings[i];
         std::cout << "    " << std::setw(7) << f.score << "  " << f.kind << "  " << f.track << "  frames " << f.frames.text() << "  " << f.detail << "\n";
       }
+      for (const auto& n : r.notes) std::cout << "    note: " << n << "\n";
       if (static_cast<int>(r.findings.size()) > o.top) std::cout << "    ... " << r.findings.size() - static_cast<std::size_t>(o.top) << " more (--json lists all)\n";
     }
   }

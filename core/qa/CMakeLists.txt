@@ -2,5 +2,6 @@
 target_sources(hocap_core PRIVATE
   dataset_scan.cpp
   finding.cpp
+  penetration_findings.cpp
   pose_jitter.cpp
 )

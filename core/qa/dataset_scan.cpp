@@ -6,11 +6,14 @@
 
 #include "concurrency/parallel_for.h"
 #include "eval/calibration_check.h"
+#include "eval/penetration.h"
 #include "geometry/se3.h"
 #include "io/annotation_files.h"
 #include "io/sequence.h"
 #include "io/sequence_check.h"
 #include "pipeline/annotation_scene.h"
+#include "pipeline/runner.h"
+#include "qa/penetration_findings.h"
 
 namespace hocap::qa {
 namespace fs = std::filesystem;
@@ -100,7 +103,8 @@ std::vector<fs::path> findRecordings(const std::vector<fs::path>& roots) {
 }
 
 RecordingFindings scanRecording(const fs::path& folder, const ScanOptions& options) {
-  RecordingFindings r{folder, {}};
+  RecordingFindings r;
+  r.path = folder;
   const auto load = io::loadSequence(folder);
   const io::Sequence* seq = load.sequence ? &*load.sequence : nullptr;
   for (const auto& p : load.problems) r.findings.push_back(fileFinding(p, seq));
@@ -144,6 +148,22 @@ RecordingFindings scanRecording(const fs::path& folder, const ScanOptions& optio
     for (auto& f : poseJitter(side == 0 ? "right" : "left", handTrack(poses.hands[static_cast<std::size_t>(side)]), options.jitter))
       r.findings.push_back(std::move(f));
   // The survey and the label reads can both name one file: once is enough.
+  // Hands inside objects: needs the meshes, the MANO model and the objects' fields (baked once
+  // per mesh, cached as the joint stage's are); a recording without them is not checked for it.
+  try {
+    std::vector<std::string> skipped;
+    const pipeline::SceneMeshes scene(*seq, {}, &skipped);
+    for (const auto& why : skipped) r.notes.push_back("penetration measured without it: " + why);
+    const eval::ObjectFields fields(scene, options.cache_dir.empty() ? pipeline::defaultCacheDir() : options.cache_dir);
+    eval::AnnotationSet set;
+    set.present = true;
+    set.poses = poses;
+    const auto depth = eval::penetrationOf(set, scene, fields.grids());
+    for (int side = 0; side < 2; ++side)
+      for (auto& f : penetrationStretches(side == 0 ? "right" : "left", depth[static_cast<std::size_t>(side)])) r.findings.push_back(std::move(f));
+  } catch (const std::exception& e) {
+    r.notes.push_back(std::string("penetration not checked: ") + e.what());
+  }
   std::set<std::string> seen;
   std::erase_if(r.findings, [&](const Finding& f) { return f.kind == kind::kFile && !seen.insert(f.detail).second; });
   std::stable_sort(r.findings.begin(), r.findings.end(), [](const Finding& a, const Finding& b) { return a.score > b.score; });

@@ -16,6 +16,7 @@ namespace hocap::qa {
 struct ScanOptions {
   int threads = 0;  // recordings scanned at once; 0: one per core
   JitterParams jitter;
+  std::filesystem::path cache_dir;  // the objects' baked fields; empty: pipeline::defaultCacheDir()
   const std::atomic<bool>* cancel = nullptr;
   std::function<void(int done, int total)> progress;  // from the scanning threads
 };

@@ -21,6 +21,7 @@ nlohmann::json toJson(const std::vector<RecordingFindings>& recordings) {
       if (!f.serial.empty()) fj["serial"] = f.serial;
       rj["findings"].push_back(fj);
     }
+    if (!r.notes.empty()) rj["notes"] = r.notes;
     out["recordings"].push_back(rj);
   }
   return out;

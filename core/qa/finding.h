@@ -16,6 +16,7 @@ namespace kind {
 inline constexpr const char* kJitter = "jitter";
 inline constexpr const char* kFile = "file";
 inline constexpr const char* kCalibration = "calibration";
+inline constexpr const char* kPenetration = "penetration";
 }  // namespace kind
 
 struct Finding {
@@ -30,6 +31,7 @@ struct Finding {
 struct RecordingFindings {
   std::filesystem::path path;
   std::vector<Finding> findings;  // highest score first
+  std::vector<std::string> notes;  // what could not be checked, and why
   double score() const { return findings.empty() ? 0.0 : findings.front().score; }
 };
 

@@ -4,6 +4,7 @@
 #include <random>
 
 #include "qa/finding.h"
+#include "qa/penetration_findings.h"
 #include "qa/pose_jitter.h"
 
 using namespace hocap;
@@ -36,6 +37,7 @@ class TestPoseJitter : public QObject {
   void aJitteredStretchIsFound();
   void unsetFramesAreSkipped();
   void rankingPutsTheWorstFirst();
+  void penetrationPastContactIsAStretch();
 };
 
 void TestPoseJitter::smoothFastMotionIsNotJitter() {
@@ -82,6 +84,21 @@ void TestPoseJitter::rankingPutsTheWorstFirst() {
   QCOMPARE(j["recordings"][0]["score"].get<double>(), 100.0);
   QCOMPARE(j["recordings"][0]["findings"][1]["frames"][1].get<int>(), 3);
   QVERIFY(qa::hasFileFinding(r));
+}
+
+// Contact leaves a fraction of a mm inside; a hand through an object is centimetres, and the
+// stretch covers its frames.
+void TestPoseJitter::penetrationPastContactIsAStretch() {
+  std::vector<std::optional<double>> depth(60, 0.0003);
+  depth[10].reset();
+  for (int f = 30; f < 36; ++f) depth[static_cast<std::size_t>(f)] = 0.02;
+  depth[33] = 0.004;  // one shallower frame inside the stretch does not split it
+  const auto found = qa::penetrationStretches("right", depth);
+  QCOMPARE(found.size(), std::size_t{1});
+  QCOMPARE(found.front().kind, std::string("penetration"));
+  QCOMPARE(found.front().frames, (pipeline::FrameRange{30, 36}));
+  QCOMPARE(found.front().score, 12 * 0.02 / 0.005);
+  QVERIFY(qa::penetrationStretches("left", std::vector<std::optional<double>>(60, 0.004)).empty());
 }
 
 QTEST_APPLESS_MAIN(TestPoseJitter)

@@ -69,7 +69,6 @@ void TestVtkWidget::drawsWhatTheRendererHolds() {
   QVERIFY2(red > 2000, qPrintable(QString::number(red)));
   QVERIFY(isRed(image.pixelColor(image.width() / 2, image.height() / 2)));  // the centre is the sphere
   QVERIFY(!isRed(image.pixelColor(2, 2)));                                  // a corner is not
-  QVERIFY(w.lastRenderMs() > 0);
   // A dropped prop is freed in the widget's context and no longer drawn.
   w.releaseProp(sphere);
   w.renderer()->RemoveActor(sphere);

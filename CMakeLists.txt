@@ -38,6 +38,22 @@ if(HOCAP_FUZZ)
   return()
 endif()
 
+# Debug info in .dwo files beside the objects instead of in every program: each of the ~130
+# test programs would otherwise carry its own copy of the core's, and on a nearly full disk lld
+# dies of SIGBUS writing its memory-mapped output. What split DWARF leaves in a program (line
+# tables, and the pubnames GCC adds for gdb's index) is compressed: a GUI test program is 34 MB
+# instead of 224 MB uncompressed (its link 0.5 s longer).
+include(CheckCXXCompilerFlag)
+check_cxx_compiler_flag(-gsplit-dwarf HOCAP_HAVE_SPLIT_DWARF)
+if(HOCAP_HAVE_SPLIT_DWARF)
+  add_compile_options($<$<CONFIG:RelWithDebInfo,Debug>:-gsplit-dwarf>)
+endif()
+include(CheckLinkerFlag)
+check_linker_flag(CXX "-Wl,--compress-debug-sections=zlib" HOCAP_HAVE_COMPRESSED_DEBUG)
+if(HOCAP_HAVE_COMPRESSED_DEBUG)
+  add_link_options($<$<CONFIG:RelWithDebInfo,Debug>:-Wl,--compress-debug-sections=zlib>)
+endif()
+
 # --- The find_package block. Order matters (see stack-notes.md):
 # PCL's config would find VTK with GUISupportQt and drag Qt5 into the process,
 # so PCL is found first with VTK disabled, and only its algorithm libraries are used.

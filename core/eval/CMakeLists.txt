@@ -5,6 +5,7 @@ target_sources(hocap_core PRIVATE
   calibration_check.cpp
   errors_2d.cpp
   hand_metrics.cpp
+  html_text.cpp
   label_store.cpp
   labelling_session.cpp
   labelling_targets.cpp

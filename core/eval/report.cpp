@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "eval/plot.h"
+#include "eval/html_text.h"
 #include "export/overlay.h"
 #include "geometry/rasterizer.h"
 #include "io/atomic_write.h"
@@ -25,16 +26,7 @@ std::string fmt(double v, int digits = 2) {
   return buf;
 }
 
-std::string html(const std::string& s) {
-  std::string out;
-  for (const char c : s) {
-    if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '&') out += "&amp;";
-    else out += c;
-  }
-  return out;
-}
+std::string html(const std::string& s) { return htmlEscape(s); }
 
 std::vector<double> perFrameMean(const std::vector<std::vector<double>>& byFrame) {
   std::vector<double> out;
@@ -78,22 +70,7 @@ cv::Mat thumbnail(const ReportInputs& in, int view, int frame, int* labelledPixe
     }
   }
   if (bgr.empty()) bgr = cv::Mat(c.height, c.width, CV_8UC3, cv::Scalar(40, 40, 40));
-  const cv::Mat overlay = exporting::drawLabelOverlay(bgr, label);
-  // Cropped to the annotation with a margin (at least a third of the image): hands and objects
-  // fill a small part of a rig view, and a thumbnail is for seeing what is off.
-  std::vector<cv::Point> labelled;
-  cv::findNonZero(label.seg_mask, labelled);
-  if (labelled.empty()) return overlay;
-  const cv::Rect box = cv::boundingRect(labelled);
-  const int w = std::max(box.width * 3 / 2, c.width / 3), h = std::max(box.height * 3 / 2, c.height / 3);
-  const int side = std::max(w, h * c.width / std::max(1, c.height));
-  const int sideH = side * c.height / std::max(1, c.width);
-  const cv::Point centre(box.x + box.width / 2, box.y + box.height / 2);
-  cv::Rect crop(centre.x - side / 2, centre.y - sideH / 2, side, sideH);
-  crop.x = std::clamp(crop.x, 0, std::max(0, c.width - crop.width));
-  crop.y = std::clamp(crop.y, 0, std::max(0, c.height - crop.height));
-  crop &= cv::Rect(0, 0, overlay.cols, overlay.rows);
-  return overlay(crop).clone();
+  return exporting::cropAroundLabels(exporting::drawLabelOverlay(bgr, label), label.seg_mask);
 }
 
 class Page {

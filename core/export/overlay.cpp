@@ -106,4 +106,21 @@ cv::Mat drawLabelOverlay(const cv::Mat& bgr, const io::LabelFrame& label) {
   return out;
 }
 
+cv::Mat cropAroundLabels(const cv::Mat& overlay, const cv::Mat& mask) {
+  std::vector<cv::Point> labelled;
+  if (!mask.empty()) cv::findNonZero(mask, labelled);
+  if (labelled.empty()) return overlay;
+  const int W = overlay.cols, H = overlay.rows;
+  const cv::Rect box = cv::boundingRect(labelled);
+  const int w = std::max(box.width * 3 / 2, W / 3), h = std::max(box.height * 3 / 2, H / 3);
+  const int side = std::max(w, h * W / std::max(1, H));
+  const int sideH = side * H / std::max(1, W);
+  const cv::Point centre(box.x + box.width / 2, box.y + box.height / 2);
+  cv::Rect crop(centre.x - side / 2, centre.y - sideH / 2, side, sideH);
+  crop.x = std::clamp(crop.x, 0, std::max(0, W - crop.width));
+  crop.y = std::clamp(crop.y, 0, std::max(0, H - crop.height));
+  crop &= cv::Rect(0, 0, W, H);
+  return overlay(crop).clone();
+}
+
 }  // namespace hocap::exporting

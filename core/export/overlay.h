@@ -31,4 +31,9 @@ cv::Scalar labelColor(int value);
 // label belongs to: the mask and the joints are scaled to it. Returns a new image.
 cv::Mat drawLabelOverlay(const cv::Mat& bgr, const io::LabelFrame& label);
 
+// `overlay` cropped to what `mask` labels (non-zero), with a margin, at least a third of the
+// image a side and of its aspect: hands and objects fill a small part of a rig view, and a
+// thumbnail is for seeing what is off. The whole image when nothing is labelled.
+cv::Mat cropAroundLabels(const cv::Mat& overlay, const cv::Mat& mask);
+
 }  // namespace hocap::exporting

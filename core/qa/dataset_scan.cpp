@@ -9,11 +9,19 @@
 #include "eval/penetration.h"
 #include "geometry/se3.h"
 #include "io/annotation_files.h"
+#include "io/atomic_write.h"
 #include "io/sequence.h"
 #include "io/sequence_check.h"
 #include "pipeline/annotation_scene.h"
 #include "pipeline/runner.h"
+#include "qa/dataset_spread.h"
+#include "qa/evidence_findings.h"
+#include "qa/hand_shape.h"
+#include "qa/hand_swap.h"
 #include "qa/penetration_findings.h"
+#include "qa/qa_frames.h"
+#include "qa/scan_cache.h"
+#include "qa/view_evidence.h"
 
 namespace hocap::qa {
 namespace fs = std::filesystem;
@@ -102,7 +110,46 @@ std::vector<fs::path> findRecordings(const std::vector<fs::path>& roots) {
   return out;
 }
 
-RecordingFindings scanRecording(const fs::path& folder, const ScanOptions& options) {
+namespace {
+
+// The wrist of each hand per frame: MANO's translation, which moves with the wrist.
+std::array<std::vector<std::optional<Eigen::Vector3d>>, 2> wrists(const pipeline::AnnotationPoses& poses) {
+  std::array<std::vector<std::optional<Eigen::Vector3d>>, 2> out;
+  for (std::size_t s = 0; s < 2; ++s)
+    for (const auto& p : poses.hands[s]) out[s].push_back(p ? std::optional<Eigen::Vector3d>(p->tail<3>()) : std::nullopt);
+  return out;
+}
+
+bool anyValue(const Series& s) { return std::any_of(s.begin(), s.end(), [](const auto& v) { return v.has_value(); }); }
+
+// What the report plots: each track's depth residual, and the worst view's label joints and
+// masks per frame.
+void addSigns(const ViewEvidence& e, std::map<std::string, Series>& out) {
+  for (const auto& [track, series] : e.depth_mm)
+    if (anyValue(series)) out["depth_mm " + track] = series;
+  const auto worstView = [](const auto& perView) {
+    Series w;
+    for (const auto& s : perView) {
+      w.resize(std::max(w.size(), s.size()));
+      for (std::size_t f = 0; f < s.size(); ++f)
+        if (s[f] && (!w[f] || *s[f] > *w[f])) w[f] = s[f];
+    }
+    return w;
+  };
+  for (std::size_t side = 0; side < 2; ++side) {
+    std::vector<Series> perView;
+    for (const auto& v : e.joints_px) perView.push_back(v[side]);
+    if (auto w = worstView(perView); anyValue(w)) out[std::string("label_joints_px ") + (side == 0 ? "right" : "left")] = std::move(w);
+  }
+  if (!e.mask_miss.empty())
+    for (const auto& [track, unused] : e.mask_miss.front()) {
+      std::vector<Series> perView;
+      for (const auto& v : e.mask_miss) perView.push_back(v.at(track));
+      if (auto w = worstView(perView); anyValue(w)) out["label_mask_miss " + track] = std::move(w);
+    }
+}
+
+RecordingFindings scanOne(const fs::path& folder, const ScanOptions& options, std::optional<HandShape>* shape) {
   RecordingFindings r;
   r.path = folder;
   const auto load = io::loadSequence(folder);
@@ -112,29 +159,23 @@ RecordingFindings scanRecording(const fs::path& folder, const ScanOptions& optio
     if (r.findings.empty()) r.findings.push_back(fileFinding({(folder / "meta.yaml").string(), "cannot be read", -1}, nullptr));
     return r;
   }
+  r.frames = seq->numFrames();
+  for (const auto& o : seq->objects) r.tracks.push_back(o.id);
+  for (const auto& side : seq->meta.mano_sides) r.tracks.push_back(side);
+  for (const auto& c : seq->realsense) r.tracks.push_back(c.serial);
+  r.tracks.push_back("recording");
   try {
     for (const auto& p : io::checkFrames(*seq, io::CheckDepth::Quick)) r.findings.push_back(fileFinding(p, seq));
     for (const auto& p : io::surveyAnnotations(*seq, io::CheckDepth::Headers).problems) r.findings.push_back(fileFinding(p, seq));
   } catch (const std::exception& e) {
     r.findings.push_back(fileFinding({folder.string(), e.what(), -1}, seq));
   }
-  // Every label file read whole: a release's users read them all, and the survey above only
-  // samples their content.
-  for (const auto& cam : seq->realsense)
-    for (int f = 0; f < seq->numFrames(); ++f) {
-      const auto label = seq->labelPath(cam.serial, f);
-      if (!fs::exists(label)) continue;
-      try {
-        io::readLabelFrame(label, cam.height, cam.width);
-      } catch (const std::exception& e) {
-        r.findings.push_back(fileFinding({label.string(), e.what(), f}, seq));
-      }
-    }
   try {
     calibrationFindings(*seq, r.findings);
   } catch (const std::exception& e) {
     r.findings.push_back(fileFinding({folder.string(), std::string("calibration not checked: ") + e.what(), 0}, seq));
   }
+  if (shape) *shape = recordingHandShape(*seq);
   pipeline::AnnotationPoses poses;
   try {
     poses = pipeline::readReviewedPoses(*seq);
@@ -147,41 +188,108 @@ RecordingFindings scanRecording(const fs::path& folder, const ScanOptions& optio
   for (int side = 0; side < 2; ++side)
     for (auto& f : poseJitter(side == 0 ? "right" : "left", handTrack(poses.hands[static_cast<std::size_t>(side)]), options.jitter))
       r.findings.push_back(std::move(f));
-  // The survey and the label reads can both name one file: once is enough.
-  // Hands inside objects: needs the meshes, the MANO model and the objects' fields (baked once
-  // per mesh, cached as the joint stage's are); a recording without them is not checked for it.
+  for (auto& f : handSwaps(wrists(poses))) r.findings.push_back(std::move(f));
+  // What needs the meshes: the MANO model and the objects' fields (baked once per mesh, cached
+  // as the joint stage's are) for penetration, the rendered scene for the depth and the label
+  // masks; a recording without them is checked for the rest.
+  std::optional<pipeline::SceneMeshes> scene;
   try {
     std::vector<std::string> skipped;
-    const pipeline::SceneMeshes scene(*seq, {}, &skipped);
-    for (const auto& why : skipped) r.notes.push_back("penetration measured without it: " + why);
-    const eval::ObjectFields fields(scene, options.cache_dir.empty() ? pipeline::defaultCacheDir() : options.cache_dir);
+    scene.emplace(*seq, options.mano_dir, &skipped);
+    for (const auto& why : skipped) r.notes.push_back("depth, masks and penetration measured without it: " + why);
+    const eval::ObjectFields fields(*scene, options.cache_dir.empty() ? pipeline::defaultCacheDir() : options.cache_dir);
     eval::AnnotationSet set;
     set.present = true;
     set.poses = poses;
-    const auto depth = eval::penetrationOf(set, scene, fields.grids());
-    for (int side = 0; side < 2; ++side)
-      for (auto& f : penetrationStretches(side == 0 ? "right" : "left", depth[static_cast<std::size_t>(side)])) r.findings.push_back(std::move(f));
+    const auto depth = eval::penetrationOf(set, *scene, fields.grids());
+    for (int side = 0; side < 2; ++side) {
+      const auto& d = depth[static_cast<std::size_t>(side)];
+      for (auto& f : penetrationStretches(side == 0 ? "right" : "left", d)) r.findings.push_back(std::move(f));
+      Series mm(d.size());
+      for (std::size_t f = 0; f < d.size(); ++f)
+        if (d[f]) mm[f] = *d[f] * 1000;
+      if (std::any_of(mm.begin(), mm.end(), [](const auto& v) { return v.has_value(); })) r.signs[std::string("penetration_mm ") + (side == 0 ? "right" : "left")] = mm;
+    }
   } catch (const std::exception& e) {
     r.notes.push_back(std::string("penetration not checked: ") + e.what());
   }
+  // Every label file is read whole here: a release's users read them all, and the survey above
+  // only samples their content.
+  ViewEvidenceOptions vo;
+  vo.threads = std::max(1, options.frame_threads);
+  vo.cancel = options.cancel;
+  const auto evidence = gatherViewEvidence(*seq, poses, scene ? &*scene : nullptr, vo);
+  for (const auto& p : evidence.unreadable) r.findings.push_back(fileFinding(p, seq));
+  if (!scene) r.notes.push_back("depth and label masks not checked: the scene's meshes cannot be read");
+  for (auto& f : poseVsDepthFindings(evidence)) r.findings.push_back(std::move(f));
+  addSigns(evidence, r.signs);
+  for (auto& f : label2dFindings(*seq, evidence)) r.findings.push_back(std::move(f));
+  // The survey and the label reads can both name one file: once is enough.
   std::set<std::string> seen;
   std::erase_if(r.findings, [&](const Finding& f) { return f.kind == kind::kFile && !seen.insert(f.detail).second; });
   std::stable_sort(r.findings.begin(), r.findings.end(), [](const Finding& a, const Finding& b) { return a.score > b.score; });
   return r;
 }
 
-std::vector<RecordingFindings> scanRecordings(const std::vector<fs::path>& folders, const ScanOptions& options) {
-  std::vector<std::optional<RecordingFindings>> slots(folders.size());
+}  // namespace
+
+RecordingFindings scanRecording(const fs::path& folder, const ScanOptions& options) { return scanOne(folder, options, nullptr); }
+
+ScanResult scanRecordings(const std::vector<fs::path>& folders, const ScanOptions& options) {
+  std::vector<std::optional<CachedScan>> slots(folders.size());
+  std::vector<char> reused(folders.size(), 0);
+  std::vector<std::string> cacheNotes(folders.size());
   std::atomic<int> done{0};
   const int n = static_cast<int>(folders.size());
-  concurrency::parallelFor(n, concurrency::threadsFor(options.threads), [&](int i) {
-    slots[static_cast<std::size_t>(i)] = scanRecording(folders[static_cast<std::size_t>(i)], options);
+  // Recordings side by side; a lone recording spreads its frames over the threads instead.
+  const int threads = concurrency::threadsFor(options.threads);
+  ScanOptions inner = options;
+  inner.frame_threads = n < threads ? std::max(1, threads / std::max(1, n)) : 1;
+  concurrency::parallelFor(n, threads, [&](int i) {
+    const auto k = static_cast<std::size_t>(i);
+    const auto fingerprint = recordingFingerprint(folders[k]);
+    if (options.reuse)
+      if (auto cached = readCachedScan(folders[k], fingerprint)) {
+        slots[k] = std::move(cached);
+        reused[k] = 1;
+      }
+    if (!slots[k]) {
+      CachedScan scan;
+      scan.recording = scanOne(folders[k], inner, &scan.shape);
+      // A cancelled scan's recording is incomplete: neither kept nor remembered.
+      if (options.cancel && options.cancel->load()) return;
+      try {
+        if (options.remember && scan.recording.frames > 0) writeCachedScan(folders[k], fingerprint, scan);
+      } catch (const std::exception& e) {
+        cacheNotes[k] = std::string("not remembered for the next scan: ") + e.what();
+      }
+      slots[k] = std::move(scan);
+    }
     if (options.progress) options.progress(++done, n);
   }, options.cancel);
-  std::vector<RecordingFindings> out;
-  for (auto& s : slots)
-    if (s) out.push_back(std::move(*s));
-  rank(out);
+  ScanResult out;
+  std::vector<std::optional<HandShape>> shapes;
+  for (std::size_t k = 0; k < slots.size(); ++k) {
+    if (!slots[k]) continue;
+    out.recordings.push_back(std::move(slots[k]->recording));
+    if (!cacheNotes[k].empty()) out.recordings.back().notes.push_back(cacheNotes[k]);
+    shapes.push_back(slots[k]->shape);
+    ++(reused[k] ? out.reused : out.scanned);
+  }
+  addHandShapeFindings(out.recordings, shapes);
+  addDatasetSpreadFindings(out.recordings);
+  rank(out.recordings);
+  // The per-frame files, with the dataset's findings in them; a read-only dataset keeps none.
+  if (options.remember)
+    for (auto& r : out.recordings) {
+      if (r.frames <= 0) continue;
+      try {
+        fs::create_directories(r.path / kQaFolder);
+        io::writeFileAtomic(r.path / kQaFolder / kQaFramesFile, qaFramesCsv(r));
+      } catch (const std::exception& e) {
+        r.notes.push_back(std::string("qa_frames.csv not written: ") + e.what());
+      }
+    }
   return out;
 }
 

@@ -5,29 +5,9 @@
 #include <sstream>
 
 #include "geometry/se3.h"
+#include "qa/stretches.h"
 
 namespace hocap::qa {
-namespace {
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
-}
-
-// Median and 1.4826 MAD (a standard deviation for normal data) of the values present.
-std::pair<double, double> robustSpread(const std::vector<std::optional<double>>& values) {
-  std::vector<double> v;
-  for (const auto& x : values)
-    if (x) v.push_back(*x);
-  const double m = median(v);
-  for (auto& x : v) x = std::abs(x - m);
-  return {m, 1.4826 * median(v)};
-}
-
-}  // namespace
-
 std::vector<Finding> poseJitter(const std::string& track, const std::vector<std::optional<Eigen::Isometry3d>>& poses, const JitterParams& p) {
   const int n = static_cast<int>(poses.size());
   const auto at = [&](int f) -> const std::optional<Eigen::Isometry3d>& { return poses[static_cast<std::size_t>(f)]; };
@@ -70,16 +50,9 @@ std::vector<Finding> poseJitter(const std::string& track, const std::vector<std:
     flagged[f] = score[f] >= p.min_score && (*oscMm[f] >= p.min_translation_mm || *oscDeg[f] >= p.min_rotation_deg);
   }
   std::vector<Finding> out;
-  for (int f = 0; f < n;) {
-    if (!flagged[static_cast<std::size_t>(f)]) {
-      ++f;
-      continue;
-    }
-    int last = f;
-    for (int g = f + 1; g < n && g <= last + p.merge_gap; ++g)
-      if (flagged[static_cast<std::size_t>(g)]) last = g;
+  for (const auto& run : flaggedStretches(flagged, p.merge_gap)) {
     double worst = 0, worstMm = 0, worstDeg = 0;
-    for (int g = f; g <= last; ++g) {
+    for (int g = run.begin; g < run.end; ++g) {
       const auto i = static_cast<std::size_t>(g);
       worst = std::max(worst, score[i]);
       if (oscMm[i]) worstMm = std::max(worstMm, *oscMm[i]), worstDeg = std::max(worstDeg, *oscDeg[i]);
@@ -89,8 +62,7 @@ std::vector<Finding> poseJitter(const std::string& track, const std::vector<std:
     d << "poses going back and forth by up to " << worstMm << " mm and " << worstDeg << " deg per frame^2 (this track's median " << mMm << " mm, "
       << mDeg << " deg)";
     // The frames whose poses make it: the second differences at f - 1 .. f + 1 read f - 2 .. f + 2.
-    out.push_back({kind::kJitter, track, "", {std::max(0, f - 2), std::min(n, last + 3)}, worst, d.str()});
-    f = last + 1;
+    out.push_back({kind::kJitter, track, "", {std::max(0, run.begin - 2), std::min(n, run.end + 2)}, worst, d.str()});
   }
   return out;
 }

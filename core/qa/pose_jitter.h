@@ -17,7 +17,9 @@ struct JitterParams {
   double min_score = 12;          // robust z-score (MADs past the median) of a finding
   double min_translation_mm = 1;  // and at least this much back and forth (mm per frame^2) ...
   double min_rotation_deg = 0.75; // ... or this much (deg per frame^2): sensor noise is not jitter
-  double floor_mm = 0.05;         // the smallest spread scored against (a still object's noise)
+  // The smallest spread scored against: an annotation without noise (synthetic ground truth, a
+  // heavily smoothed fit) has none, and its sub-millimetre wobbles are no jitter.
+  double floor_mm = 0.2;
   double floor_deg = 0.05;
   int merge_gap = 3;              // flagged frames this close form one stretch
 };

@@ -3,6 +3,7 @@ target_sources(hocap_core PRIVATE
   edit_history.cpp
   fixes.cpp
   prompt_preview.cpp
+  qa_marks.cpp
   quality_tracks.cpp
   review_data.cpp
   scene_builder.cpp

@@ -12,6 +12,7 @@ add_executable(hocap
   bench_hands_fit.cpp
   bench_hands_triangulate.cpp
   bench_hololens.cpp
+  bench_qa.cpp
   bench_joint.cpp
   bench_landmarks.cpp
   bench_segmentation.cpp

@@ -9,6 +9,7 @@
 #include "bench_hands_fit.h"
 #include "bench_hands_triangulate.h"
 #include "bench_hololens.h"
+#include "bench_qa.h"
 #include "bench_import_bag.h"
 #include "bench_joint.h"
 #include "bench_landmarks.h"
@@ -154,7 +155,7 @@ std::vector<nlohmann::json> benchTracker(const io::TriangleMesh& mesh, const sdf
           entry("sdf-tracker-translation-error", "mm", mean(oursE, false), "PCL point-to-plane ICP", mean(icpE, false), notes)};
 }
 
-constexpr const char* kBenchNames = "sdf-bake, sdf-sample, sdf-tracker, hand-triangulation, mano-fit-keypoints, mano-fit-surface, mano-load, joint-refine, pv-refine, hand-landmarks, segmentation, import-bag";
+constexpr const char* kBenchNames = "sdf-bake, sdf-sample, sdf-tracker, hand-triangulation, mano-fit-keypoints, mano-fit-surface, mano-load, joint-refine, pv-refine, hand-landmarks, segmentation, import-bag, qa-scan";
 
 struct BenchArgs {
   std::string only;
@@ -196,6 +197,8 @@ int runBench(const BenchArgs& a) {
     for (auto& e : benchSegmentation()) out["benchmarks"].push_back(e);
   if (want("import-bag"))
     for (auto& e : benchImportBag()) out["benchmarks"].push_back(e);
+  if (want("qa"))
+    for (auto& e : benchQa()) out["benchmarks"].push_back(e);
   nlohmann::json named = nlohmann::json::array();
   for (const auto& b : out["benchmarks"])
     if (b["name"].get<std::string>().rfind(a.only, 0) == 0) named.push_back(b);

@@ -38,14 +38,6 @@ constexpr int kFrames = 20;
 constexpr int kLookBack = 5;  // the reference's window
 constexpr int kObjectLabels = 4;
 
-struct TempTree {
-  std::filesystem::path path;
-  ~TempTree() {
-    std::error_code ec;
-    std::filesystem::remove_all(path, ec);
-  }
-};
-
 // The refiner's matching camera, from the sequence's PV calibration.
 geometry::PinholeCamera scaled(const io::Camera& pv, double s, const Iso& worldFromCam) {
   return geometry::scaledCamera(geometry::PinholeCamera{pv.K, Iso::Identity(), pv.width, pv.height}, s, worldFromCam);
@@ -84,7 +76,6 @@ Errors medianErrors(const std::vector<Iso>& poses, const std::vector<Iso>& truth
   };
   return {median(rot), median(trans)};
 }
-
 
 }  // namespace
 

@@ -2,12 +2,15 @@
 # same MainWindow the executable shows.
 add_library(hocap_studio_window STATIC
   annotation_controller.cpp
+  dataset_scan_dialog.cpp
+  findings_dock.cpp
   demo_sequence.cpp
   import_bag_dialog.cpp
   main_window.cpp
   labelling_window.cpp
   main_window_annotate.cpp
   main_window_validation.cpp
+  main_window_qa.cpp
   keypoint_picking.cpp
   run_recorder.cpp
   quality_report_dock.cpp

@@ -29,6 +29,7 @@
 #include "camera_grid.h"
 #include "pipeline_panel.h"
 #include "demo_sequence.h"
+#include "findings_dock.h"
 #include "frame_prefetcher.h"
 #include "import_bag_dialog.h"
 #include "problem_guard.h"
@@ -128,6 +129,7 @@ MainWindow::MainWindow(QWidget* parent, bool restoreLayout) : QMainWindow(parent
   buildMenus();
   buildAnnotation();
   buildValidation();
+  buildQa();
   QSettings s;
   const bool restore = restoreLayout && s.contains("window/geometry");
   if (restore) {
@@ -339,6 +341,7 @@ void MainWindow::adopt(OpenedSequence o) {
                          [this, i] { scene_->lookThroughCamera(i); });
   timeline_->setNumFrames(data_->numFrames());
   timeline_->setTracks(o.quality);
+  findingsDock_->setRecording(data_->sequence().folder, data_->numFrames());
   const auto before = runs_ ? runs_->takeQualityBefore() : std::nullopt;
   if (reload && before) timeline_->setComparison(*before);
   else timeline_->clearComparison();

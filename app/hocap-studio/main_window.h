@@ -39,6 +39,8 @@ class Timeline;
 namespace hocap::studio {
 
 class AnnotationController;
+class DatasetScanDialog;
+class FindingsDock;
 class ImportBagDialog;
 class KeypointPicking;
 class QualityReportDock;
@@ -65,6 +67,9 @@ class MainWindow : public QMainWindow {
   void openDemo();                           // makes the demo on first use, with a progress dialog
   // File > Import ROS bag: one dialog per window, kept between uses; its result opens here.
   ImportBagDialog* showImportBag();
+  // File > Scan dataset: one dialog per window, kept between uses (main_window_qa.cpp).
+  DatasetScanDialog* showDatasetScan();
+  FindingsDock* findingsDock() const { return findingsDock_; }
 
   bool isLoaded() const { return static_cast<bool>(data_); }
   std::shared_ptr<const review::ReviewData> data() const { return data_; }
@@ -121,6 +126,7 @@ class MainWindow : public QMainWindow {
   void buildMenus();
   void buildAnnotation();  // main_window_annotate.cpp
   void buildValidation();  // main_window_validation.cpp
+  void buildQa();          // main_window_qa.cpp
   void openRegistry();
   void adopt(OpenedSequence opened);
   // A problem found while loading or painting (views::ProblemReporter): listed once in the
@@ -151,6 +157,8 @@ class MainWindow : public QMainWindow {
   views::PipelinePanel* pipelinePanel_ = nullptr;
   QDockWidget* pipelineDock_ = nullptr;
   QualityReportDock* qualityDock_ = nullptr;
+  FindingsDock* findingsDock_ = nullptr;
+  DatasetScanDialog* datasetScan_ = nullptr;
   QAction* pickAction_ = nullptr;
   KeypointPicking* picking_ = nullptr;
   QToolBar* annotateBar_ = nullptr;

@@ -8,7 +8,7 @@ set(HOCAP_FIXTURES ${CMAKE_CURRENT_SOURCE_DIR}/fixtures)
 set(HOCAP_TEST_REGISTRY_ENV "HOCAP_REGISTRY=set:${HOCAP_TEST_DATA}/registry/objects.sqlite")
 
 add_library(hocap_test_support STATIC test_support.cpp)
-target_link_libraries(hocap_test_support PUBLIC Qt6::Test PRIVATE hocap_warnings)
+target_link_libraries(hocap_test_support PUBLIC Qt6::Test hocap_core PRIVATE hocap_warnings)
 target_include_directories(hocap_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(hocap_test_support PRIVATE
   HOCAP_TEST_PYTHON="${HOCAP_TEST_PYTHON}" HOCAP_TEST_DATA="${HOCAP_TEST_DATA}" HOCAP_CLI="$<TARGET_FILE:hocap>")
@@ -109,6 +109,24 @@ $<TARGET_FILE:hocap> run \"$seq\" --stages $stages --threads 2 >/dev/null; done"
 set_tests_properties(fixture_object_hard_cases PROPERTIES FIXTURES_SETUP object_hard_cases TIMEOUT 1200)
 hocap_add_qtest(test_object_track_hard_cases SOURCES app/test_object_track_hard_cases.cpp FIXTURES object_hard_cases LIBS opencv_imgcodecs opencv_imgproc)
 hocap_add_qtest(test_qa_command SOURCES app/test_qa_command.cpp FIXTURES object_hard_cases)
+# Issue 28's released dataset: two synthetic recordings (60 frames, one object, both hands, seeds
+# 21 and 30: in most others the synthetic grasps make the ground truth's own hands jump back and
+# forth and sink into the object, which qa rightly finds)
+# whose annotation is their ground truth (given to the labels stage as the joint stage's
+# result), exported as HO-Cap releases them: root poses, label files, images; no processed/.
+# MANO is not shipped with a release: its stand-in goes where a user installs theirs.
+add_test(NAME fixture_qa_release
+  COMMAND bash -c "set -e; for s in 21 30; do rm -rf qa_src_$s qa_rel_$s; \
+$<TARGET_FILE:hocap> synth --out qa_src_$s --frames 60 --objects 1 --hands both --seed $s --threads 2 >/dev/null; \
+seq=$(ls -d qa_src_$s/subject_*/*/ | head -n1); mkdir -p $seq/processed/joint_pose_solver; \
+cp $seq/ground_truth/poses_o.npy $seq/ground_truth/poses_m.npy $seq/processed/joint_pose_solver/; \
+$<TARGET_FILE:hocap> run \"$seq\" --stages labels --threads 2 >/dev/null; \
+$<TARGET_FILE:hocap> export \"$seq\" --format hocap --with-images --out qa_rel_$s >/dev/null; \
+cp -r qa_src_$s/mano_models qa_rel_$s/; done"
+  WORKING_DIRECTORY ${HOCAP_TEST_DATA})
+set_tests_properties(fixture_qa_release PROPERTIES FIXTURES_SETUP qa_release TIMEOUT 900)
+hocap_add_qtest(test_qa_dataset SOURCES app/test_qa_dataset.cpp FIXTURES qa_release)
+hocap_add_qtest(test_findings_dock SOURCES app/test_findings_dock.cpp LIBS hocap_studio_window FIXTURES qa_release LABELS gui)
 hocap_add_qtest(test_eval_command SOURCES app/test_eval_command.cpp FIXTURES annotated bad_stretch LIBS opencv_imgcodecs)
 hocap_add_qtest(test_export_command SOURCES app/test_export_command.cpp FIXTURES annotated LIBS opencv_imgcodecs opencv_imgproc opencv_videoio)
 hocap_add_qtest(test_problem_table_model SOURCES views/test_problem_table_model.cpp LIBS hocap_views)

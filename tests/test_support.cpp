@@ -5,6 +5,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "io/calibration.h"
+
 namespace hocap::test {
 
 namespace {
@@ -83,6 +85,19 @@ std::filesystem::path writeBoxObj(const std::filesystem::path& file, double sx, 
   for (const auto& t : f) obj << "f " << t[0] << " " << t[1] << " " << t[2] << "\n";
   writeText(file, obj.str());
   return file;
+}
+
+void turnCamera(const std::filesystem::path& datasetRoot, const std::string& serial, double degrees) {
+  for (const auto& e : std::filesystem::directory_iterator(datasetRoot / "calibration" / "extrinsics")) {
+    auto extr = io::readExtrinsicsYaml(e.path());
+    for (auto& [key, m] : extr.entries)
+      if (key == serial) {
+        Eigen::Isometry3d master_from_cam = io::toIsometry(m);
+        master_from_cam.linear() = master_from_cam.linear() * Eigen::AngleAxisd(degrees * M_PI / 180, Eigen::Vector3d::UnitX()).toRotationMatrix();
+        m = io::toRigid34(master_from_cam);
+      }
+    io::writeExtrinsicsYaml(e.path(), extr);
+  }
 }
 
 }  // namespace hocap::test

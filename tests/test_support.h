@@ -38,6 +38,10 @@ std::filesystem::path sequenceIn(const std::filesystem::path& root);  // root/su
 // A private copy of a shared tree that a test may damage.
 std::filesystem::path copyTree(const std::filesystem::path& from, const std::filesystem::path& to);
 
+// The rig of a dataset root with camera `serial` turned by `degrees` about its x axis after
+// calibration: its extrinsics no longer match its depth (the calibration fault of hocap qa).
+void turnCamera(const std::filesystem::path& datasetRoot, const std::string& serial, double degrees);
+
 QString qs(const std::filesystem::path& path);  // a path for QProcess arguments
 std::string readText(const std::filesystem::path& path);
 // An OBJ box sx x sy x sz (in whatever unit the numbers are) with outward-wound triangles.

@@ -10,7 +10,6 @@
 #include <random>
 
 #include "io/annotation_files.h"
-#include "io/calibration.h"
 #include "io/layout_paths.h"
 #include "io/npy.h"
 #include "io/pose_tracks.h"
@@ -71,16 +70,7 @@ void TestQaCommand::plantedFaultsRankAboveTheCleanRecording() {
   test::copyTree(fs::path(HOCAP_TEST_DATA) / "hard_none", bumpedRoot);
   const fs::path bumped = test::sequenceIn(bumpedRoot);
   const std::string turned = load.sequence->realsense[1].serial;
-  for (const auto& e : fs::directory_iterator(bumpedRoot / "calibration" / "extrinsics")) {
-    auto extr = io::readExtrinsicsYaml(e.path());
-    for (auto& [key, m] : extr.entries)
-      if (key == turned) {
-        Eigen::Isometry3d master_from_cam = io::toIsometry(m);
-        master_from_cam.linear() = master_from_cam.linear() * Eigen::AngleAxisd(2 * M_PI / 180, Eigen::Vector3d::UnitX()).toRotationMatrix();
-        m = io::toRigid34(master_from_cam);
-      }
-    io::writeExtrinsicsYaml(e.path(), extr);
-  }
+  test::turnCamera(bumpedRoot, turned, 2);
 
   const auto r = test::runCli({"qa", test::qs(root), test::qs(bumpedRoot), "--json", "--threads", "2"});
   QVERIFY2(r.exitCode == 2, qPrintable(r.err));  // the truncated file

@@ -1,1 +1,4 @@
 hocap_add_qtest(test_pose_jitter SOURCES test_pose_jitter.cpp)
+hocap_add_qtest(test_hand_swap SOURCES test_hand_swap.cpp)
+hocap_add_qtest(test_qa_frames SOURCES test_qa_frames.cpp)
+hocap_add_qtest(test_dataset_findings SOURCES test_dataset_findings.cpp)

@@ -188,7 +188,8 @@ RecordingFindings scanOne(const fs::path& folder, const ScanOptions& options, st
   for (int side = 0; side < 2; ++side)
     for (auto& f : poseJitter(side == 0 ? "right" : "left", handTrack(poses.hands[static_cast<std::size_t>(side)]), options.jitter))
       r.findings.push_back(std::move(f));
-  for (auto& f : handSwaps(wrists(poses))) r.findings.push_back(std::move(f));
+  const auto swaps = handSwaps(wrists(poses));
+  for (const auto& f : swaps) r.findings.push_back(f);
   // What needs the meshes: the MANO model and the objects' fields (baked once per mesh, cached
   // as the joint stage's are) for penetration, the rendered scene for the depth and the label
   // masks; a recording without them is checked for the rest.
@@ -221,9 +222,11 @@ RecordingFindings scanOne(const fs::path& folder, const ScanOptions& options, st
   const auto evidence = gatherViewEvidence(*seq, poses, scene ? &*scene : nullptr, vo);
   for (const auto& p : evidence.unreadable) r.findings.push_back(fileFinding(p, seq));
   if (!scene) r.notes.push_back("depth and label masks not checked: the scene's meshes cannot be read");
-  for (auto& f : poseVsDepthFindings(evidence)) r.findings.push_back(std::move(f));
+  auto explained = poseVsDepthFindings(evidence);
+  for (const auto& f : explained) r.findings.push_back(f);
   addSigns(evidence, r.signs);
-  for (auto& f : label2dFindings(*seq, evidence)) r.findings.push_back(std::move(f));
+  explained.insert(explained.end(), swaps.begin(), swaps.end());
+  for (auto& f : label2dFindings(*seq, evidence, explained)) r.findings.push_back(std::move(f));
   // The survey and the label reads can both name one file: once is enough.
   std::set<std::string> seen;
   std::erase_if(r.findings, [&](const Finding& f) { return f.kind == kind::kFile && !seen.insert(f.detail).second; });

@@ -19,7 +19,12 @@ std::vector<Finding> poseVsDepthFindings(const ViewEvidence& e, const EvidencePa
   return out;
 }
 
-std::vector<Finding> label2dFindings(const io::Sequence& seq, const ViewEvidence& e, const EvidenceParams& p) {
+std::vector<Finding> label2dFindings(const io::Sequence& seq, const ViewEvidence& e, const std::vector<Finding>& explained, const EvidenceParams& p) {
+  const auto isExplained = [&](const std::string& track, pipeline::FrameRange frames) {
+    for (const auto& f : explained)
+      if (f.track == track && f.frames.begin < frames.end && frames.begin < f.frames.end) return true;
+    return false;
+  };
   std::vector<Finding> out;
   for (std::size_t v = 0; v < e.joints_px.size() && v < seq.realsense.size(); ++v) {
     const auto& serial = seq.realsense[v].serial;
@@ -36,6 +41,7 @@ std::vector<Finding> label2dFindings(const io::Sequence& seq, const ViewEvidence
     for (const auto& [track, series] : e.mask_miss[v]) {
       double m = 0;
       for (const auto& run : outlierRuns(series, p.masks, &m)) {
+        if (isExplained(track, run.frames)) continue;
         std::ostringstream d;
         d.precision(3);
         d << "view " << serial << ": the label mask and the rendered silhouette overlap by as little as " << 100 * (1 - run.worst)

@@ -25,6 +25,10 @@ struct EvidenceParams {
 };
 
 std::vector<Finding> poseVsDepthFindings(const ViewEvidence& evidence, const EvidenceParams& params = {});
-std::vector<Finding> label2dFindings(const io::Sequence& seq, const ViewEvidence& evidence, const EvidenceParams& params = {});
+// A mask stretch that overlaps a finding of `explained` on the same track (its pose off the
+// depth, the hands swapped) is left out: there the pose is what is wrong, and every view's
+// masks disagree with it.
+std::vector<Finding> label2dFindings(const io::Sequence& seq, const ViewEvidence& evidence, const std::vector<Finding>& explained,
+                                     const EvidenceParams& params = {});
 
 }  // namespace hocap::qa

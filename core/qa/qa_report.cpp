@@ -31,9 +31,9 @@ struct SignPlot {
   const char* kind;
 };
 constexpr SignPlot kPlots[] = {
-    {"depth_mm", "Observed depth off the rendered surface (mm, median over the track's pixels)", kind::kPoseVsDepth},
-    {"label_joints_px", "Label 2D joints off their own 3D joints (px, worst view)", kind::kLabel2d},
-    {"label_mask_miss", "Label mask against the rendered silhouette (1 - IoU, worst view)", kind::kLabel2d},
+    {"depth_mm", "Depth off the rendered surface (mm, median)", kind::kPoseVsDepth},
+    {"label_joints_px", "Label 2D joints off their 3D joints (px, worst view)", kind::kLabel2d},
+    {"label_mask_miss", "Label mask vs rendered (1 - IoU, worst view)", kind::kLabel2d},
     {"penetration_mm", "Hand vertices inside objects (mm, deepest)", kind::kPenetration},
 };
 

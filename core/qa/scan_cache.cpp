@@ -15,7 +15,7 @@ namespace fs = std::filesystem;
 namespace {
 
 // Bumped whenever what a scan finds changes for the same files: older caches are then stale.
-constexpr int kScanVersion = 1;
+constexpr int kScanVersion = 2;
 
 void listInto(const fs::path& dir, const fs::path& skip, std::vector<std::string>& out) {
   std::error_code ec;

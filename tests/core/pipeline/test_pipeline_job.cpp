@@ -226,7 +226,14 @@ void TestPipelineJob::destructorCancels() {
   }
   QVERIFY2(midStage, "object-track finished before the job could be destroyed mid-stage");
   QVERIFY2(ended && endedCancelled && !endedOk, "the destructor let the stage run to its end instead of cancelling it");
-  QVERIFY((fs::exists(folder) ? contents(folder) : std::map<fs::path, std::string>{}) == before);
+  // Nothing committed. last_failure.json, the runner's note beside the results, is left out on
+  // both sides: it names the run's start to the second, and the earlier test's cancelled run
+  // wrote one too, so it matched only when both runs started within one second.
+  auto after = fs::exists(folder) ? contents(folder) : std::map<fs::path, std::string>{};
+  auto expected = before;
+  after.erase("last_failure.json");
+  expected.erase("last_failure.json");
+  QVERIFY(after == expected);
 }
 
 QTEST_MAIN(TestPipelineJob)

@@ -5,7 +5,12 @@
 #include <fstream>
 #include <sstream>
 
+#include <random>
+
+#include "io/annotation_files.h"
 #include "io/calibration.h"
+#include "io/npy.h"
+#include "io/pose_tracks.h"
 
 namespace hocap::test {
 
@@ -98,6 +103,20 @@ void turnCamera(const std::filesystem::path& datasetRoot, const std::string& ser
       }
     io::writeExtrinsicsYaml(e.path(), extr);
   }
+}
+
+bool jitterObjectPoses(const std::filesystem::path& posesO, int K, int N, int begin, int end, double amplitudeM) {
+  auto poses = io::readPoseTracks(posesO, K, N);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> jump(-amplitudeM, amplitudeM);
+  for (int f = begin; f < end; ++f) {
+    auto p = poses.get(0, f);
+    if (!p) return false;
+    p->translation() += Eigen::Vector3d(jump(rng), jump(rng), jump(rng));
+    poses.set(0, f, *p);
+  }
+  io::writePosesO(posesO, io::NpyArray::from({static_cast<std::size_t>(K), static_cast<std::size_t>(N), 7}, poses.values()));
+  return true;
 }
 
 }  // namespace hocap::test

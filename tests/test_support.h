@@ -42,6 +42,11 @@ std::filesystem::path copyTree(const std::filesystem::path& from, const std::fil
 // calibration: its extrinsics no longer match its depth (the calibration fault of hocap qa).
 void turnCamera(const std::filesystem::path& datasetRoot, const std::string& serial, double degrees);
 
+// Object 0's poses in a poses_o file (K objects, N frames) moved by up to `amplitudeM` a
+// coordinate, uniformly at random (seed 5), over frames [begin, end): the jitter fault of hocap
+// qa. False if a frame there has no pose.
+bool jitterObjectPoses(const std::filesystem::path& posesO, int K, int N, int begin, int end, double amplitudeM);
+
 QString qs(const std::filesystem::path& path);  // a path for QProcess arguments
 std::string readText(const std::filesystem::path& path);
 // An OBJ box sx x sy x sz (in whatever unit the numbers are) with outward-wound triangles.

@@ -48,17 +48,7 @@ void TestQaCommand::plantedFaultsRankAboveTheCleanRecording() {
   const auto load = io::loadSequence(jittered);
   QVERIFY(load.sequence);
   const int K = static_cast<int>(load.sequence->objects.size()), N = load.sequence->numFrames();
-  const fs::path posesFile = jittered / io::paths::kJointObjectPoses;
-  auto poses = io::readPoseTracks(posesFile, K, N);
-  std::mt19937 rng(5);
-  std::uniform_real_distribution<double> jump(-0.004, 0.004);
-  for (int f = 20; f < 28; ++f) {
-    auto p = poses.get(0, f);
-    QVERIFY(p);
-    p->translation() += Eigen::Vector3d(jump(rng), jump(rng), jump(rng));
-    poses.set(0, f, *p);
-  }
-  io::writePosesO(posesFile, io::NpyArray::from({static_cast<std::size_t>(K), static_cast<std::size_t>(N), 7}, poses.values()));
+  QVERIFY(test::jitterObjectPoses(jittered / io::paths::kJointObjectPoses, K, N, 20, 28, 0.004));
 
   const std::string serial = load.sequence->realsense.front().serial;
   const fs::path label = truncated / serial / "label_000010.npz";

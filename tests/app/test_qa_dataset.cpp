@@ -90,16 +90,7 @@ void TestQaDataset::initTestCase() {
   // Object 0 jitters over 20..27.
   {
     const fs::path rec = copyA("_jitter");
-    auto poses = io::readPoseTracks(rec / io::paths::kPosesO, K, N);
-    std::mt19937 rng(5);
-    std::uniform_real_distribution<double> jump(-0.004, 0.004);
-    for (int f = 20; f < 28; ++f) {
-      auto p = poses.get(0, f);
-      QVERIFY(p);
-      p->translation() += Eigen::Vector3d(jump(rng), jump(rng), jump(rng));
-      poses.set(0, f, *p);
-    }
-    io::writePosesO(rec / io::paths::kPosesO, io::NpyArray::from({static_cast<std::size_t>(K), static_cast<std::size_t>(N), 7}, poses.values()));
+    QVERIFY(test::jitterObjectPoses(rec / io::paths::kPosesO, K, N, 20, 28, 0.004));
   }
   // One view's label 2D joints shifted by 12 px over 30..40.
   {

@@ -105,9 +105,11 @@ void FindingsDock::scan() {
   cancelButton_->show();
   scanButton_->setEnabled(false);
   state_->setText(QStringLiteral("Scanning..."));
-  auto* watcher = new QFutureWatcher<std::optional<qa::RecordingFindings>>(this);
+  // The findings, or why there are none (a cancel, or an error the scan did not expect).
+  using Scanned = std::pair<std::optional<qa::RecordingFindings>, QString>;
+  auto* watcher = new QFutureWatcher<Scanned>(this);
   connect(watcher, &QFutureWatcherBase::finished, this, [this, watcher, generation, cancel] {
-    auto result = watcher->result();
+    auto [result, error] = watcher->result();
     watcher->deleteLater();
     if (cancel_ == cancel) cancel_.reset();
     busy_->hide();
@@ -115,7 +117,7 @@ void FindingsDock::scan() {
     scanButton_->setEnabled(!folder_.empty());
     if (generation != generation_) return;
     if (!result) {
-      state_->setText(cancel->load() ? QStringLiteral("Scan cancelled: the findings shown are the earlier ones") : QStringLiteral("The scan failed"));
+      state_->setText(cancel->load() ? QStringLiteral("Scan cancelled: the findings shown are the earlier ones") : QStringLiteral("The scan failed: ") + error);
       emit scanFinished(false);
       return;
     }
@@ -124,16 +126,16 @@ void FindingsDock::scan() {
     emit scanFinished(true);
   });
   const fs::path folder = folder_;
-  watcher->setFuture(QtConcurrent::run([folder, cancel]() -> std::optional<qa::RecordingFindings> {
+  watcher->setFuture(QtConcurrent::run([folder, cancel]() -> Scanned {
     qa::ScanOptions o;
     o.reuse = false;
     o.cancel = cancel.get();
     try {
       auto r = qa::scanRecordings({folder}, o);
-      if (cancel->load() || r.recordings.empty()) return std::nullopt;
-      return std::move(r.recordings.front());
-    } catch (const std::exception&) {
-      return std::nullopt;
+      if (cancel->load() || r.recordings.empty()) return {std::nullopt, QStringLiteral("nothing scanned")};
+      return {std::move(r.recordings.front()), {}};
+    } catch (const std::exception& e) {
+      return {std::nullopt, QString::fromUtf8(e.what())};
     }
   }));
 }
